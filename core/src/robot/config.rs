@@ -1,0 +1,123 @@
+//! `robots/<name>.toml`: the controller-side facts a URDF cannot hold.
+
+use super::error::RobotError;
+use super::NUM_JOINTS;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    pub name: String,
+    /// URDF file name, relative to the TOML file's folder.
+    pub urdf: String,
+    pub stand: StandConfig,
+    pub gait_transfer: GaitTransferConfig,
+    pub contact: ContactConfig,
+    pub swing: SwingConfig,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StandConfig {
+    /// Standing joint angles (rad), FR, FL, RR, RL × hip, thigh, calf.
+    pub joint_angles: [f64; NUM_JOINTS],
+    /// The crouched pose the standing controller rises from (rad).
+    pub crouch_joint_angles: [f64; NUM_JOINTS],
+    /// Nominal trunk-origin height above flat ground at `joint_angles` (m).
+    pub base_height: f64,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GaitTransferConfig {
+    /// Linear dog-to-robot speed scale applied to the motion-matching output.
+    pub speed_scale: f64,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContactConfig {
+    pub friction_coefficient: f64,
+    /// Vertical force bounds per stance foot (N).
+    pub force_min: f64,
+    pub force_max: f64,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SwingConfig {
+    /// Peak foot lift above the touchdown height (m).
+    pub lift_height: f64,
+}
+
+impl RobotConfig {
+    pub fn from_file(path: &Path) -> Result<Self, RobotError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        let cfg: RobotConfig = toml::from_str(&text).map_err(|e| RobotError::Config {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        cfg.validate(path)?;
+        Ok(cfg)
+    }
+
+    fn validate(&self, path: &Path) -> Result<(), RobotError> {
+        let bad = |message: String| {
+            Err(RobotError::Config {
+                file: path.to_path_buf(),
+                message,
+            })
+        };
+        let c = &self.contact;
+        if !(c.friction_coefficient > 0.0 && c.force_min >= 0.0 && c.force_max > c.force_min) {
+            return bad(
+                "contact: expected friction_coefficient > 0 and 0 <= force_min < force_max".into(),
+            );
+        }
+        if !(self.stand.base_height > 0.0
+            && self.swing.lift_height > 0.0
+            && self.gait_transfer.speed_scale > 0.0)
+        {
+            return bad("expected positive stand.base_height, swing.lift_height and gait_transfer.speed_scale".into());
+        }
+        if self
+            .stand
+            .joint_angles
+            .iter()
+            .chain(&self.stand.crouch_joint_angles)
+            .any(|a| !a.is_finite())
+        {
+            return bad("stand: joint angles must be finite".into());
+        }
+        Ok(())
+    }
+}
+
+/// A robot's two files, found by name in a robots folder.
+#[derive(Debug, Clone)]
+pub struct RobotFiles {
+    pub urdf: PathBuf,
+    pub config: PathBuf,
+}
+
+impl RobotFiles {
+    /// `<dir>/<name>.toml` and the URDF it names.
+    pub fn in_dir(dir: &Path, name: &str) -> Result<Self, RobotError> {
+        let config = dir.join(format!("{name}.toml"));
+        if !config.is_file() {
+            return Err(RobotError::Config {
+                file: config,
+                message: format!("no such robot '{name}': expected {name}.toml in this folder (robots shipped: a1, aliengo, laikago)"),
+            });
+        }
+        let cfg = RobotConfig::from_file(&config)?;
+        Ok(RobotFiles {
+            urdf: dir.join(&cfg.urdf),
+            config,
+        })
+    }
+}
