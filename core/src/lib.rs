@@ -15,3 +15,7 @@ pub mod robot;
 pub use robot::config::RobotConfig;
 pub use robot::dynamics::{DynamicsWorkspace, NQ, NV};
 pub use robot::model::RobotModel;
+pub mod controller;
+pub mod params;
+
+pub use controller::{Command, Controller, ControllerError, Sensors, StandSettings};

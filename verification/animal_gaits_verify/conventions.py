@@ -171,3 +171,34 @@ ENGINE_VELOCITY_MAPS = {
     "drake": (T_drake, Tdot_v_drake),
     "pinocchio": (T_pinocchio, Tdot_v_pinocchio),
 }
+
+
+def quaternion_multiply(a, b) -> np.ndarray:
+    """Hamilton product a ⊗ b of (w, x, y, z) quaternions."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array([
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    ])
+
+
+def integrate_constant_velocity(q, v, t: float) -> np.ndarray:
+    """q(t) for the motion with the project's v held constant (vdot = 0), from q(0) = q.
+
+    In the project's coordinates that motion is: pdot_W constant (straight line), omega_B constant
+    (R(t) = R(0) exp(t [omega_B]x), the body-frame increment multiplied on the right), joints linear.
+    It is the motion along which J̇v and b are defined, so finite differences along it check those
+    definitions without trusting any engine's convention."""
+    q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+    out = q.copy()
+    out[Q_POS] = q[Q_POS] + t * v[V_LIN]
+    rotvec = t * v[V_ANG]
+    angle = np.linalg.norm(rotvec)
+    axis = rotvec / angle if angle > 0 else np.zeros(3)
+    increment = np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+    out[Q_QUAT] = quaternion_multiply(q[Q_QUAT], increment)
+    out[Q_JOINTS] = q[Q_JOINTS] + t * v[V_JOINTS]
+    return out

@@ -275,34 +275,52 @@ def verify_robot(robot: str, n_states: int = DEFAULT_N_STATES, seed: int = DEFAU
 # --------------------------------------------------------------------------------------------
 # report
 
+_SHORT = {"pinocchio": "pin", "mujoco": "mj", "drake": "drake", "gaits": "rust", "standin": "standin"}
+
+
+def _column(row: Row) -> str:
+    """Table column of a row: 'rust-pin', 'drake-mj', ...; the engine-vs-URDF masses share one column."""
+    if row.reference == "urdf":
+        return "engines-urdf"
+    return f"{_SHORT.get(row.candidate, row.candidate)}-{_SHORT.get(row.reference, row.reference)}"
+
+
 def format_table(rows: list[Row]) -> str:
-    """One line per robot x quantity, one column per comparison; FAIL marks an error over tolerance."""
-    labels = []
+    """One line per robot x quantity, one column per comparison (max error over states; a cell that
+    merges several rows shows their max). FAIL marks an error over its tolerance."""
+    columns, keys, cells = [], [], {}
     for r in rows:
-        if r.label not in labels:
-            labels.append(r.label)
-    keys = []
-    for r in rows:
+        col = _column(r)
+        if col not in columns:
+            columns.append(col)
         if (r.robot, r.quantity) not in keys:
             keys.append((r.robot, r.quantity))
-    cell = {(r.robot, r.quantity, r.label): r for r in rows}
-    width = max(14, *(len(l) for l in labels)) + 1
-    head = f"{'robot':<8} {'quantity':<12} {'norm':<4} {'tol':>8} " + "".join(f"{l:>{width}}" for l in labels)
+        cells.setdefault((r.robot, r.quantity, col), []).append(r)
+    width = max(11, *(len(c) + 2 for c in columns))
+    head = f"{'robot':<8} {'quantity':<12} {'norm':<4} {'tol':>6}" + "".join(f"{c:>{width}}" for c in columns)
     lines = [head, "-" * len(head)]
     for robot, quantity in keys:
-        some = next(r for r in rows if (r.robot, r.quantity) == (robot, quantity))
-        tol_text = f"{tolerances.RUST_VS_ENGINE[quantity].value:.0e}"
-        text = f"{robot:<8} {quantity:<12} {some.kind[:3]:<4} {tol_text:>8} "
-        for label in labels:
-            r = cell.get((robot, quantity, label))
-            text += f"{'-':>{width}}" if r is None else f"{(f'{r.error:.1e}' + ('' if r.passed else ' FAIL')):>{width}}"
+        tol = tolerances.RUST_VS_ENGINE[quantity]
+        text = f"{robot:<8} {quantity:<12} {tol.kind[:3]:<4} {tol.value:>6.0e}"
+        for col in columns:
+            group = cells.get((robot, quantity, col))
+            if not group:
+                text += f"{'-':>{width}}"
+                continue
+            err = max(r.error for r in group)
+            ok = all(r.passed for r in group)
+            text += f"{f'{err:.1e}' + ('' if ok else '!'):>{width}}"
         lines.append(text)
     failed = [r for r in rows if not r.passed]
-    lines.append("")
-    lines.append(f"{len(rows) - len(failed)}/{len(rows)} comparisons within tolerance"
-                 + ("" if not failed else "; FAILED: " + ", ".join(f"{r.robot}/{r.quantity}/{r.label}" for r in failed)))
-    lines.append("Engine-vs-engine columns use tolerances.ENGINE_VS_ENGINE "
-                 f"({tolerances.ENGINE_VS_ENGINE['M'].value:.0e}); 'tol' is the gaits-vs-engine bound.")
+    lines += [
+        "",
+        "Columns: candidate-reference (rust = gaits dynamics, pin = Pinocchio, mj = MuJoCo, standin = MuJoCo "
+        "standing in for rust). '!' = over tolerance.",
+        f"'tol' is the rust-vs-engine bound; engine-vs-engine columns use {tolerances.ENGINE_VS_ENGINE['M'].value:.0e} "
+        "(tolerances.ENGINE_VS_ENGINE). Norms: see tolerances.py.",
+        f"{len(rows) - len(failed)}/{len(rows)} comparisons within tolerance"
+        + ("." if not failed else "; FAILED: " + ", ".join(f"{r.robot}/{r.quantity}/{r.label}" for r in failed)),
+    ]
     return "\n".join(lines)
 
 

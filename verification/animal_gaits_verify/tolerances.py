@@ -91,3 +91,10 @@ SELF_TEST_M_PERTURBATION_WHY = (
     "an absolute 1e-6 kg m^2 change of one M entry is a relative 1e-6/25 >= 4e-8 change, 40x the 1e-9 bound: "
     "the check must fail; if it did not, the comparison would be vacuous."
 )
+
+# Finite-difference checks of the DEFINITIONS of J̇v and b in the project's convention (tests only):
+# central differences along the constant-v motion with step h.
+FINITE_DIFFERENCE_STEP = 1e-5
+FINITE_DIFFERENCE = Tolerance("relative", 1e-6, 1.0,
+    "a central difference with h = 1e-5 s has truncation error ~h^2 |x'''| ~ 1e-10 * O(1e3) and round-off "
+    "~1e-16/h = 1e-11, so 1e-6 is safe; a wrong convention (e.g. the missing Ṫv term) gives O(0.1).")

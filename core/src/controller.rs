@@ -1,0 +1,272 @@
+//! The controller behind the FMU: sensors and command in, joint torques out.
+//!
+//! This controller stands the robot up: a joint PD to the standing pose of
+//! `robots/<name>.toml`, reached along a smooth (quintic, zero velocity and acceleration at both
+//! ends) path from the pose measured at the first step, plus gravity compensation from the Rust
+//! dynamics with the weight shared by the four stance feet.
+
+use crate::params::{self, RealParam};
+use crate::robot::config::{RobotConfig, RobotFiles};
+use crate::robot::dynamics::DynamicsWorkspace;
+use crate::robot::error::RobotError;
+use crate::robot::kinematics::{ConfigVector, VelocityVector};
+use crate::robot::model::RobotModel;
+use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use nalgebra::{SMatrix, SVector};
+use std::path::Path;
+
+/// What the controller measures, in the FMU's conventions.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sensors {
+    /// Trunk origin, world frame (m).
+    pub base_position_world: [f64; 3],
+    /// Trunk orientation (w, x, y, z), base -> world.
+    pub base_quat_wxyz: [f64; 4],
+    /// Trunk-origin linear velocity, world frame (m/s).
+    pub base_velocity_world: [f64; 3],
+    /// Trunk angular velocity, body frame, as a gyro measures it (rad/s).
+    pub base_angular_velocity_body: [f64; 3],
+    /// Joint angles, FR, FL, RR, RL × hip, thigh, calf (rad).
+    pub q: [f64; NUM_JOINTS],
+    /// Joint rates (rad/s).
+    pub qd: [f64; NUM_JOINTS],
+}
+
+/// The velocity command, base frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Command {
+    pub vx: f64,
+    pub vy: f64,
+    pub wz: f64,
+}
+
+/// Settings of the standing controller; defaults and ranges are in [`crate::params`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StandSettings {
+    pub kp: f64,
+    pub kd: f64,
+    pub rise_time: f64,
+}
+
+impl Default for StandSettings {
+    fn default() -> Self {
+        StandSettings {
+            kp: params::STAND_KP.default,
+            kd: params::STAND_KD.default,
+            rise_time: params::STAND_RISE_TIME.default,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ControllerError {
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    #[error("setting {name} = {value} is out of range [{min}, {max}]")]
+    SettingOutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
+    #[error("input {name} = {value} rejected: {reason}")]
+    BadInput { name: String, value: f64, reason: String },
+    #[error("time {t} is not after the previous step's time {previous}")]
+    TimeWentBack { t: f64, previous: f64 },
+}
+
+#[derive(Debug, Clone)]
+pub struct Controller {
+    model: RobotModel,
+    config: RobotConfig,
+    settings: StandSettings,
+    workspace: DynamicsWorkspace,
+    /// Time and joint angles at the first step: the start of the rise.
+    start: Option<(f64, [f64; NUM_JOINTS])>,
+    last_time: Option<f64>,
+    tau: [f64; NUM_JOINTS],
+}
+
+fn check_setting(p: &RealParam, value: f64) -> Result<(), ControllerError> {
+    if p.accepts(value) {
+        Ok(())
+    } else {
+        Err(ControllerError::SettingOutOfRange { name: p.name, value, min: p.min, max: p.max })
+    }
+}
+
+fn check_input(p: &RealParam, value: f64) -> Result<(), ControllerError> {
+    if p.accepts(value) {
+        Ok(())
+    } else {
+        Err(ControllerError::BadInput {
+            name: p.name.to_string(),
+            value,
+            reason: format!("expected a finite value in [{}, {}] {}", p.min, p.max, p.unit),
+        })
+    }
+}
+
+/// Quintic smoothstep s(x) on [0, 1]: s(0)=0, s(1)=1, zero first and second derivatives at both ends.
+pub fn quintic_smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
+}
+
+impl Controller {
+    pub fn new(model: RobotModel, config: RobotConfig, settings: StandSettings) -> Result<Self, ControllerError> {
+        check_setting(&params::STAND_KP, settings.kp)?;
+        check_setting(&params::STAND_KD, settings.kd)?;
+        check_setting(&params::STAND_RISE_TIME, settings.rise_time)?;
+        Ok(Controller {
+            model,
+            config,
+            settings,
+            workspace: DynamicsWorkspace::new(),
+            start: None,
+            last_time: None,
+            tau: [0.0; NUM_JOINTS],
+        })
+    }
+
+    /// Load `<robots_dir>/<name>.toml` and its URDF.
+    pub fn load(robots_dir: &Path, name: &str, settings: StandSettings) -> Result<Self, ControllerError> {
+        let files = RobotFiles::in_dir(robots_dir, name)?;
+        let config = RobotConfig::from_file(&files.config)?;
+        let model = RobotModel::from_urdf_file(&files.urdf)?;
+        Self::new(model, config, settings)
+    }
+
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+    pub fn config(&self) -> &RobotConfig {
+        &self.config
+    }
+    pub fn settings(&self) -> &StandSettings {
+        &self.settings
+    }
+    /// The most recent torques.
+    pub fn torques(&self) -> &[f64; NUM_JOINTS] {
+        &self.tau
+    }
+
+    /// Back to the state right after construction.
+    pub fn reset(&mut self) {
+        self.start = None;
+        self.last_time = None;
+        self.tau = [0.0; NUM_JOINTS];
+    }
+
+    /// Reject non-finite or out-of-range inputs, naming the offending one.
+    pub fn validate(&self, sensors: &Sensors, command: &Command) -> Result<(), ControllerError> {
+        check_input(&params::COMMAND_VX, command.vx)?;
+        check_input(&params::COMMAND_VY, command.vy)?;
+        check_input(&params::COMMAND_WZ, command.wz)?;
+        let groups: [(&str, &[f64]); 6] = [
+            ("base.p", &sensors.base_position_world),
+            ("base.quat", &sensors.base_quat_wxyz),
+            ("base.v", &sensors.base_velocity_world),
+            ("base.w", &sensors.base_angular_velocity_body),
+            ("q", &sensors.q),
+            ("qd", &sensors.qd),
+        ];
+        for (name, values) in groups {
+            for (i, &x) in values.iter().enumerate() {
+                if !x.is_finite() {
+                    return Err(ControllerError::BadInput { name: format!("{name}[{}]", i + 1), value: x, reason: "not a finite number".into() });
+                }
+            }
+        }
+        let n = sensors.base_quat_wxyz.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if (n - 1.0).abs() > params::QUATERNION_NORM_TOLERANCE {
+            return Err(ControllerError::BadInput {
+                name: "base.quat".into(),
+                value: n,
+                reason: format!("expected a unit quaternion (w, x, y, z); norm is off by more than {}", params::QUATERNION_NORM_TOLERANCE),
+            });
+        }
+        for (j, &x) in sensors.q.iter().enumerate() {
+            let l = &self.model.limits[j];
+            let tol = params::JOINT_LIMIT_TOLERANCE;
+            if x < l.lower - tol || x > l.upper + tol {
+                return Err(ControllerError::BadInput {
+                    name: format!("q[{}]", j + 1),
+                    value: x,
+                    reason: format!("{} is outside its limits [{}, {}] by more than {tol} rad", self.model.joint_names[j], l.lower, l.upper),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// One control step at time `t` (s). Allocates nothing.
+    pub fn step(&mut self, t: f64, sensors: &Sensors, command: &Command) -> Result<&[f64; NUM_JOINTS], ControllerError> {
+        self.validate(sensors, command)?;
+        if let Some(previous) = self.last_time {
+            if !(t >= previous) {
+                return Err(ControllerError::TimeWentBack { t, previous });
+            }
+        }
+        self.last_time = Some(t);
+        let (t0, q0) = *self.start.get_or_insert((t, sensors.q));
+        let s = quintic_smoothstep((t - t0) / self.settings.rise_time);
+        let stand = &self.config.stand.joint_angles;
+
+        let mut q = ConfigVector::zeros();
+        let mut v = VelocityVector::zeros();
+        q.fixed_rows_mut::<3>(0).copy_from_slice(&sensors.base_position_world);
+        q.fixed_rows_mut::<4>(3).copy_from_slice(&sensors.base_quat_wxyz);
+        q.fixed_rows_mut::<12>(7).copy_from_slice(&sensors.q);
+        v.fixed_rows_mut::<3>(0).copy_from_slice(&sensors.base_velocity_world);
+        v.fixed_rows_mut::<3>(3).copy_from_slice(&sensors.base_angular_velocity_body);
+        v.fixed_rows_mut::<12>(6).copy_from_slice(&sensors.qd);
+        self.workspace.kinematics.update(&self.model, &q, &v);
+        self.workspace.compute_gravity(&self.model);
+        self.workspace.compute_feet(&self.model);
+        let tau_gravity = stance_gravity_compensation(&self.workspace);
+
+        let ds = if self.settings.rise_time > 0.0 { quintic_rate(((t - t0) / self.settings.rise_time).clamp(0.0, 1.0)) / self.settings.rise_time } else { 0.0 };
+        for j in 0..NUM_JOINTS {
+            let q_des = q0[j] + s * (stand[j] - q0[j]);
+            let qd_des = ds * (stand[j] - q0[j]);
+            let effort = self.model.limits[j].effort;
+            let tau = self.settings.kp * (q_des - sensors.q[j]) + self.settings.kd * (qd_des - sensors.qd[j]) + tau_gravity[j];
+            self.tau[j] = tau.clamp(-effort, effort);
+        }
+        Ok(&self.tau)
+    }
+}
+
+/// d/dx of [`quintic_smoothstep`].
+fn quintic_rate(x: f64) -> f64 {
+    30.0 * x * x * (1.0 - x) * (1.0 - x)
+}
+
+/// Joint torques that hold the robot still against gravity with all four feet on the ground.
+///
+/// At rest the equations of motion read g = Sᵀτ + J_cᵀ f. The six base rows fix the contact
+/// forces up to the internal forces: take the minimum-norm f with J_c,baseᵀ f = g_base, then
+/// τ = g_joints − J_c,jointsᵀ f. If the feet are degenerate (the 6×6 system is singular), fall
+/// back to no compensation rather than emit huge torques.
+pub fn stance_gravity_compensation(ws: &DynamicsWorkspace) -> [f64; NUM_JOINTS] {
+    let mut a = SMatrix::<f64, 6, 12>::zeros();
+    for l in 0..NUM_LEGS {
+        let jt = ws.foot_jacobian[l].transpose();
+        a.fixed_view_mut::<6, 3>(0, 3 * l).copy_from(&jt.fixed_view::<6, 3>(0, 0));
+    }
+    let g_base: SVector<f64, 6> = ws.gravity.fixed_rows::<6>(0).into_owned();
+    let aat = a * a.transpose();
+    let mut tau = [0.0; NUM_JOINTS];
+    let Some(chol) = aat.cholesky() else {
+        return tau;
+    };
+    let f: SVector<f64, 12> = a.transpose() * chol.solve(&g_base);
+    for l in 0..NUM_LEGS {
+        let jt = ws.foot_jacobian[l].transpose();
+        let fl = f.fixed_rows::<3>(3 * l).into_owned();
+        let contribution = jt.fixed_view::<12, 3>(6, 0) * fl;
+        for j in 0..NUM_JOINTS {
+            tau[j] -= contribution[j];
+        }
+    }
+    for j in 0..NUM_JOINTS {
+        tau[j] += ws.gravity[6 + j];
+    }
+    tau
+}

@@ -1,0 +1,73 @@
+"""Shared, session-cached comparison runs and the session report.
+
+The runs are computed once per robot and reused by every test. The report (the table of max
+errors) is written at the end of the session to the terminal, whatever -s/capture says, and to
+<repo>/target/verification/dynamics_report.{txt,json}.
+
+Missing prerequisites (robot URDF, Rust binary) skip the tests that need them, except when the
+environment variable CI is set: then they fail, so CI can never pass by skipping.
+"""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from animal_gaits_verify import dynamics, paths
+
+N_STATES = dynamics.DEFAULT_N_STATES
+SEED = dynamics.DEFAULT_SEED
+
+_standin_runs: dict[str, dynamics.RobotRun] = {}
+_rust_runs: dict[str, dynamics.RobotRun] = {}
+
+
+def missing_prerequisite(message: str):
+    """Skip locally; fail under CI."""
+    if os.environ.get("CI"):
+        pytest.fail(f"{message} (CI is set, so a missing prerequisite is a failure, not a skip)")
+    pytest.skip(message)
+
+
+@pytest.fixture(scope="session", params=paths.ROBOT_NAMES)
+def robot(request) -> str:
+    try:
+        paths.robot_urdf(request.param)
+    except paths.MissingRobotError as err:
+        missing_prerequisite(str(err))
+    return request.param
+
+
+@pytest.fixture(scope="session")
+def standin_run(robot) -> dynamics.RobotRun:
+    """The comparison with a MuJoCo-computed output in place of the Rust one (engine vs engine)."""
+    if robot not in _standin_runs:
+        _standin_runs[robot] = dynamics.verify_robot(robot, N_STATES, SEED, work_dir=paths.REPORT_DIR / "standin",
+                                                     use_standin=True)
+    return _standin_runs[robot]
+
+
+@pytest.fixture(scope="session")
+def rust_run(robot) -> dynamics.RobotRun:
+    """The comparison of the real `gaits dynamics` output with the engines."""
+    if robot not in _rust_runs:
+        try:
+            paths.gaits_binary()
+        except paths.MissingBinaryError as err:
+            missing_prerequisite(str(err))
+        _rust_runs[robot] = dynamics.verify_robot(robot, N_STATES, SEED, work_dir=paths.REPORT_DIR)
+    return _rust_runs[robot]
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    # Prefer the Rust run of each robot; fall back to the stand-in run so the engine agreement
+    # is always reported.
+    runs = [_rust_runs.get(r) or _standin_runs.get(r) for r in paths.ROBOT_NAMES]
+    runs = [r for r in runs if r is not None]
+    if not runs:
+        return
+    txt, js = dynamics.write_report(runs, paths.REPORT_DIR, N_STATES, SEED)
+    terminalreporter.write_sep("=", "dynamics verification report")
+    terminalreporter.write_line(txt.read_text())
+    terminalreporter.write_line(f"written to {txt} and {js}")
