@@ -63,9 +63,18 @@ pub enum ControllerError {
     #[error(transparent)]
     Robot(#[from] RobotError),
     #[error("setting {name} = {value} is out of range [{min}, {max}]")]
-    SettingOutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
+    SettingOutOfRange {
+        name: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     #[error("input {name} = {value} rejected: {reason}")]
-    BadInput { name: String, value: f64, reason: String },
+    BadInput {
+        name: String,
+        value: f64,
+        reason: String,
+    },
     #[error("time {t} is not after the previous step's time {previous}")]
     TimeWentBack { t: f64, previous: f64 },
 }
@@ -86,7 +95,12 @@ fn check_setting(p: &RealParam, value: f64) -> Result<(), ControllerError> {
     if p.accepts(value) {
         Ok(())
     } else {
-        Err(ControllerError::SettingOutOfRange { name: p.name, value, min: p.min, max: p.max })
+        Err(ControllerError::SettingOutOfRange {
+            name: p.name,
+            value,
+            min: p.min,
+            max: p.max,
+        })
     }
 }
 
@@ -97,7 +111,10 @@ fn check_input(p: &RealParam, value: f64) -> Result<(), ControllerError> {
         Err(ControllerError::BadInput {
             name: p.name.to_string(),
             value,
-            reason: format!("expected a finite value in [{}, {}] {}", p.min, p.max, p.unit),
+            reason: format!(
+                "expected a finite value in [{}, {}] {}",
+                p.min, p.max, p.unit
+            ),
         })
     }
 }
@@ -109,7 +126,11 @@ pub fn quintic_smoothstep(x: f64) -> f64 {
 }
 
 impl Controller {
-    pub fn new(model: RobotModel, config: RobotConfig, settings: StandSettings) -> Result<Self, ControllerError> {
+    pub fn new(
+        model: RobotModel,
+        config: RobotConfig,
+        settings: StandSettings,
+    ) -> Result<Self, ControllerError> {
         check_setting(&params::STAND_KP, settings.kp)?;
         check_setting(&params::STAND_KD, settings.kd)?;
         check_setting(&params::STAND_RISE_TIME, settings.rise_time)?;
@@ -125,7 +146,11 @@ impl Controller {
     }
 
     /// Load `<robots_dir>/<name>.toml` and its URDF.
-    pub fn load(robots_dir: &Path, name: &str, settings: StandSettings) -> Result<Self, ControllerError> {
+    pub fn load(
+        robots_dir: &Path,
+        name: &str,
+        settings: StandSettings,
+    ) -> Result<Self, ControllerError> {
         let files = RobotFiles::in_dir(robots_dir, name)?;
         let config = RobotConfig::from_file(&files.config)?;
         let model = RobotModel::from_urdf_file(&files.urdf)?;
@@ -169,16 +194,28 @@ impl Controller {
         for (name, values) in groups {
             for (i, &x) in values.iter().enumerate() {
                 if !x.is_finite() {
-                    return Err(ControllerError::BadInput { name: format!("{name}[{}]", i + 1), value: x, reason: "not a finite number".into() });
+                    return Err(ControllerError::BadInput {
+                        name: format!("{name}[{}]", i + 1),
+                        value: x,
+                        reason: "not a finite number".into(),
+                    });
                 }
             }
         }
-        let n = sensors.base_quat_wxyz.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let n = sensors
+            .base_quat_wxyz
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt();
         if (n - 1.0).abs() > params::QUATERNION_NORM_TOLERANCE {
             return Err(ControllerError::BadInput {
                 name: "base.quat".into(),
                 value: n,
-                reason: format!("expected a unit quaternion (w, x, y, z); norm is off by more than {}", params::QUATERNION_NORM_TOLERANCE),
+                reason: format!(
+                    "expected a unit quaternion (w, x, y, z); norm is off by more than {}",
+                    params::QUATERNION_NORM_TOLERANCE
+                ),
             });
         }
         for (j, &x) in sensors.q.iter().enumerate() {
@@ -188,7 +225,10 @@ impl Controller {
                 return Err(ControllerError::BadInput {
                     name: format!("q[{}]", j + 1),
                     value: x,
-                    reason: format!("{} is outside its limits [{}, {}] by more than {tol} rad", self.model.joint_names[j], l.lower, l.upper),
+                    reason: format!(
+                        "{} is outside its limits [{}, {}] by more than {tol} rad",
+                        self.model.joint_names[j], l.lower, l.upper
+                    ),
                 });
             }
         }
@@ -196,10 +236,15 @@ impl Controller {
     }
 
     /// One control step at time `t` (s). Allocates nothing.
-    pub fn step(&mut self, t: f64, sensors: &Sensors, command: &Command) -> Result<&[f64; NUM_JOINTS], ControllerError> {
+    pub fn step(
+        &mut self,
+        t: f64,
+        sensors: &Sensors,
+        command: &Command,
+    ) -> Result<&[f64; NUM_JOINTS], ControllerError> {
         self.validate(sensors, command)?;
         if let Some(previous) = self.last_time {
-            if !(t >= previous) {
+            if t.partial_cmp(&previous) == Some(std::cmp::Ordering::Less) || t.is_nan() {
                 return Err(ControllerError::TimeWentBack { t, previous });
             }
         }
@@ -210,23 +255,34 @@ impl Controller {
 
         let mut q = ConfigVector::zeros();
         let mut v = VelocityVector::zeros();
-        q.fixed_rows_mut::<3>(0).copy_from_slice(&sensors.base_position_world);
-        q.fixed_rows_mut::<4>(3).copy_from_slice(&sensors.base_quat_wxyz);
+        q.fixed_rows_mut::<3>(0)
+            .copy_from_slice(&sensors.base_position_world);
+        q.fixed_rows_mut::<4>(3)
+            .copy_from_slice(&sensors.base_quat_wxyz);
         q.fixed_rows_mut::<12>(7).copy_from_slice(&sensors.q);
-        v.fixed_rows_mut::<3>(0).copy_from_slice(&sensors.base_velocity_world);
-        v.fixed_rows_mut::<3>(3).copy_from_slice(&sensors.base_angular_velocity_body);
+        v.fixed_rows_mut::<3>(0)
+            .copy_from_slice(&sensors.base_velocity_world);
+        v.fixed_rows_mut::<3>(3)
+            .copy_from_slice(&sensors.base_angular_velocity_body);
         v.fixed_rows_mut::<12>(6).copy_from_slice(&sensors.qd);
         self.workspace.kinematics.update(&self.model, &q, &v);
         self.workspace.compute_gravity(&self.model);
         self.workspace.compute_feet(&self.model);
         let tau_gravity = stance_gravity_compensation(&self.workspace);
 
-        let ds = if self.settings.rise_time > 0.0 { quintic_rate(((t - t0) / self.settings.rise_time).clamp(0.0, 1.0)) / self.settings.rise_time } else { 0.0 };
+        let ds = if self.settings.rise_time > 0.0 {
+            quintic_rate(((t - t0) / self.settings.rise_time).clamp(0.0, 1.0))
+                / self.settings.rise_time
+        } else {
+            0.0
+        };
         for j in 0..NUM_JOINTS {
             let q_des = q0[j] + s * (stand[j] - q0[j]);
             let qd_des = ds * (stand[j] - q0[j]);
             let effort = self.model.limits[j].effort;
-            let tau = self.settings.kp * (q_des - sensors.q[j]) + self.settings.kd * (qd_des - sensors.qd[j]) + tau_gravity[j];
+            let tau = self.settings.kp * (q_des - sensors.q[j])
+                + self.settings.kd * (qd_des - sensors.qd[j])
+                + tau_gravity[j];
             self.tau[j] = tau.clamp(-effort, effort);
         }
         Ok(&self.tau)
@@ -248,7 +304,8 @@ pub fn stance_gravity_compensation(ws: &DynamicsWorkspace) -> [f64; NUM_JOINTS] 
     let mut a = SMatrix::<f64, 6, 12>::zeros();
     for l in 0..NUM_LEGS {
         let jt = ws.foot_jacobian[l].transpose();
-        a.fixed_view_mut::<6, 3>(0, 3 * l).copy_from(&jt.fixed_view::<6, 3>(0, 0));
+        a.fixed_view_mut::<6, 3>(0, 3 * l)
+            .copy_from(&jt.fixed_view::<6, 3>(0, 0));
     }
     let g_base: SVector<f64, 6> = ws.gravity.fixed_rows::<6>(0).into_owned();
     let aat = a * a.transpose();
@@ -265,8 +322,8 @@ pub fn stance_gravity_compensation(ws: &DynamicsWorkspace) -> [f64; NUM_JOINTS] 
             tau[j] -= contribution[j];
         }
     }
-    for j in 0..NUM_JOINTS {
-        tau[j] += ws.gravity[6 + j];
+    for (j, t) in tau.iter_mut().enumerate() {
+        *t += ws.gravity[6 + j];
     }
     tau
 }

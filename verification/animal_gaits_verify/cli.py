@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from . import paths
+from .dynamics import DEFAULT_N_STATES, DEFAULT_SEED
 
 
 def _cmd_dynamics(args: argparse.Namespace) -> int:
@@ -53,8 +54,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     dyn.add_argument("--robots", nargs="+", default=list(paths.ROBOT_NAMES), metavar="ROBOT",
                      help="robot names (robots/<name>.urdf) or .urdf paths (default: %(default)s)")
-    dyn.add_argument("--states", type=int, default=200, metavar="N", help="random states per robot (default: %(default)s)")
-    dyn.add_argument("--seed", type=int, default=None, help="random seed (default: dynamics.DEFAULT_SEED)")
+    dyn.add_argument("--states", type=int, default=DEFAULT_N_STATES, metavar="N",
+                     help="random states per robot (default: %(default)s)")
+    dyn.add_argument("--seed", type=int, default=DEFAULT_SEED, help="random seed (default: %(default)s)")
     dyn.add_argument("--out-dir", default=str(paths.REPORT_DIR),
                      help="where states, outputs and dynamics_report.{txt,json} go (default: %(default)s)")
     dyn.add_argument("--bin", default=None, help="the gaits binary (default: $GAITS_BIN or target/release/gaits)")
@@ -68,9 +70,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if getattr(args, "seed", 0) is None:
-        from .dynamics import DEFAULT_SEED
-        args.seed = DEFAULT_SEED
     return args.func(args)
 
 

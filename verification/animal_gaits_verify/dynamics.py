@@ -107,9 +107,10 @@ def check_schema(output: dict, n_states: int) -> None:
     nb = len(output.get("body_names", ()))
     shapes = {"M": (18, 18), "b": (18,), "g": (18,), "com": (3,), "com_inertia": (3, 3), "foot_pos": (4, 3),
               "foot_jac": (4, 3, 18), "foot_jdot_v": (4, 3), "body_pos": (nb, 3), "body_rot": (nb, 3, 3)}
-    for key, shape in shapes.items():
-        got = np.asarray(output["results"][0].get(key, [])).shape
-        need(got == shape, f"results[0].{key} has shape {got}, expected {shape}")
+    for k, result in enumerate(output["results"]):
+        for key, shape in shapes.items():
+            got = np.asarray(result.get(key, [])).shape
+            need(got == shape, f"results[{k}].{key} has shape {got}, expected {shape}")
 
 
 def standin_output(urdf_path: Path, states: list[dict], robot: str, engine: str = "mujoco") -> dict:
@@ -118,13 +119,12 @@ def standin_output(urdf_path: Path, states: list[dict], robot: str, engine: str 
     default), since there is no Rust output to read it from."""
     import mujoco
     gravity = mujoco.MjModel.from_xml_string("<mujoco/>").opt.gravity.tolist()
-    urdf = read_urdf(urdf_path)
     eng = ENGINES[engine](urdf_path, gravity)
     results = [to_json_lists(engine_results(eng, s["q"], s["v"])) for s in states]
     return {"schema": SCHEMA, "robot": robot, "gravity": gravity, "total_mass": eng.total_mass,
             "nq": cv.NQ, "nv": cv.NV, "joint_names": list(cv.PROJECT_JOINT_NAMES),
             "foot_frames": list(cv.PROJECT_FOOT_FRAMES), "body_names": eng.body_names,
-            "results": results, "standin_engine": engine, "urdf_total_mass": urdf.total_mass}
+            "results": results, "standin_engine": engine}
 
 
 def to_json_lists(result: dict) -> dict:

@@ -11,6 +11,7 @@ where a_E is the engine-coordinate acceleration at which the foot acceleration i
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -140,6 +141,22 @@ class MujocoEngine:
                                 com, com_inertia, np.array(body_pos), np.array(body_rot))
 
 
+class _KnownDrakeUrdfWarnings(logging.Filter):
+    """Drop the two Drake URDF warnings that are expected for the project's files (documented in
+    robots-and-simulators.md 3.5): `floating` becomes a free body, which is what we want, and joint
+    friction is ignored, which does not enter M, b or g. Any other Drake warning still shows."""
+
+    EXPECTED = ("specified as type floating", "non-zero value for the 'friction' attribute")
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not any(text in record.getMessage() for text in self.EXPECTED)
+
+
+_drake_logger = logging.getLogger("drake")
+if not any(isinstance(f, _KnownDrakeUrdfWarnings) for f in _drake_logger.filters):
+    _drake_logger.addFilter(_KnownDrakeUrdfWarnings())
+
+
 class DrakeEngine:
     """Drake MultibodyPlant (continuous) from the URDF; the floating joint becomes a free body."""
 
@@ -156,8 +173,7 @@ class DrakeEngine:
         plant = MultibodyPlant(time_step=0.0)
         # Gravity must be set before Finalize.
         plant.mutable_gravity_field().set_gravity_vector(np.asarray(gravity, dtype=float))
-        # Drake logs that URDF `floating` joints are unsupported and leaves the trunk a free body
-        # (QuaternionFloatingJoint), which is exactly what we want.
+        # The URDF `floating` joint is left as a free body (QuaternionFloatingJoint): what we want.
         Parser(plant).AddModels(str(urdf_path))
         plant.Finalize()
         self.plant = plant

@@ -43,9 +43,9 @@ def error(candidate, reference, tol: Tolerance) -> float:
 
 
 _RUST_WHY = (
-    "the issue asks for 1e-9 relative; the three engines agree to ~1e-14, so any larger gap is a "
-    "Rust modelling or convention error, while round-off of an f64 CRBA/RNEA on a 13-body tree is "
-    "~1e-14, five orders below the bound."
+    "the issue asks for 1e-9 relative, and nothing argues for looser: the three engines agree to ~1e-14 "
+    "and the Rust model was measured at <= 2e-14 from each of them, so any gap above 1e-9 is a Rust "
+    "modelling or convention error, not round-off."
 )
 
 # Rust `gaits dynamics` against each engine (converted to the project's convention).
@@ -76,9 +76,10 @@ RUST_VS_ENGINE: dict[str, Tolerance] = {
 # loading and the conventions.py transforms themselves: if it fails, Rust results are not judged.
 _ENGINE_VALUE = 1e-11
 _ENGINE_WHY = (
-    "the notes measured <= 1e-15 on 5 states; over 200 random states per robot, with velocities up to "
-    "10 rad/s, the worst observed was ~1e-13 (b via Drake and Pinocchio), so 1e-11 leaves a margin of ~100 "
-    "while a convention error (e.g. a missing Ṫv term, 0.33) is 10 orders larger."
+    "the notes measured <= 1e-15 on 5 states; over 200 random states per robot (velocities up to 10 rad/s) "
+    "the worst observed was 5.6e-14 (com_inertia via Drake, whose inertia about the world origin loses "
+    "~m r^2 / I * eps when shifted to the COM) and 1.7e-14 for b, so 1e-11 leaves a margin of ~200, while a "
+    "convention error (e.g. the missing Ṫv term, ~0.3) is 10 orders larger."
 )
 ENGINE_VS_ENGINE: dict[str, Tolerance] = {
     name: Tolerance(t.kind, _ENGINE_VALUE, t.floor, _ENGINE_WHY) for name, t in RUST_VS_ENGINE.items()

@@ -112,10 +112,11 @@ def test_rust_matches_engines(rust_run, quantity):
 # ------------------------------------------------------------------ self-tests: the checks can fail
 
 def _candidate_run(request, standin_run):
-    """The Rust run if the binary exists, else the stand-in: the self-tests need no binary."""
+    """The Rust run if it is available, else the stand-in: the self-tests need no binary (a missing
+    or failing binary is reported by the gaits tests themselves)."""
     try:
         return request.getfixturevalue("rust_run")
-    except pytest.skip.Exception:
+    except (pytest.skip.Exception, pytest.fail.Exception, RuntimeError, ValueError):
         return standin_run
 
 
@@ -123,7 +124,7 @@ def test_self_test_perturbed_mass_matrix_is_detected(request, standin_run):
     run = _candidate_run(request, standin_run)
     output = copy.deepcopy(run.output)
     worst = max(range(len(output["results"])), key=lambda k: np.max(np.abs(output["results"][k]["M"])))
-    output["results"][worst]["M"][6][9] += tolerances.SELF_TEST_M_PERTURBATION   # one off-diagonal entry
+    output["results"][worst]["M"][7][8] += tolerances.SELF_TEST_M_PERTURBATION   # FR thigh-calf coupling only
     perturbed = dynamics.output_results(output)
     for name in dynamics.ENGINE_NAMES:
         rows = dynamics.compare_quantities(run.robot, "perturbed", perturbed, name, run.engine_results[name],
@@ -135,16 +136,17 @@ def test_self_test_perturbed_mass_matrix_is_detected(request, standin_run):
 
 
 def test_self_test_missing_Tdot_correction_is_detected(request, standin_run):
-    """Dropping Pinocchio's Ṫv correction (in b and in the foot acceleration) must fail the check."""
+    """Dropping Pinocchio's Ṫv correction (in b and in the foot acceleration) must fail the
+    gaits-vs-Pinocchio check, and only for the velocity terms."""
     run = _candidate_run(request, standin_run)
     engine = run.engines["pinocchio"]
     uncorrected = [dynamics.engine_results(engine, s["q"], s["v"], correct_bias=False) for s in run.states]
-    rows = dynamics.compare_quantities(run.robot, "pinocchio-uncorrected", uncorrected, "mujoco",
-                                       run.engine_results["mujoco"], tolerances.ENGINE_VS_ENGINE)
+    rows = dynamics.compare_quantities(run.robot, "gaits", dynamics.output_results(run.output),
+                                       "pinocchio-uncorrected", uncorrected, tolerances.RUST_VS_ENGINE)
     by_quantity = {r.quantity: r for r in rows}
     assert by_quantity["b"].error > 1e-2, by_quantity["b"]
     assert by_quantity["foot_jdot_v"].error > 1e-2, by_quantity["foot_jdot_v"]
-    assert by_quantity["M"].passed and by_quantity["g"].passed   # only velocity terms are affected
+    assert all(r.passed for q, r in by_quantity.items() if q not in ("b", "foot_jdot_v")), _failures(rows)
 
 
 def test_self_test_wrong_joint_order_is_rejected(standin_run):

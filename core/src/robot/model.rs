@@ -160,6 +160,12 @@ impl RobotModel {
                         format!("missing joint '{jname}': expected the 4-leg tree trunk -> <LEG>_hip_joint -> <LEG>_thigh_joint -> <LEG>_calf_joint for LEG in FR, FL, RR, RL"),
                     )
                 })?;
+                if j.kind != JointType::Revolute {
+                    return Err(RobotError::structure(
+                        u.at(j.line),
+                        format!("joint '{jname}' has type {:?}: expected 'revolute'", j.kind),
+                    ));
+                }
                 if j.parent != parent_link {
                     return Err(RobotError::structure(
                         u.at(j.line),

@@ -1,0 +1,75 @@
+//! After initialisation the hot paths allocate nothing: counted with a wrapping global allocator.
+
+use animal_gaits::robot::dynamics::DynamicsWorkspace;
+use animal_gaits::robot::kinematics::{ConfigVector, VelocityVector};
+use animal_gaits::{Command, Controller, RobotModel, Sensors, StandSettings};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct CountingAllocator;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn robots_dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
+}
+
+/// Allocations made by `f` (the test harness runs tests on several threads, so the counted
+/// section is kept inside one test that does all the measuring).
+fn allocations_during(mut f: impl FnMut()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    f();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn hot_paths_do_not_allocate() {
+    let model = RobotModel::from_urdf_file(&robots_dir().join("aliengo.urdf")).unwrap();
+    let mut ws = DynamicsWorkspace::new();
+    let mut q = ConfigVector::zeros();
+    q[3] = 1.0;
+    q[2] = 0.4;
+    let v = VelocityVector::from_fn(|i, _| 0.1 * i as f64);
+    let n = allocations_during(|| {
+        for _ in 0..100 {
+            ws.update_all(&model, &q, &v);
+        }
+    });
+    assert_eq!(n, 0, "DynamicsWorkspace::update_all allocated {n} times");
+
+    let mut controller =
+        Controller::load(&robots_dir(), "aliengo", StandSettings::default()).unwrap();
+    let mut sensors = Sensors {
+        base_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
+        ..Default::default()
+    };
+    sensors.base_position_world[2] = 0.3;
+    sensors.q = controller.config().stand.crouch_joint_angles;
+    let command = Command::default();
+    controller.step(0.0, &sensors, &command).unwrap();
+    let n = allocations_during(|| {
+        for k in 1..200 {
+            controller
+                .step(k as f64 / 480.0, &sensors, &command)
+                .unwrap();
+        }
+    });
+    assert_eq!(n, 0, "Controller::step allocated {n} times");
+}
