@@ -16,6 +16,7 @@ pub use robot::config::RobotConfig;
 pub use robot::dynamics::{DynamicsWorkspace, NQ, NV};
 pub use robot::model::RobotModel;
 pub mod controller;
+pub mod gait;
 pub mod params;
 
 pub use controller::{Command, Controller, ControllerError, Sensors, StandSettings};

@@ -1,43 +1,10 @@
-//! `gaits`: the Animal Gaits command-line tool.
+//! `gaits dynamics`: rigid-body quantities for a batch of states (schema: verification/README.md).
 
 use animal_gaits::robot::dynamics::{composite_body, DynamicsWorkspace};
 use animal_gaits::robot::kinematics::{ConfigVector, VelocityVector, NQ, NV};
 use animal_gaits::RobotModel;
-use clap::{Parser, Subcommand};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
-
-#[derive(Parser)]
-#[command(name = "gaits", version, about = "Animal Gaits: quadruped controller tools", long_about = None)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Evaluate the rigid-body dynamics (M, b, g, feet, COM) for a batch of states.
-    ///
-    /// Input JSON: {"states": [{"q": [19], "v": [18]}, ...]} with q = [p_world, quat w x y z,
-    /// 12 joints FR FL RR RL x hip thigh calf] and v = [v_world (linear, world frame), w_body
-    /// (angular, trunk frame), 12 joint rates]. The output schema is documented in
-    /// verification/README.md ("animal_gaits.dynamics.v1").
-    Dynamics {
-        /// Robot name (a1, aliengo, laikago; looked up as <robots-dir>/<name>.urdf) or a path to a .urdf file.
-        #[arg(long)]
-        robot: String,
-        /// JSON file with the states to evaluate.
-        #[arg(long)]
-        states: PathBuf,
-        /// Where to write the results (JSON).
-        #[arg(long)]
-        out: PathBuf,
-        /// Folder holding the robot files.
-        #[arg(long, default_value = "robots")]
-        robots_dir: PathBuf,
-    },
-}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -97,7 +64,7 @@ fn m3(m: &nalgebra::Matrix3<f64>) -> [[f64; 3]; 3] {
     std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
 }
 
-fn run_dynamics(robot: &str, states: &Path, out: &Path, robots_dir: &Path) -> Result<(), String> {
+pub fn run(robot: &str, states: &Path, out: &Path, robots_dir: &Path) -> Result<(), String> {
     let urdf = resolve_urdf(robot, robots_dir);
     if !urdf.is_file() {
         return Err(format!(
@@ -189,23 +156,4 @@ fn run_dynamics(robot: &str, states: &Path, out: &Path, robots_dir: &Path) -> Re
         out.display()
     );
     Ok(())
-}
-
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match &cli.command {
-        Command::Dynamics {
-            robot,
-            states,
-            out,
-            robots_dir,
-        } => run_dynamics(robot, states, out, robots_dir),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::FAILURE
-        }
-    }
 }

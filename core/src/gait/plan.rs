@@ -1,0 +1,178 @@
+//! The gait plan: a per-foot contact schedule, a base speed profile and a base height profile,
+//! sampled at 60 Hz over the horizon; and the trait that every gait source implements.
+
+use crate::controller::Command;
+use crate::robot::NUM_LEGS;
+
+/// Frame rate of gait plans (the motion-capture rate).
+pub const PLAN_RATE_HZ: f64 = 60.0;
+/// Frames a plan can hold: 2 s, enough for the 1 s planning horizon planned 0.5 s ahead plus
+/// the part of the previous plan still running.
+pub const PLAN_CAPACITY: usize = 120;
+
+/// One frame of a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlanFrame {
+    /// Stance (true) or swing (false), legs FR, FL, RR, RL.
+    pub contact: [bool; NUM_LEGS],
+    /// Base forward and sideways speed (m/s) and yaw rate (rad/s), base (heading) frame.
+    pub speed: [f64; 3],
+    /// Base (trunk-origin) height above the ground (m).
+    pub base_height: f64,
+}
+
+/// Frames at fixed spacing `1 / PLAN_RATE_HZ` from `start_time`. Fixed capacity, no allocation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitPlan {
+    /// Time of frame 0 (s).
+    pub start_time: f64,
+    frames: [PlanFrame; PLAN_CAPACITY],
+    len: usize,
+}
+
+impl Default for GaitPlan {
+    fn default() -> Self {
+        GaitPlan {
+            start_time: 0.0,
+            frames: [PlanFrame::default(); PLAN_CAPACITY],
+            len: 0,
+        }
+    }
+}
+
+/// When one foot's current or next swing happens.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwingWindow {
+    /// Lift-off time (s); in the past if the foot is swinging now.
+    pub lift_off: f64,
+    /// Touch-down time (s); the plan's end if the swing runs past it.
+    pub touch_down: f64,
+}
+
+impl GaitPlan {
+    pub const DT: f64 = 1.0 / PLAN_RATE_HZ;
+
+    pub fn clear(&mut self, start_time: f64) {
+        self.start_time = start_time;
+        self.len = 0;
+    }
+    /// Append a frame; returns false (and drops it) when the plan is full.
+    pub fn push(&mut self, frame: PlanFrame) -> bool {
+        if self.len == PLAN_CAPACITY {
+            return false;
+        }
+        self.frames[self.len] = frame;
+        self.len += 1;
+        true
+    }
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    pub fn frames(&self) -> &[PlanFrame] {
+        &self.frames[..self.len]
+    }
+    pub fn end_time(&self) -> f64 {
+        self.start_time + self.len as f64 * Self::DT
+    }
+    /// Index of the frame in force at time t (clamped to the plan).
+    pub fn index_at(&self, t: f64) -> usize {
+        let i = ((t - self.start_time) * PLAN_RATE_HZ).floor();
+        if i <= 0.0 || self.len == 0 {
+            0
+        } else {
+            (i as usize).min(self.len - 1)
+        }
+    }
+    /// The frame in force at time t (zero-order hold; the last frame beyond the horizon).
+    pub fn at(&self, t: f64) -> PlanFrame {
+        if self.len == 0 {
+            return PlanFrame::default();
+        }
+        self.frames[self.index_at(t)]
+    }
+    /// Drop the frames before time t (so the plan starts at the frame in force at t).
+    pub fn drop_before(&mut self, t: f64) {
+        let k = self.index_at(t);
+        if k > 0 {
+            self.frames.copy_within(k..self.len, 0);
+            self.len -= k;
+            self.start_time += k as f64 * Self::DT;
+        }
+    }
+    /// The swing of `leg` that is under way at t, or else the next one, if the plan has one.
+    pub fn swing_window(&self, leg: usize, t: f64) -> Option<SwingWindow> {
+        let i0 = self.index_at(t);
+        let frames = self.frames();
+        let time = |i: usize| self.start_time + i as f64 * Self::DT;
+        let lift = if !frames.get(i0)?.contact[leg] {
+            // Swinging now: walk back to the lift-off.
+            let mut i = i0;
+            while i > 0 && !frames[i - 1].contact[leg] {
+                i -= 1;
+            }
+            i
+        } else {
+            (i0..frames.len()).find(|&i| !frames[i].contact[leg])?
+        };
+        let touch = (lift..frames.len())
+            .find(|&i| frames[i].contact[leg])
+            .unwrap_or(frames.len());
+        Some(SwingWindow {
+            lift_off: time(lift),
+            touch_down: time(touch),
+        })
+    }
+}
+
+/// A source of gait plans. It is told the time and the command at every control tick and may
+/// replan when it chooses (the motion-matching source every 0.5 s); `plan()` must always cover
+/// at least from the last `update` time to 0.7 s beyond it (the reference horizon).
+pub trait GaitSource {
+    fn update(&mut self, t: f64, command: &Command);
+    fn plan(&self) -> &GaitPlan;
+    /// Back to the state after construction.
+    fn reset(&mut self);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan_with(contacts: &[bool]) -> GaitPlan {
+        let mut p = GaitPlan::default();
+        p.clear(1.0);
+        for &c in contacts {
+            p.push(PlanFrame {
+                contact: [c, true, true, true],
+                ..Default::default()
+            });
+        }
+        p
+    }
+
+    #[test]
+    fn swing_window_finds_current_and_next_swing() {
+        let p = plan_with(&[true, true, false, false, false, true, true]);
+        let dt = GaitPlan::DT;
+        let w = p.swing_window(0, 1.0).unwrap();
+        assert!(
+            (w.lift_off - (1.0 + 2.0 * dt)).abs() < 1e-12
+                && (w.touch_down - (1.0 + 5.0 * dt)).abs() < 1e-12
+        );
+        let w_now = p.swing_window(0, 1.0 + 3.5 * dt).unwrap();
+        assert_eq!(w, w_now);
+        assert!(p.swing_window(1, 1.0).is_none());
+    }
+
+    #[test]
+    fn drop_before_keeps_later_frames() {
+        let mut p = plan_with(&[true, false, true, false]);
+        p.drop_before(1.0 + 2.0 * GaitPlan::DT + 1e-9);
+        assert_eq!(p.len(), 2);
+        assert!(p.frames()[0].contact[0]);
+        assert!((p.start_time - (1.0 + 2.0 * GaitPlan::DT)).abs() < 1e-12);
+    }
+}
