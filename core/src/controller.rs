@@ -5,6 +5,8 @@
 //! ends) path from the pose measured at the first step, plus gravity compensation from the Rust
 //! dynamics with the weight shared by the four stance feet.
 
+use crate::gait::trot::TrotGait;
+use crate::locomotion::{Diagnostics, Gait, JointOutput, Locomotion};
 use crate::params::{self, RealParam};
 use crate::robot::config::{RobotConfig, RobotFiles};
 use crate::robot::dynamics::DynamicsWorkspace;
@@ -58,6 +60,47 @@ impl Default for StandSettings {
     }
 }
 
+/// Which gait source drives the controller after the rise (FMU parameter `gait`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GaitChoice {
+    /// Rise and hold the standing pose; no locomotion.
+    Stand,
+    /// The fixed-period trot of `gait/trot.rs`.
+    Trot,
+}
+
+impl GaitChoice {
+    pub const NAMES: [&'static str; 2] = ["stand", "trot"];
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "stand" => Some(GaitChoice::Stand),
+            "trot" => Some(GaitChoice::Trot),
+            _ => None,
+        }
+    }
+}
+
+/// Everything configurable about the controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerSettings {
+    pub stand: StandSettings,
+    pub gait: GaitChoice,
+    pub joint_output: JointOutput,
+    /// Write every MPC and WBC QP to this folder (diagnostic; allocates while writing).
+    pub qp_dump_dir: Option<std::path::PathBuf>,
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        ControllerSettings {
+            stand: StandSettings::default(),
+            gait: GaitChoice::Stand,
+            joint_output: JointOutput::Held,
+            qp_dump_dir: None,
+        }
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum ControllerError {
     #[error(transparent)]
@@ -75,15 +118,20 @@ pub enum ControllerError {
         value: f64,
         reason: String,
     },
+    #[error("cannot write QP dumps: {0}")]
+    Dump(#[from] std::io::Error),
     #[error("time {t} is not after the previous step's time {previous}")]
     TimeWentBack { t: f64, previous: f64 },
 }
 
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Controller {
     model: RobotModel,
     config: RobotConfig,
     settings: StandSettings,
+    full_settings: ControllerSettings,
+    locomotion: Option<Locomotion>,
+    locomotion_started: bool,
     workspace: DynamicsWorkspace,
     /// Time and joint angles at the first step: the start of the rise.
     start: Option<(f64, [f64; NUM_JOINTS])>,
@@ -131,18 +179,63 @@ impl Controller {
         config: RobotConfig,
         settings: StandSettings,
     ) -> Result<Self, ControllerError> {
+        Self::with_settings(
+            model,
+            config,
+            ControllerSettings {
+                stand: settings,
+                ..Default::default()
+            },
+        )
+    }
+
+    pub fn with_settings(
+        model: RobotModel,
+        config: RobotConfig,
+        full: ControllerSettings,
+    ) -> Result<Self, ControllerError> {
+        let settings = full.stand;
         check_setting(&params::STAND_KP, settings.kp)?;
         check_setting(&params::STAND_KD, settings.kd)?;
         check_setting(&params::STAND_RISE_TIME, settings.rise_time)?;
+        let mut workspace = DynamicsWorkspace::new();
+        let locomotion = Self::build_locomotion(&model, &config, &full, &mut workspace)?;
         Ok(Controller {
             model,
             config,
             settings,
-            workspace: DynamicsWorkspace::new(),
+            full_settings: full,
+            locomotion,
+            locomotion_started: false,
+            workspace,
             start: None,
             last_time: None,
             tau: [0.0; NUM_JOINTS],
         })
+    }
+
+    fn build_locomotion(
+        model: &RobotModel,
+        config: &RobotConfig,
+        full: &ControllerSettings,
+        ws: &mut DynamicsWorkspace,
+    ) -> Result<Option<Locomotion>, ControllerError> {
+        let gait = match full.gait {
+            GaitChoice::Stand => return Ok(None),
+            GaitChoice::Trot => Gait::Trot(TrotGait::new(
+                params::TROT_PERIOD,
+                params::TROT_DUTY_FACTOR,
+                config.stand.base_height,
+            )),
+        };
+        Ok(Some(Locomotion::new(
+            model,
+            config,
+            gait,
+            full.joint_output,
+            full.qp_dump_dir.as_deref(),
+            ws,
+        )?))
     }
 
     /// Load `<robots_dir>/<name>.toml` and its URDF.
@@ -151,10 +244,38 @@ impl Controller {
         name: &str,
         settings: StandSettings,
     ) -> Result<Self, ControllerError> {
+        Self::load_with_settings(
+            robots_dir,
+            name,
+            ControllerSettings {
+                stand: settings,
+                ..Default::default()
+            },
+        )
+    }
+
+    /// Load with the full settings (gait source, joint output, QP dumps).
+    pub fn load_with_settings(
+        robots_dir: &Path,
+        name: &str,
+        settings: ControllerSettings,
+    ) -> Result<Self, ControllerError> {
         let files = RobotFiles::in_dir(robots_dir, name)?;
         let config = RobotConfig::from_file(&files.config)?;
         let model = RobotModel::from_urdf_file(&files.urdf)?;
-        Self::new(model, config, settings)
+        Self::with_settings(model, config, settings)
+    }
+
+    /// Diagnostics of the locomotion pipeline (all zero while standing).
+    pub fn diagnostics(&self) -> Diagnostics {
+        self.locomotion
+            .as_ref()
+            .map(|l| l.diagnostics)
+            .unwrap_or_default()
+    }
+
+    pub fn controller_settings(&self) -> &ControllerSettings {
+        &self.full_settings
     }
 
     pub fn model(&self) -> &RobotModel {
@@ -176,6 +297,16 @@ impl Controller {
         self.start = None;
         self.last_time = None;
         self.tau = [0.0; NUM_JOINTS];
+        self.locomotion_started = false;
+        // Fresh solvers, so a run after a reset repeats the first bit for bit.
+        if let Ok(l) = Self::build_locomotion(
+            &self.model,
+            &self.config,
+            &self.full_settings,
+            &mut self.workspace,
+        ) {
+            self.locomotion = l;
+        }
     }
 
     /// Reject non-finite or out-of-range inputs, naming the offending one.
@@ -270,6 +401,7 @@ impl Controller {
         self.workspace.compute_feet(&self.model);
         let tau_gravity = stance_gravity_compensation(&self.workspace);
 
+        let mut stand_tau = [0.0; NUM_JOINTS];
         let ds = if self.settings.rise_time > 0.0 {
             quintic_rate(((t - t0) / self.settings.rise_time).clamp(0.0, 1.0))
                 / self.settings.rise_time
@@ -283,7 +415,17 @@ impl Controller {
             let tau = self.settings.kp * (q_des - sensors.q[j])
                 + self.settings.kd * (qd_des - sensors.qd[j])
                 + tau_gravity[j];
-            self.tau[j] = tau.clamp(-effort, effort);
+            stand_tau[j] = tau.clamp(-effort, effort);
+        }
+        self.tau = stand_tau;
+        if let Some(loco) = self.locomotion.as_mut() {
+            if t - t0 >= self.settings.rise_time + params::LOCOMOTION_START_DELAY {
+                if !self.locomotion_started {
+                    loco.reset(stand_tau);
+                    self.locomotion_started = true;
+                }
+                self.tau = *loco.step(&self.model, &mut self.workspace, t, sensors, command);
+            }
         }
         Ok(&self.tau)
     }
@@ -326,4 +468,15 @@ pub fn stance_gravity_compensation(ws: &DynamicsWorkspace) -> [f64; NUM_JOINTS] 
         *t += ws.gravity[6 + j];
     }
     tau
+}
+
+impl std::fmt::Debug for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Controller")
+            .field("robot", &self.model.name)
+            .field("settings", &self.full_settings)
+            .field("locomotion_started", &self.locomotion_started)
+            .field("tau", &self.tau)
+            .finish()
+    }
 }

@@ -10,13 +10,24 @@
 //! - Legs FR, FL, RR, RL; joints hip, thigh, calf within each leg.
 //! - SI units throughout.
 
+// Index loops mirror the maths (rows, joints, legs) and are kept on purpose.
+#![allow(clippy::needless_range_loop)]
+
 pub mod robot;
+pub mod wbc;
 
 pub use robot::config::RobotConfig;
 pub use robot::dynamics::{DynamicsWorkspace, NQ, NV};
 pub use robot::model::RobotModel;
 pub mod controller;
 pub mod gait;
+pub mod locomotion;
+pub mod mocap;
+pub mod mpc;
 pub mod params;
+pub mod qp;
+pub mod reference;
 
-pub use controller::{Command, Controller, ControllerError, Sensors, StandSettings};
+pub use controller::{
+    Command, Controller, ControllerError, ControllerSettings, GaitChoice, Sensors, StandSettings,
+};

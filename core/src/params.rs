@@ -88,3 +88,57 @@ pub const JOINT_LIMIT_TOLERANCE: f64 = 0.2;
 
 /// How far the measured base quaternion's norm may be from 1 before it is rejected.
 pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-3;
+
+// ---------------------------------------------------------------------------------------------
+// Locomotion: the paper's Table I values and our controller tuning, each written once.
+// ---------------------------------------------------------------------------------------------
+
+/// Plant and FMU communication rate (Hz), Table I.
+pub const PLANT_RATE_HZ: f64 = 480.0;
+/// Whole-body controller rate (Hz), Table I.
+pub const WBC_RATE_HZ: f64 = 120.0;
+/// MPC rate (Hz), Table I.
+pub const MPC_RATE_HZ: f64 = 30.0;
+/// MPC horizon: steps of 1 / MPC_RATE_HZ, Table I (0.7 s).
+pub const MPC_HORIZON_STEPS: usize = 21;
+/// Reference (base, footholds, swing) horizon (s), Table I: equal to the MPC horizon.
+pub const REFERENCE_HORIZON: f64 = MPC_HORIZON_STEPS as f64 / MPC_RATE_HZ;
+/// Roll and pitch bound of the MPC (rad), Table I: ±30°.
+pub const MPC_ROLL_PITCH_LIMIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
+/// Raibert feedback gain factor: k_raibert = RAIBERT_FEEDBACK_FACTOR · sqrt(h/g), paper eq. (1).
+pub const RAIBERT_FEEDBACK_FACTOR: f64 = 1.0;
+/// Centrifugal term factor: k_centrifugal = RAIBERT_CENTRIFUGAL_FACTOR · sqrt(h/g), paper eq. (1).
+pub const RAIBERT_CENTRIFUGAL_FACTOR: f64 = 0.5;
+/// Trot gait (the fixed-period source of the locomotion issue): period (s) and duty factor.
+pub const TROT_PERIOD: f64 = 0.5;
+pub const TROT_DUTY_FACTOR: f64 = 0.5;
+/// Time after the rise before locomotion starts (s): the stand settles first.
+pub const LOCOMOTION_START_DELAY: f64 = 0.5;
+
+/// MPC state weights Q (diagonal; ½‖x − x_ref‖²_Q per step) for
+/// [roll, pitch, yaw, x, y, z, ωx, ωy, ωz, vx, vy, vz] (world frame). Our tuning, on the pattern of
+/// MIT's Cheetah weights (orientation and height stiff, planar position soft).
+pub const MPC_STATE_WEIGHTS: [f64; 12] = [
+    20.0, 20.0, 5.0, 1.0, 1.0, 50.0, 0.5, 0.5, 0.5, 2.0, 2.0, 1.0,
+];
+/// MPC force weight R (diagonal; ½‖f‖²_R per step and foot), N⁻².
+pub const MPC_FORCE_WEIGHT: f64 = 1e-5;
+
+/// Whole-body task gains (implicit PD, eq. 5): base position, base orientation, swing feet.
+pub const WBC_BASE_POSITION_KP: [f64; 3] = [50.0, 50.0, 100.0];
+pub const WBC_BASE_POSITION_KD: [f64; 3] = [10.0, 10.0, 20.0];
+pub const WBC_BASE_ORIENTATION_KP: [f64; 3] = [150.0, 150.0, 100.0];
+pub const WBC_BASE_ORIENTATION_KD: [f64; 3] = [20.0, 20.0, 15.0];
+pub const WBC_SWING_KP: f64 = 600.0;
+pub const WBC_SWING_KD: f64 = 40.0;
+/// Whole-body task weights, each the factor of ½‖A x − b‖² (applied once, never squared).
+pub const WBC_WEIGHT_BASE: f64 = 1.0;
+pub const WBC_WEIGHT_SWING: f64 = 10.0;
+pub const WBC_WEIGHT_STANCE: f64 = 100.0;
+/// Force tracking weight, N⁻²·(m/s²)²: forces of tens of newtons count like accelerations of a few m/s².
+pub const WBC_WEIGHT_FORCE: f64 = 1e-3;
+/// Generalized-acceleration regularization.
+pub const WBC_WEIGHT_REGULARIZATION: f64 = 1e-4;
+/// Joint PD around the WBC's integrated accelerations at the 480 Hz output (joint_output = pd).
+pub const JOINT_OUTPUT_KP: f64 = 20.0;
+pub const JOINT_OUTPUT_KD: f64 = 1.0;

@@ -2,3 +2,4 @@
 //! `plan.rs` holds the interface; each source lives in its own file.
 
 pub mod plan;
+pub mod trot;

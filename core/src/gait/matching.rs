@@ -1,0 +1,284 @@
+//! The motion-matching search: the nearest database feature to a query, by brute force or with
+//! Holden-style bounding boxes. Both return the same match (same costs, same tie-breaking).
+//!
+//! The index holds the normalized, weighted features of the candidate frames (those with enough
+//! future in their range), padded from 43 to [`PADDED_DIM`] dimensions (zeros) so the cost is
+//! summed in 8 fixed lanes that the compiler vectorizes. The cost is the squared Euclidean
+//! distance in f32, always summed in the same order, so:
+//! - **brute force** scans every row and keeps the first strictly smaller cost;
+//! - **bounding boxes** (per-dimension min/max over blocks of [`SMALL_BLOCK`] and [`LARGE_BLOCK`]
+//!   consecutive rows) skip a block when the distance from the query to the box is already
+//!   ≥ the best cost, and stop summing a row once its partial sum is ≥ the best. Both bounds are
+//!   exact in floating point (the clamped difference is never larger than the true one, and
+//!   sums of non-negative terms only grow), so nothing that brute force would pick is skipped.
+//!
+//! Both start from the cost of the frame the character would play if it kept going (the
+//! "current" candidate) and skip the rows within `ignore_surrounding` frames of it, as Holden
+//! does, so a transition happens only when another part of the database is strictly better.
+
+use crate::mocap::features::{FeatureScaling, FEATURE_DIM};
+use crate::mocap::MotionDatabase;
+
+/// Feature dimensions after zero padding (6 lanes of 8).
+pub const PADDED_DIM: usize = 48;
+const LANES: usize = 8;
+/// Rows per small bounding box.
+pub const SMALL_BLOCK: usize = 16;
+/// Rows per large bounding box (a multiple of the small block).
+pub const LARGE_BLOCK: usize = 64;
+
+pub type Row = [f32; PADDED_DIM];
+
+/// Which search to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SearchMethod {
+    BruteForce,
+    BoundingBoxes,
+}
+
+/// The search result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Match {
+    /// Row of the index.
+    pub row: usize,
+    /// Database frame of that row.
+    pub frame: usize,
+    pub cost: f32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Bounds {
+    min: Row,
+    max: Row,
+}
+
+/// The searchable, normalized matching database.
+#[derive(Debug, Clone)]
+pub struct SearchIndex {
+    rows: Vec<Row>,
+    row_frame: Vec<u32>,
+    /// Row of each database frame (`u32::MAX` = not a candidate).
+    frame_row: Vec<u32>,
+    /// Candidate rows of each database range: `start..end`.
+    range_rows: Vec<(u32, u32)>,
+    small: Vec<Bounds>,
+    large: Vec<Bounds>,
+    scaling: FeatureScaling,
+}
+
+#[inline(always)]
+fn reduce(a: &[f32; LANES]) -> f32 {
+    ((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]))
+}
+
+#[inline(always)]
+fn accumulate(acc: &mut [f32; LANES], q: &Row, x: &Row, chunk: usize) {
+    let o = chunk * LANES;
+    for l in 0..LANES {
+        let d = q[o + l] - x[o + l];
+        acc[l] += d * d;
+    }
+}
+
+/// Squared distance between a query and a row.
+#[inline]
+pub fn cost(q: &Row, x: &Row) -> f32 {
+    let mut acc = [0f32; LANES];
+    for c in 0..PADDED_DIM / LANES {
+        accumulate(&mut acc, q, x, c);
+    }
+    reduce(&acc)
+}
+
+/// The same sum as [`cost`], abandoned (None) as soon as a partial sum reaches `best`.
+#[inline]
+fn cost_below(q: &Row, x: &Row, best: f32) -> Option<f32> {
+    let mut acc = [0f32; LANES];
+    for c in 0..PADDED_DIM / LANES {
+        accumulate(&mut acc, q, x, c);
+        if c % 2 == 1 && reduce(&acc) >= best {
+            return None;
+        }
+    }
+    Some(reduce(&acc))
+}
+
+/// Squared distance from the query to a box: a lower bound of the cost of every row inside.
+#[inline]
+fn box_distance(q: &Row, b: &Bounds) -> f32 {
+    let mut acc = [0f32; LANES];
+    for c in 0..PADDED_DIM / LANES {
+        let o = c * LANES;
+        for l in 0..LANES {
+            let i = o + l;
+            let d = q[i] - q[i].clamp(b.min[i], b.max[i]);
+            acc[l] += d * d;
+        }
+    }
+    reduce(&acc)
+}
+
+fn bounds_of(rows: &[Row]) -> Bounds {
+    let mut b = Bounds {
+        min: [f32::INFINITY; PADDED_DIM],
+        max: [f32::NEG_INFINITY; PADDED_DIM],
+    };
+    for r in rows {
+        for i in 0..PADDED_DIM {
+            b.min[i] = b.min[i].min(r[i]);
+            b.max[i] = b.max[i].max(r[i]);
+        }
+    }
+    b
+}
+
+impl SearchIndex {
+    /// Index the database rows whose frame has at least `min_future` frames after it inside its
+    /// range (the blended horizon and the next search must not run off the clip).
+    pub fn new(db: &MotionDatabase, scaling: FeatureScaling, min_future: usize) -> SearchIndex {
+        let mut rows = Vec::new();
+        let mut row_frame = Vec::new();
+        let mut frame_row = vec![u32::MAX; db.num_frames()];
+        let mut range_rows = vec![(0u32, 0u32); db.ranges.len()];
+        let mut raw = [0f64; FEATURE_DIM];
+        let mut current_range = usize::MAX;
+        for (f, &frame) in db.features.iter().zip(&db.feature_frames) {
+            let r = db.range_of(frame as usize);
+            let end = db.ranges[r].end as usize;
+            if frame as usize + min_future >= end {
+                continue;
+            }
+            if r != current_range {
+                current_range = r;
+                range_rows[r] = (rows.len() as u32, rows.len() as u32);
+            }
+            for i in 0..FEATURE_DIM {
+                raw[i] = f[i] as f64;
+            }
+            let mut row = [0f32; PADDED_DIM];
+            scaling.apply(&raw, &mut row[..FEATURE_DIM]);
+            frame_row[frame as usize] = rows.len() as u32;
+            rows.push(row);
+            row_frame.push(frame);
+            range_rows[r].1 = rows.len() as u32;
+        }
+        let small = rows.chunks(SMALL_BLOCK).map(bounds_of).collect();
+        let large = rows.chunks(LARGE_BLOCK).map(bounds_of).collect();
+        SearchIndex {
+            rows,
+            row_frame,
+            frame_row,
+            range_rows,
+            small,
+            large,
+            scaling,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+    pub fn scaling(&self) -> &FeatureScaling {
+        &self.scaling
+    }
+    pub fn row(&self, row: usize) -> &Row {
+        &self.rows[row]
+    }
+    pub fn frame_of_row(&self, row: usize) -> usize {
+        self.row_frame[row] as usize
+    }
+    /// The row of a database frame, if it is a candidate.
+    pub fn row_of_frame(&self, frame: usize) -> Option<usize> {
+        match self.frame_row.get(frame) {
+            Some(&r) if r != u32::MAX => Some(r as usize),
+            _ => None,
+        }
+    }
+
+    /// Normalize a raw query into a padded row.
+    pub fn normalize(&self, raw: &[f64; FEATURE_DIM], out: &mut Row) {
+        out.fill(0.0);
+        self.scaling.apply(raw, &mut out[..FEATURE_DIM]);
+    }
+
+    /// Rows excluded around `current` (a row): those within `ignore` frames of it in its range.
+    pub fn exclusion(&self, db: &MotionDatabase, current: usize, ignore: usize) -> (usize, usize) {
+        let r = db.range_of(self.frame_of_row(current));
+        let (s, e) = self.range_rows[r];
+        (
+            current.saturating_sub(ignore).max(s as usize),
+            (current + ignore).min(e as usize - 1),
+        )
+    }
+
+    /// The best row for `query`, starting from `current` (kept unless something is strictly
+    /// better) and skipping the rows in `exclude` (inclusive bounds).
+    pub fn search(
+        &self,
+        query: &Row,
+        current: Option<usize>,
+        exclude: Option<(usize, usize)>,
+        method: SearchMethod,
+    ) -> Match {
+        let (mut best, mut best_row) = match current {
+            Some(r) => (cost(query, &self.rows[r]), r),
+            None => (f32::INFINITY, usize::MAX),
+        };
+        let (lo, hi) = exclude.unwrap_or((usize::MAX, 0));
+        match method {
+            SearchMethod::BruteForce => {
+                for (r, x) in self.rows.iter().enumerate() {
+                    if r >= lo && r <= hi {
+                        continue;
+                    }
+                    let c = cost(query, x);
+                    if c < best {
+                        best = c;
+                        best_row = r;
+                    }
+                }
+            }
+            SearchMethod::BoundingBoxes => {
+                let per_large = LARGE_BLOCK / SMALL_BLOCK;
+                for (li, lb) in self.large.iter().enumerate() {
+                    if box_distance(query, lb) >= best {
+                        continue;
+                    }
+                    let s0 = li * per_large;
+                    let s1 = (s0 + per_large).min(self.small.len());
+                    for si in s0..s1 {
+                        if box_distance(query, &self.small[si]) >= best {
+                            continue;
+                        }
+                        let r0 = si * SMALL_BLOCK;
+                        let r1 = (r0 + SMALL_BLOCK).min(self.rows.len());
+                        for r in r0..r1 {
+                            if r >= lo && r <= hi {
+                                continue;
+                            }
+                            if let Some(c) = cost_below(query, &self.rows[r], best) {
+                                if c < best {
+                                    best = c;
+                                    best_row = r;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if best_row == usize::MAX {
+            // Only possible with an empty index and no current row; the constructor of the
+            // gait source rejects an empty index, so this is a programming error.
+            best_row = 0;
+        }
+        Match {
+            row: best_row,
+            frame: self.row_frame[best_row] as usize,
+            cost: best,
+        }
+    }
+}

@@ -1,0 +1,83 @@
+//! A fixed-period trot: diagonal pairs (FR + RL, then FL + RR) alternate with duty factor 0.5.
+//! The speed profile is the command held over the horizon; the height is the nominal one.
+
+use super::plan::{GaitPlan, GaitSource, PlanFrame, PLAN_RATE_HZ};
+use crate::controller::Command;
+
+#[derive(Debug, Clone)]
+pub struct TrotGait {
+    period: f64,
+    duty_factor: f64,
+    base_height: f64,
+    /// Time the gait started (phase 0).
+    start: Option<f64>,
+    plan: GaitPlan,
+}
+
+impl TrotGait {
+    pub fn new(period: f64, duty_factor: f64, base_height: f64) -> Self {
+        TrotGait {
+            period,
+            duty_factor,
+            base_height,
+            start: None,
+            plan: GaitPlan::default(),
+        }
+    }
+
+    /// Stance flags at time t. Phase offsets: FR and RL at 0, FL and RR at half a period.
+    pub fn contacts_at(&self, t: f64, start: f64) -> [bool; 4] {
+        let offsets = [0.0, 0.5, 0.5, 0.0];
+        let phase = ((t - start) / self.period).rem_euclid(1.0);
+        // Each foot swings during the first (1 - duty) of its own phase cycle.
+        offsets.map(|o| ((phase - o).rem_euclid(1.0)) >= 1.0 - self.duty_factor)
+    }
+}
+
+impl GaitSource for TrotGait {
+    fn update(&mut self, t: f64, command: &Command) {
+        let start = *self.start.get_or_insert(t);
+        // One second ahead, as the motion-matching planner gives.
+        self.plan.clear((t * PLAN_RATE_HZ).floor() / PLAN_RATE_HZ);
+        let t0 = self.plan.start_time;
+        for k in 0..(PLAN_RATE_HZ as usize) {
+            let tk = t0 + k as f64 * GaitPlan::DT;
+            self.plan.push(PlanFrame {
+                contact: self.contacts_at(tk.max(start), start),
+                speed: [command.vx, command.vy, command.wz],
+                base_height: self.base_height,
+            });
+        }
+    }
+    fn plan(&self) -> &GaitPlan {
+        &self.plan
+    }
+    fn reset(&mut self) {
+        self.start = None;
+        self.plan.clear(0.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn diagonal_pairs_alternate_with_half_duty() {
+        let g = TrotGait::new(0.5, 0.5, 0.4);
+        let n = 1000;
+        let mut stance = [0usize; 4];
+        for k in 0..n {
+            let c = g.contacts_at(k as f64 * 0.5 / n as f64, 0.0);
+            assert_eq!(c[0], c[3], "FR and RL move together");
+            assert_eq!(c[1], c[2], "FL and RR move together");
+            assert_ne!(c[0], c[1], "the pairs alternate");
+            for l in 0..4 {
+                stance[l] += c[l] as usize;
+            }
+        }
+        for s in stance {
+            assert!((s as f64 / n as f64 - 0.5).abs() < 0.01);
+        }
+    }
+}

@@ -1,0 +1,564 @@
+//! Locomotion: the multi-rate pipeline gait source -> references -> MPC -> WBC -> joint output.
+//!
+//! Rates are counted in 480 Hz ticks, never inferred from floating-point time: the WBC runs every
+//! 4 ticks (120 Hz) and the MPC every 16 (30 Hz); the gait source is updated every tick and
+//! replans when it chooses. After construction nothing here allocates (QP dumping aside).
+
+use crate::controller::{Command, Sensors};
+use crate::gait::plan::{GaitPlan, GaitSource};
+use crate::gait::trot::TrotGait;
+use crate::mpc::model::{roll_pitch_yaw, unwrap_angle, yaw_rotation, RigidBody};
+use crate::mpc::{Mpc, MpcInputs, HORIZON};
+use crate::params;
+use crate::qp::dump::QpDumper;
+use crate::qp::{QpStatus, SolveSummary};
+use crate::reference::base::{integrate_base_reference, BaseReferencePoint};
+use crate::reference::foothold::{raibert_foothold, FootholdInput};
+use crate::reference::swing::swing_point;
+use crate::robot::config::RobotConfig;
+use crate::robot::dynamics::{composite_body, DynamicsWorkspace};
+use crate::robot::kinematics::{ConfigVector, VelocityVector};
+use crate::robot::model::RobotModel;
+use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use crate::wbc::qp::WbcWeights;
+use crate::wbc::tasks::implicit_pd_acceleration3;
+use crate::wbc::{Wbc, WbcInputs};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// Ticks of the plant rate per WBC and per MPC update.
+pub const TICKS_PER_WBC: u64 = (params::PLANT_RATE_HZ / params::WBC_RATE_HZ) as u64;
+pub const TICKS_PER_MPC: u64 = (params::PLANT_RATE_HZ / params::MPC_RATE_HZ) as u64;
+
+/// How the 120 Hz WBC torque becomes the 480 Hz joint command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointOutput {
+    /// Hold the WBC torque until the next WBC solve.
+    Held,
+    /// The WBC torque plus a joint PD towards the WBC's accelerations integrated from the state
+    /// measured at the WBC tick.
+    IntegratedPd,
+}
+
+/// The selectable gait sources.
+#[derive(Debug, Clone)]
+pub enum Gait {
+    Trot(TrotGait),
+}
+
+impl Gait {
+    fn source(&mut self) -> &mut dyn GaitSource {
+        match self {
+            Gait::Trot(g) => g,
+        }
+    }
+    fn plan(&self) -> &GaitPlan {
+        match self {
+            Gait::Trot(g) => g.plan(),
+        }
+    }
+}
+
+/// Diagnostics of the locomotion pipeline (FMU outputs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Diagnostics {
+    pub contact: [bool; NUM_LEGS],
+    /// MPC forces in force now, world frame (N).
+    pub f_mpc: [f64; 12],
+    /// Base (trunk origin) reference position and velocity, world.
+    pub ref_position: [f64; 3],
+    pub ref_velocity: [f64; 3],
+    /// Planner speed (vx, vy, wz) in force now.
+    pub planned_speed: [f64; 3],
+    pub mpc: SolveSummary,
+    pub wbc: SolveSummary,
+    /// MPC and WBC failures that used the fallback.
+    pub fallbacks: u64,
+}
+
+/// Per-foot swing bookkeeping.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct FootState {
+    in_contact: bool,
+    lift_off_position: Vector3<f64>,
+    ground_height: f64,
+    foothold: Vector3<f64>,
+}
+
+pub struct Locomotion {
+    gait: Gait,
+    mpc: Mpc,
+    wbc: Wbc,
+    joint_output: JointOutput,
+    lift_height: f64,
+    nominal_height: f64,
+    /// Foot positions in the trunk frame at the standing pose (the "hip" of eq. 1, on the ground).
+    nominal_feet: [Vector3<f64>; NUM_LEGS],
+    torque_limit: [f64; NUM_JOINTS],
+    feet: [FootState; NUM_LEGS],
+    ticks: u64,
+    base_ref: [BaseReferencePoint; HORIZON + 1],
+    mpc_inputs: MpcInputs,
+    wbc_inputs: WbcInputs,
+    tau: [f64; NUM_JOINTS],
+    tau_out: [f64; NUM_JOINTS],
+    q_des: [f64; NUM_JOINTS],
+    qd_des: [f64; NUM_JOINTS],
+    qdd_des: [f64; NUM_JOINTS],
+    com_offset_body: Vector3<f64>,
+    pub diagnostics: Diagnostics,
+    dumper: Option<QpDumper>,
+    robot_name: String,
+    fallback_tau: [f64; NUM_JOINTS],
+}
+
+impl Clone for Locomotion {
+    fn clone(&self) -> Self {
+        Locomotion {
+            gait: self.gait.clone(),
+            mpc: self.mpc.clone(),
+            wbc: self.wbc.clone(),
+            dumper: self.dumper.clone(),
+            robot_name: self.robot_name.clone(),
+            mpc_inputs: self.mpc_inputs.clone(),
+            wbc_inputs: self.wbc_inputs.clone(),
+            ..*self
+        }
+    }
+}
+
+fn vec3(a: &[f64]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+/// log map of a rotation matrix as a rotation vector.
+fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    Rotation3::from_matrix_unchecked(*r).scaled_axis()
+}
+
+impl Locomotion {
+    pub fn new(
+        model: &RobotModel,
+        config: &RobotConfig,
+        gait: Gait,
+        joint_output: JointOutput,
+        dump_dir: Option<&std::path::Path>,
+        ws: &mut DynamicsWorkspace,
+    ) -> std::io::Result<Self> {
+        // Nominal feet from FK at the standing pose.
+        let mut q = ConfigVector::zeros();
+        q[3] = 1.0;
+        q.fixed_rows_mut::<12>(7)
+            .copy_from_slice(&config.stand.joint_angles);
+        ws.kinematics.update(model, &q, &VelocityVector::zeros());
+        ws.compute_feet(model);
+        let nominal_feet = ws.foot_position;
+        let body = composite_body(model, &ws.kinematics);
+        let mpc_inputs = MpcInputs {
+            dt: 1.0 / params::MPC_RATE_HZ,
+            x0: [0.0; 12],
+            x_ref: [[0.0; 12]; HORIZON],
+            contact: [[true; 4]; HORIZON],
+            foot_from_com: [nominal_feet.map(|p| [p.x, p.y, p.z]); HORIZON],
+            yaw: [0.0; HORIZON],
+            body: RigidBody {
+                mass: body.mass,
+                inertia_body: std::array::from_fn(|r| {
+                    std::array::from_fn(|c| body.inertia_body[(r, c)])
+                }),
+            },
+            gravity: [model.gravity.x, model.gravity.y, model.gravity.z],
+            state_weights: params::MPC_STATE_WEIGHTS,
+            force_weight: params::MPC_FORCE_WEIGHT,
+            friction_coefficient: config.contact.friction_coefficient,
+            force_min: config.contact.force_min,
+            force_max: config.contact.force_max,
+            roll_pitch_limit: params::MPC_ROLL_PITCH_LIMIT,
+        };
+        let torque_limit = std::array::from_fn(|j| model.limits[j].effort);
+        let wbc_inputs = WbcInputs {
+            q: [0.0; 19],
+            v: [0.0; 18],
+            contact: [true; 4],
+            base_linear_acceleration: [0.0; 3],
+            base_angular_acceleration: [0.0; 3],
+            foot_acceleration: [[0.0; 3]; 4],
+            force_reference: [0.0; 12],
+            friction_coefficient: config.contact.friction_coefficient,
+            force_min: config.contact.force_min,
+            force_max: config.contact.force_max,
+            torque_limit,
+            weights: WbcWeights::default(),
+        };
+        ws.update_all(model, &q, &VelocityVector::zeros());
+        let dumper = dump_dir.map(QpDumper::new).transpose()?;
+        Ok(Locomotion {
+            gait,
+            mpc: Mpc::new(&mpc_inputs),
+            wbc: Wbc::new(&wbc_inputs, ws),
+            joint_output,
+            lift_height: config.swing.lift_height,
+            nominal_height: config.stand.base_height,
+            nominal_feet,
+            torque_limit,
+            feet: [FootState::default(); NUM_LEGS],
+            ticks: 0,
+            base_ref: [BaseReferencePoint::default(); HORIZON + 1],
+            mpc_inputs,
+            wbc_inputs,
+            tau: [0.0; NUM_JOINTS],
+            tau_out: [0.0; NUM_JOINTS],
+            q_des: [0.0; NUM_JOINTS],
+            qd_des: [0.0; NUM_JOINTS],
+            qdd_des: [0.0; NUM_JOINTS],
+            com_offset_body: body.com_world - ws.kinematics.position[0],
+            diagnostics: Diagnostics::default(),
+            dumper,
+            robot_name: model.name.clone(),
+            fallback_tau: [0.0; NUM_JOINTS],
+        })
+    }
+
+    /// Start (or restart) locomotion from the current state.
+    pub fn reset(&mut self, fallback_tau: [f64; NUM_JOINTS]) {
+        self.gait.source().reset();
+        self.ticks = 0;
+        self.feet = [FootState::default(); NUM_LEGS];
+        self.fallback_tau = fallback_tau;
+        self.tau = fallback_tau;
+        self.mpc.plan.valid = false;
+        self.wbc.has_solution = false;
+        self.diagnostics = Diagnostics::default();
+    }
+
+    pub fn step(
+        &mut self,
+        model: &RobotModel,
+        ws: &mut DynamicsWorkspace,
+        t: f64,
+        sensors: &Sensors,
+        command: &Command,
+    ) -> &[f64; NUM_JOINTS] {
+        self.gait.source().update(t, command);
+        let wbc_tick = self.ticks.is_multiple_of(TICKS_PER_WBC);
+        let mpc_tick = self.ticks.is_multiple_of(TICKS_PER_MPC);
+        self.ticks += 1;
+        if wbc_tick {
+            let (q, v) = state_vectors(sensors);
+            ws.update_all(model, &q, &v);
+            self.update_feet(t, ws);
+            if mpc_tick {
+                self.solve_mpc(model, ws, t, sensors);
+            }
+            self.solve_wbc(ws, t, &q, &v);
+        }
+        let dt = 1.0 / params::PLANT_RATE_HZ;
+        for j in 0..NUM_JOINTS {
+            self.qd_des[j] += dt * self.qdd_des[j];
+            self.q_des[j] += dt * self.qd_des[j];
+        }
+        let mut out = self.tau;
+        if self.joint_output == JointOutput::IntegratedPd && self.wbc.has_solution {
+            for j in 0..NUM_JOINTS {
+                let pd = params::JOINT_OUTPUT_KP * (self.q_des[j] - sensors.q[j])
+                    + params::JOINT_OUTPUT_KD * (self.qd_des[j] - sensors.qd[j]);
+                out[j] = (out[j] + pd).clamp(-self.torque_limit[j], self.torque_limit[j]);
+            }
+        }
+        self.tau_out = out;
+        &self.tau_out
+    }
+
+    fn update_feet(&mut self, t: f64, ws: &DynamicsWorkspace) {
+        let frame = self.gait.plan().at(t);
+        for leg in 0..NUM_LEGS {
+            let f = &mut self.feet[leg];
+            let p = ws.foot_position[leg];
+            if frame.contact[leg] {
+                if !f.in_contact {
+                    f.in_contact = true;
+                }
+                f.ground_height = p.z;
+                f.lift_off_position = p;
+            } else if f.in_contact {
+                f.in_contact = false;
+                f.lift_off_position = p;
+            }
+        }
+    }
+
+    fn solve_mpc(&mut self, model: &RobotModel, ws: &DynamicsWorkspace, t: f64, sensors: &Sensors) {
+        let k = &ws.kinematics;
+        let r = k.rotation[0];
+        let rpy = roll_pitch_yaw(&r);
+        let body = composite_body(model, k);
+        self.com_offset_body = r.transpose() * (body.com_world - k.position[0]);
+        let omega_w = r * vec3(&sensors.base_angular_velocity_body);
+        let v_com =
+            vec3(&sensors.base_velocity_world) + omega_w.cross(&(body.com_world - k.position[0]));
+        let dt = 1.0 / params::MPC_RATE_HZ;
+        let plan = self.gait.plan();
+        integrate_base_reference(
+            plan,
+            t,
+            dt,
+            k.position[0].x,
+            k.position[0].y,
+            rpy.z,
+            &mut self.base_ref,
+        );
+        // Footholds of each foot's current or next swing.
+        let mut windows = [None; NUM_LEGS];
+        for (leg, window) in windows.iter_mut().enumerate() {
+            *window = plan.swing_window(leg, t);
+            let foothold = match *window {
+                Some(w) => self.foothold(plan, leg, w.touch_down, t, sensors),
+                None => ws.foot_position[leg],
+            };
+            self.feet[leg].foothold = foothold;
+        }
+        let inputs = &mut self.mpc_inputs;
+        inputs.x0 = [
+            rpy.x,
+            rpy.y,
+            rpy.z,
+            body.com_world.x,
+            body.com_world.y,
+            body.com_world.z,
+            omega_w.x,
+            omega_w.y,
+            omega_w.z,
+            v_com.x,
+            v_com.y,
+            v_com.z,
+        ];
+        inputs.body.mass = body.mass;
+        inputs.body.inertia_body =
+            std::array::from_fn(|a| std::array::from_fn(|b| body.inertia_body[(a, b)]));
+        let c_b = self.com_offset_body;
+        for step in 0..HORIZON {
+            let b = &self.base_ref[step + 1];
+            let rz = yaw_rotation(b.yaw);
+            let com = b.position + rz * c_b;
+            let yaw = unwrap_angle(b.yaw, rpy.z);
+            inputs.x_ref[step] = [
+                0.0,
+                0.0,
+                yaw,
+                com.x,
+                com.y,
+                com.z,
+                0.0,
+                0.0,
+                b.yaw_rate,
+                b.velocity.x,
+                b.velocity.y,
+                b.velocity.z,
+            ];
+            inputs.yaw[step] = unwrap_angle(self.base_ref[step].yaw, rpy.z);
+            inputs.contact[step] = plan.at(t + step as f64 * dt).contact;
+            let com_k = self.base_ref[step].position + yaw_rotation(self.base_ref[step].yaw) * c_b;
+            let tk = t + step as f64 * dt;
+            for leg in 0..NUM_LEGS {
+                let p = match windows[leg] {
+                    Some(w) if tk >= w.touch_down => self.feet[leg].foothold,
+                    _ => ws.foot_position[leg],
+                };
+                inputs.foot_from_com[step][leg] = [p.x - com_k.x, p.y - com_k.y, p.z - com_k.z];
+            }
+        }
+        let summary = self.mpc.solve(t, inputs);
+        if !summary.status.is_ok() {
+            self.diagnostics.fallbacks += 1;
+        }
+        self.diagnostics.mpc = summary;
+        if let Some(d) = self.dumper.as_mut() {
+            let _ = d.write("mpc", t, &self.robot_name, &self.mpc_inputs, self.mpc.qp());
+        }
+    }
+
+    fn foothold(
+        &self,
+        plan: &GaitPlan,
+        leg: usize,
+        touch_down: f64,
+        t: f64,
+        sensors: &Sensors,
+    ) -> Vector3<f64> {
+        let dt = 1.0 / params::MPC_RATE_HZ;
+        let idx = (((touch_down - t) / dt).round().max(0.0) as usize).min(HORIZON);
+        let b = &self.base_ref[idx];
+        let hip = b.position
+            + yaw_rotation(b.yaw)
+                * Vector3::new(self.nominal_feet[leg].x, self.nominal_feet[leg].y, 0.0);
+        // Stance after touch-down: until the plan's next lift-off, else the last swing's length.
+        let stance = match plan.swing_window(leg, touch_down + 1e-6) {
+            Some(w) if w.lift_off > touch_down => w.lift_off - touch_down,
+            _ => params::TROT_PERIOD * params::TROT_DUTY_FACTOR,
+        };
+        raibert_foothold(&FootholdInput {
+            hip_at_touchdown: hip,
+            stance_duration: stance,
+            velocity: vec3(&sensors.base_velocity_world),
+            velocity_ref: self.base_ref[0].velocity,
+            yaw_rate_ref: self.base_ref[0].yaw_rate,
+            height: self.nominal_height,
+            gravity: -self.mpc_inputs.gravity[2],
+            ground_height: self.feet[leg].ground_height,
+        })
+    }
+
+    fn solve_wbc(&mut self, ws: &DynamicsWorkspace, t: f64, q: &ConfigVector, v: &VelocityVector) {
+        let k = &ws.kinematics;
+        let dt = 1.0 / params::WBC_RATE_HZ;
+        let plan = self.gait.plan();
+        let frame = plan.at(t);
+        let contact = frame.contact;
+        // Base reference from the MPC plan (COM -> trunk origin), with feedforward from its forces.
+        let x = self.mpc.plan.state_at(t);
+        let f = if self.mpc.plan.valid {
+            self.mpc.plan.force_at(t)
+        } else {
+            [0.0; 12]
+        };
+        let r_ref = Rotation3::from_euler_angles(x[0], x[1], x[2]).into_inner();
+        let c_w = r_ref * self.com_offset_body;
+        let omega_ref = Vector3::new(x[6], x[7], x[8]);
+        let p_ref = Vector3::new(x[3], x[4], x[5]) - c_w;
+        let v_ref = Vector3::new(x[9], x[10], x[11]) - omega_ref.cross(&c_w);
+        let r = k.rotation[0];
+        let omega_w = k.angular_velocity_world[0];
+        let mass = self.mpc_inputs.body.mass;
+        let g = vec3(&self.mpc_inputs.gravity);
+        let mut total_force = Vector3::zeros();
+        for leg in 0..NUM_LEGS {
+            if contact[leg] {
+                total_force += vec3(&f[3 * leg..]);
+            }
+        }
+        let a_lin_ff = if self.mpc.plan.valid {
+            total_force / mass + g
+        } else {
+            Vector3::zeros()
+        };
+        let a_lin = implicit_pd_acceleration3(
+            &(p_ref - k.position[0]),
+            &(v_ref - k.base_linear_velocity_world),
+            &a_lin_ff,
+            &params::WBC_BASE_POSITION_KP,
+            &params::WBC_BASE_POSITION_KD,
+            dt,
+        );
+        let e_rot = rotation_log(&(r_ref * r.transpose()));
+        let a_ang_w = implicit_pd_acceleration3(
+            &e_rot,
+            &(omega_ref - omega_w),
+            &Vector3::zeros(),
+            &params::WBC_BASE_ORIENTATION_KP,
+            &params::WBC_BASE_ORIENTATION_KD,
+            dt,
+        );
+        let a_ang_b = r.transpose() * a_ang_w;
+        let inputs = &mut self.wbc_inputs;
+        inputs.q.copy_from_slice(q.as_slice());
+        inputs.v.copy_from_slice(v.as_slice());
+        inputs.contact = contact;
+        inputs.base_linear_acceleration = [a_lin.x, a_lin.y, a_lin.z];
+        inputs.base_angular_acceleration = [a_ang_b.x, a_ang_b.y, a_ang_b.z];
+        for leg in 0..NUM_LEGS {
+            let fs = &self.feet[leg];
+            if contact[leg] {
+                inputs.foot_acceleration[leg] = [0.0; 3];
+                for a in 0..3 {
+                    inputs.force_reference[3 * leg + a] = f[3 * leg + a];
+                }
+            } else {
+                let w = plan
+                    .swing_window(leg, t)
+                    .unwrap_or(crate::gait::plan::SwingWindow {
+                        lift_off: t,
+                        touch_down: t + 0.25,
+                    });
+                let sp = swing_point(
+                    &fs.lift_off_position,
+                    &fs.foothold,
+                    w.lift_off,
+                    w.touch_down,
+                    self.lift_height,
+                    t + dt,
+                );
+                let p = ws.foot_position[leg];
+                let vel = ws.foot_jacobian[leg] * v;
+                let a = implicit_pd3_scalar(
+                    &(sp.position - p),
+                    &(sp.velocity - vel),
+                    &sp.acceleration,
+                    params::WBC_SWING_KP,
+                    params::WBC_SWING_KD,
+                    dt,
+                );
+                inputs.foot_acceleration[leg] = [a.x, a.y, a.z];
+                for a in 0..3 {
+                    inputs.force_reference[3 * leg + a] = 0.0;
+                }
+            }
+        }
+        let summary = self.wbc.solve(inputs, ws);
+        if summary.status.is_ok() {
+            self.tau = self.wbc.torques;
+            for j in 0..NUM_JOINTS {
+                self.q_des[j] = q[7 + j];
+                self.qd_des[j] = v[6 + j];
+                self.qdd_des[j] = self.wbc.accelerations[6 + j];
+            }
+        } else {
+            self.diagnostics.fallbacks += 1;
+            // Reuse the last good WBC torques; before any, the standing torques.
+            self.tau = if self.wbc.has_solution {
+                self.wbc.torques
+            } else {
+                self.fallback_tau
+            };
+            self.qdd_des = [0.0; NUM_JOINTS];
+        }
+        self.diagnostics.wbc = summary;
+        self.diagnostics.contact = contact;
+        self.diagnostics.f_mpc = if self.mpc.plan.valid { f } else { [0.0; 12] };
+        self.diagnostics.ref_position = [p_ref.x, p_ref.y, p_ref.z];
+        self.diagnostics.ref_velocity = [v_ref.x, v_ref.y, v_ref.z];
+        self.diagnostics.planned_speed = frame.speed;
+        if let Some(d) = self.dumper.as_mut() {
+            let _ = d.write("wbc", t, &self.robot_name, &self.wbc_inputs, self.wbc.qp());
+        }
+    }
+
+    pub fn mpc_status(&self) -> QpStatus {
+        self.diagnostics.mpc.status
+    }
+}
+
+fn implicit_pd3_scalar(
+    e: &Vector3<f64>,
+    ed: &Vector3<f64>,
+    a_ref: &Vector3<f64>,
+    kp: f64,
+    kd: f64,
+    dt: f64,
+) -> Vector3<f64> {
+    implicit_pd_acceleration3(e, ed, a_ref, &[kp; 3], &[kd; 3], dt)
+}
+
+/// (q, v) in the project's convention from the sensors.
+pub fn state_vectors(s: &Sensors) -> (ConfigVector, VelocityVector) {
+    let mut q = ConfigVector::zeros();
+    let mut v = VelocityVector::zeros();
+    q.fixed_rows_mut::<3>(0)
+        .copy_from_slice(&s.base_position_world);
+    q.fixed_rows_mut::<4>(3).copy_from_slice(&s.base_quat_wxyz);
+    q.fixed_rows_mut::<12>(7).copy_from_slice(&s.q);
+    v.fixed_rows_mut::<3>(0)
+        .copy_from_slice(&s.base_velocity_world);
+    v.fixed_rows_mut::<3>(3)
+        .copy_from_slice(&s.base_angular_velocity_body);
+    v.fixed_rows_mut::<12>(6).copy_from_slice(&s.qd);
+    (q, v)
+}

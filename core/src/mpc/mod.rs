@@ -1,0 +1,12 @@
+//! Convex single-rigid-body MPC (paper §III-B, eq. 2): 30 Hz, 21 steps of 1/30 s.
+//!
+//! - `model.rs`: the linearized, discretized single-rigid-body dynamics.
+//! - `qp.rs`: the sparse QP (states and forces as variables) with a fixed sparsity pattern.
+//! - `solve.rs`: the persistent Clarabel solve, the plan it yields, and the fallback.
+
+pub mod model;
+pub mod qp;
+pub mod solve;
+
+pub use qp::{MpcInputs, HORIZON, NU, NX};
+pub use solve::{Mpc, MpcPlan};

@@ -1,0 +1,53 @@
+//! Single-rigid-body dynamics, linearized as in Di Carlo et al. (2018) and the paper's eq. (2):
+//! state x = [Θ (roll, pitch, yaw), p (COM, world), ω (world), v (COM velocity, world)],
+//! input u = the four feet's world-frame ground reaction forces.
+//!
+//!     Θ̇ = R_z(ψ)ᵀ ω          (small roll and pitch)
+//!     ṗ = v
+//!     ω̇ = I_W⁻¹ Σ r_i × f_i,  I_W = R_z(ψ) I_B R_z(ψ)ᵀ
+//!     v̇ = Σ f_i / m + g
+//!
+//! discretized by forward Euler over one MPC step: x⁺ = (I + A dt) x + B dt u + g dt.
+
+use nalgebra::{Matrix3, Vector3};
+
+/// Mass properties of the single rigid body.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RigidBody {
+    pub mass: f64,
+    /// Rotational inertia about the COM, body axes.
+    pub inertia_body: [[f64; 3]; 3],
+}
+
+/// The yaw rotation R_z(ψ).
+pub fn yaw_rotation(yaw: f64) -> Matrix3<f64> {
+    let (s, c) = yaw.sin_cos();
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// World-axes inertia inverse at a yaw: (R_z I_B R_zᵀ)⁻¹ = R_z I_B⁻¹ R_zᵀ.
+pub fn world_inertia_inverse(body: &RigidBody, yaw: f64) -> Matrix3<f64> {
+    let i_b = Matrix3::from_fn(|r, c| body.inertia_body[r][c]);
+    let inv = i_b.try_inverse().unwrap_or_else(Matrix3::identity);
+    let rz = yaw_rotation(yaw);
+    rz * inv * rz.transpose()
+}
+
+/// The angular-rate block of B for a foot at `r` (from the COM): I_W⁻¹ [r]×.
+pub fn angular_input_block(inertia_inverse_world: &Matrix3<f64>, r: &Vector3<f64>) -> Matrix3<f64> {
+    inertia_inverse_world * crate::robot::spatial::skew(r)
+}
+
+/// Roll, pitch, yaw (ZYX Euler: R = R_z(yaw) R_y(pitch) R_x(roll)) of a rotation.
+pub fn roll_pitch_yaw(r: &Matrix3<f64>) -> Vector3<f64> {
+    let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    Vector3::new(roll, pitch, yaw)
+}
+
+/// Unwrap `angle` to within π of `reference`.
+pub fn unwrap_angle(angle: f64, reference: f64) -> f64 {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    angle - two_pi * ((angle - reference) / two_pi).round()
+}

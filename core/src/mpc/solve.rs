@@ -1,0 +1,125 @@
+//! The persistent MPC solve, its plan, and the fallback on failure.
+
+use super::qp::{
+    assemble_a, assemble_p, fill_b, fill_q, force_index, state_index, MpcInputs, HORIZON, NU, NX,
+    N_EQUALITIES, N_INEQUALITIES, N_VARIABLES,
+};
+use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
+
+/// Time limit of one MPC solve (s): a third of the 33 ms MPC period.
+pub const MPC_TIME_LIMIT: f64 = 0.010;
+
+/// The MPC's output: predicted states x_0..x_N at `start_time + k·dt` and forces u_k held over
+/// [t_k, t_{k+1}).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcPlan {
+    pub start_time: f64,
+    pub dt: f64,
+    pub states: [[f64; NX]; HORIZON + 1],
+    pub forces: [[f64; NU]; HORIZON],
+    pub valid: bool,
+}
+
+impl Default for MpcPlan {
+    fn default() -> Self {
+        MpcPlan {
+            start_time: 0.0,
+            dt: 1.0,
+            states: [[0.0; NX]; HORIZON + 1],
+            forces: [[0.0; NU]; HORIZON],
+            valid: false,
+        }
+    }
+}
+
+impl MpcPlan {
+    /// The state linearly interpolated at t (clamped to the horizon), as the paper does.
+    pub fn state_at(&self, t: f64) -> [f64; NX] {
+        let s = ((t - self.start_time) / self.dt).clamp(0.0, HORIZON as f64);
+        let k = (s.floor() as usize).min(HORIZON - 1);
+        let a = s - k as f64;
+        std::array::from_fn(|i| (1.0 - a) * self.states[k][i] + a * self.states[k + 1][i])
+    }
+    /// The force held at t (the last one beyond the horizon).
+    pub fn force_at(&self, t: f64) -> [f64; NU] {
+        let k = (((t - self.start_time) / self.dt).floor().max(0.0) as usize).min(HORIZON - 1);
+        self.forces[k]
+    }
+}
+
+/// The MPC: QP data and solver built once, updated in place each solve.
+#[derive(Debug, Clone)]
+pub struct Mpc {
+    qp: QpSolver,
+    /// The plan in use: the last successful one (a failed solve keeps it, which shifts it in time).
+    pub plan: MpcPlan,
+    pub last: SolveSummary,
+    pub failures: u64,
+}
+
+impl Mpc {
+    pub fn new(inputs: &MpcInputs) -> Self {
+        let p = SparseMatrix::new(N_VARIABLES, N_VARIABLES, |s| assemble_p(inputs, s));
+        let a = SparseMatrix::new(N_EQUALITIES + N_INEQUALITIES, N_VARIABLES, |s| {
+            assemble_a(inputs, s)
+        });
+        Mpc {
+            qp: QpSolver::new(
+                p,
+                a,
+                N_EQUALITIES,
+                SolverSettings::with_time_limit(MPC_TIME_LIMIT),
+            ),
+            plan: MpcPlan::default(),
+            last: SolveSummary::default(),
+            failures: 0,
+        }
+    }
+
+    /// Formulate and solve at time t. On failure the previous plan stays in force.
+    pub fn solve(&mut self, t: f64, inputs: &MpcInputs) -> SolveSummary {
+        let any_stance = inputs.contact.iter().any(|c| c.iter().any(|&s| s));
+        let all_finite = inputs
+            .x0
+            .iter()
+            .chain(inputs.x_ref.iter().flatten())
+            .chain(inputs.foot_from_com.iter().flatten().flatten())
+            .all(|v| v.is_finite());
+        if !any_stance || !all_finite {
+            // No stance foot in the whole horizon: the body cannot be controlled, so a "solution"
+            // would be a ballistic flight; report it and keep the previous plan instead.
+            self.last = SolveSummary {
+                status: QpStatus::Rejected,
+                ..Default::default()
+            };
+            self.failures += 1;
+            return self.last;
+        }
+        self.qp.p.update(|s| assemble_p(inputs, s));
+        self.qp.a.update(|s| assemble_a(inputs, s));
+        fill_q(inputs, &mut self.qp.q);
+        fill_b(inputs, &mut self.qp.b);
+        self.last = self.qp.solve();
+        if self.last.status.is_ok() {
+            let x = &self.qp.x;
+            let plan = &mut self.plan;
+            plan.start_time = t;
+            plan.dt = inputs.dt;
+            plan.states[0] = inputs.x0;
+            for k in 1..=HORIZON {
+                plan.states[k].copy_from_slice(&x[state_index(k)..state_index(k) + NX]);
+            }
+            for k in 0..HORIZON {
+                plan.forces[k].copy_from_slice(&x[force_index(k, 0)..force_index(k, 0) + NU]);
+            }
+            plan.valid = true;
+        } else {
+            self.failures += 1;
+        }
+        self.last
+    }
+
+    pub fn qp(&self) -> &QpSolver {
+        &self.qp
+    }
+}

@@ -1,0 +1,205 @@
+//! The WBC QP in the standard form of [`crate::qp`].
+//!
+//! Variables x = [q̈ (18), f (12)], q̈ in the project's coordinates (v = [ṗ_W, ω_B, q̇]).
+//! Cost: the sum of the tasks (see `tasks.rs`):
+//! - base linear acceleration p̈_W = a_lin (weight WBC_WEIGHT_BASE),
+//! - base angular acceleration ω̇_B = a_ang (weight WBC_WEIGHT_BASE),
+//! - each stance foot J_i q̈ + J̇_i v = 0 (WBC_WEIGHT_STANCE),
+//! - each swing foot J_i q̈ + J̇_i v = a_i (WBC_WEIGHT_SWING),
+//! - forces f = f_mpc (WBC_WEIGHT_FORCE), and q̈ ≈ 0 (WBC_WEIGHT_REGULARIZATION).
+//!
+//! Rows, in order:
+//! 1. the floating-base rows of the equations of motion (6 equalities):
+//!    M_b q̈ − Σ J_i,bᵀ f_i = −h_b, h = b + g;
+//! 2. per foot (6 rows): ±f_x ≤ μ f_z, ±f_y ≤ μ f_z, f_z ≤ c·f_max, −f_z ≤ −c·f_min;
+//! 3. torque limits (24 rows): ±(M_j q̈ − J_jᵀ f) ≤ τ_max ∓ h_j.
+
+use super::tasks::{Cost, Task};
+use crate::params;
+use crate::qp::Sink;
+use crate::robot::dynamics::DynamicsWorkspace;
+use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use nalgebra::Vector3;
+
+pub const N_ACC: usize = 18;
+pub const N_FORCE: usize = 12;
+pub const N_WBC: usize = N_ACC + N_FORCE;
+pub const N_EQ: usize = 6;
+pub const N_INEQ: usize = 6 * NUM_LEGS + 2 * NUM_JOINTS;
+
+/// The raw inputs of one WBC QP (the dynamics come from the state q, v).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WbcInputs {
+    /// Generalized position (19) and velocity (18), project convention.
+    pub q: [f64; 19],
+    pub v: [f64; 18],
+    pub contact: [bool; NUM_LEGS],
+    /// Desired base linear acceleration (world, m/s²) and angular acceleration (body, rad/s²).
+    pub base_linear_acceleration: [f64; 3],
+    pub base_angular_acceleration: [f64; 3],
+    /// Desired world-frame foot accelerations (used for swing feet; stance feet ask for 0).
+    pub foot_acceleration: [[f64; 3]; NUM_LEGS],
+    /// MPC forces to track, world frame, legs FR, FL, RR, RL.
+    pub force_reference: [f64; N_FORCE],
+    pub friction_coefficient: f64,
+    pub force_min: f64,
+    pub force_max: f64,
+    pub torque_limit: [f64; NUM_JOINTS],
+    pub weights: WbcWeights,
+}
+
+/// Task weights (factors of ½‖A x − b‖²).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct WbcWeights {
+    pub base: f64,
+    pub stance: f64,
+    pub swing: f64,
+    pub force: f64,
+    pub regularization: f64,
+}
+
+impl Default for WbcWeights {
+    fn default() -> Self {
+        WbcWeights {
+            base: params::WBC_WEIGHT_BASE,
+            stance: params::WBC_WEIGHT_STANCE,
+            swing: params::WBC_WEIGHT_SWING,
+            force: params::WBC_WEIGHT_FORCE,
+            regularization: params::WBC_WEIGHT_REGULARIZATION,
+        }
+    }
+}
+
+/// Build the cost from the tasks.
+pub fn build_cost(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &mut Cost) {
+    cost.clear();
+    let w = &inputs.weights;
+    let mut base = Task::<6>::zeros(w.base);
+    for i in 0..6 {
+        base.a[(i, i)] = 1.0;
+    }
+    base.b
+        .fixed_rows_mut::<3>(0)
+        .copy_from(&Vector3::from(inputs.base_linear_acceleration));
+    base.b
+        .fixed_rows_mut::<3>(3)
+        .copy_from(&Vector3::from(inputs.base_angular_acceleration));
+    cost.add(&base);
+    for leg in 0..NUM_LEGS {
+        let stance = inputs.contact[leg];
+        let mut foot = Task::<3>::zeros(if stance { w.stance } else { w.swing });
+        foot.a
+            .fixed_view_mut::<3, N_ACC>(0, 0)
+            .copy_from(&dyn_.foot_jacobian[leg]);
+        let target = if stance {
+            Vector3::zeros()
+        } else {
+            Vector3::from(inputs.foot_acceleration[leg])
+        };
+        foot.b = target - dyn_.foot_jdot_v[leg];
+        cost.add(&foot);
+    }
+    let mut force = Task::<N_FORCE>::zeros(w.force);
+    for i in 0..N_FORCE {
+        force.a[(i, N_ACC + i)] = 1.0;
+        force.b[i] = inputs.force_reference[i];
+    }
+    cost.add(&force);
+    for i in 0..N_ACC {
+        cost.p[(i, i)] += w.regularization;
+    }
+}
+
+/// P: the full upper triangle of the (dense) cost Hessian.
+pub fn assemble_p(cost: &Cost, s: &mut Sink) {
+    for c in 0..N_WBC {
+        for r in 0..=c {
+            s.push(r, c, cost.p[(r, c)]);
+        }
+    }
+}
+
+pub fn assemble_a(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, s: &mut Sink) {
+    let m = &dyn_.mass_matrix;
+    // 1. floating-base rows.
+    for r in 0..6 {
+        for c in 0..N_ACC {
+            s.push(r, c, m[(r, c)]);
+        }
+        for leg in 0..NUM_LEGS {
+            for a in 0..3 {
+                s.push(r, N_ACC + 3 * leg + a, -dyn_.foot_jacobian[leg][(a, r)]);
+            }
+        }
+    }
+    // 2. friction and force bounds.
+    let mu = inputs.friction_coefficient;
+    let mut row = N_EQ;
+    for leg in 0..NUM_LEGS {
+        let c = N_ACC + 3 * leg;
+        for (axis, sign) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)] {
+            s.push(row, c + axis, sign);
+            s.push(row, c + 2, -mu);
+            row += 1;
+        }
+        s.push(row, c + 2, 1.0);
+        s.push(row + 1, c + 2, -1.0);
+        row += 2;
+    }
+    // 3. torque limits: ±(M_j q̈ − J_jᵀ f).
+    for sign in [1.0, -1.0] {
+        for j in 0..NUM_JOINTS {
+            let r = 6 + j;
+            for c in 0..N_ACC {
+                s.push(row, c, sign * m[(r, c)]);
+            }
+            let leg = j / 3;
+            for a in 0..3 {
+                s.push(
+                    row,
+                    N_ACC + 3 * leg + a,
+                    -sign * dyn_.foot_jacobian[leg][(a, r)],
+                );
+            }
+            row += 1;
+        }
+    }
+    debug_assert_eq!(row, N_EQ + N_INEQ);
+}
+
+pub fn fill_b(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, b: &mut [f64]) {
+    for r in 0..6 {
+        b[r] = -(dyn_.bias[r] + dyn_.gravity[r]);
+    }
+    let mut row = N_EQ;
+    for leg in 0..NUM_LEGS {
+        let c = if inputs.contact[leg] { 1.0 } else { 0.0 };
+        b[row..row + 4].iter_mut().for_each(|v| *v = 0.0);
+        b[row + 4] = c * inputs.force_max;
+        b[row + 5] = -c * inputs.force_min;
+        row += 6;
+    }
+    for sign in [1.0, -1.0] {
+        for j in 0..NUM_JOINTS {
+            let h = dyn_.bias[6 + j] + dyn_.gravity[6 + j];
+            b[row] = inputs.torque_limit[j] - sign * h;
+            row += 1;
+        }
+    }
+}
+
+/// τ = M_j q̈ + h_j − J_jᵀ f from a solution x = [q̈, f].
+pub fn joint_torques(x: &[f64], dyn_: &DynamicsWorkspace) -> [f64; NUM_JOINTS] {
+    std::array::from_fn(|j| {
+        let r = 6 + j;
+        let leg = j / 3;
+        let mut tau = dyn_.bias[r] + dyn_.gravity[r];
+        for c in 0..N_ACC {
+            tau += dyn_.mass_matrix[(r, c)] * x[c];
+        }
+        for a in 0..3 {
+            tau -= dyn_.foot_jacobian[leg][(a, r)] * x[N_ACC + 3 * leg + a];
+        }
+        tau
+    })
+}

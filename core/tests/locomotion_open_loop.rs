@@ -1,0 +1,81 @@
+//! The locomotion pipeline on a robot held at its standing pose (sensors frozen, no physics):
+//! every MPC and WBC solve succeeds, torques are finite and within limits, the standing WBC
+//! carries the weight, and QP dumps are written when asked.
+
+use animal_gaits::locomotion::JointOutput;
+use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
+use std::path::Path;
+
+fn robots_dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
+}
+
+fn standing_sensors(c: &Controller) -> Sensors {
+    Sensors {
+        base_position_world: [0.0, 0.0, c.config().stand.base_height],
+        base_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
+        q: c.config().stand.joint_angles,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
+    let dump = Path::new(env!("CARGO_TARGET_TMPDIR")).join("qp_dump_open_loop");
+    let _ = std::fs::remove_dir_all(&dump);
+    for robot in ["a1", "aliengo", "laikago"] {
+        let settings = ControllerSettings {
+            stand: StandSettings {
+                rise_time: 0.2,
+                ..Default::default()
+            },
+            gait: GaitChoice::Trot,
+            joint_output: JointOutput::Held,
+            qp_dump_dir: if robot == "aliengo" {
+                Some(dump.clone())
+            } else {
+                None
+            },
+        };
+        let mut c = Controller::load_with_settings(&robots_dir(), robot, settings).unwrap();
+        let sensors = standing_sensors(&c);
+        let command = Command {
+            vx: 0.3,
+            vy: 0.0,
+            wz: 0.0,
+        };
+        let limits: Vec<f64> = c.model().limits.iter().map(|l| l.effort).collect();
+        let mut solved = 0;
+        for k in 0..960 {
+            let t = k as f64 / 480.0;
+            let tau = *c.step(t, &sensors, &command).unwrap();
+            assert!(
+                tau.iter()
+                    .zip(&limits)
+                    .all(|(x, l)| x.is_finite() && x.abs() <= l + 1e-9),
+                "{robot} t={t}: {tau:?}"
+            );
+            let d = c.diagnostics();
+            if t > 0.8 {
+                assert!(d.mpc.status.is_ok(), "{robot} t={t}: MPC {:?}", d.mpc);
+                assert!(d.wbc.status.is_ok(), "{robot} t={t}: WBC {:?}", d.wbc);
+                solved += 1;
+            }
+        }
+        let d = c.diagnostics();
+        assert_eq!(d.fallbacks, 0, "{robot}");
+        assert!(solved > 0);
+        let fz: f64 = (0..4).map(|i| d.f_mpc[3 * i + 2]).sum();
+        let weight = c.model().total_mass * 9.81;
+        assert!(
+            fz > 0.5 * weight && fz < 1.5 * weight,
+            "{robot}: MPC vertical force {fz} vs weight {weight}"
+        );
+    }
+    let mpc = std::fs::read_to_string(dump.join("mpc.jsonl")).unwrap();
+    let wbc = std::fs::read_to_string(dump.join("wbc.jsonl")).unwrap();
+    assert!(mpc.lines().count() >= 10 && wbc.lines().count() >= 40);
+    let first: serde_json::Value = serde_json::from_str(mpc.lines().next().unwrap()).unwrap();
+    assert_eq!(first["schema"], "animal_gaits.qp_dump.v1");
+    assert_eq!(first["solution"]["status"], "Solved");
+}
