@@ -53,3 +53,34 @@ demo:
 clean:
 	$(CARGO) clean
 	rm -rf $(VENV)
+
+# ---- FMU (issue #3) ----------------------------------------------------------------------------
+#   make fmu          - target/fmu/AnimalGaits.fmu: modelDescription.xml (generated from
+#                       fmu/src/variables.rs), binaries/linux64/AnimalGaits.so (the cdylib) and
+#                       resources/robots/*.{urdf,toml}; the unpacked tree is kept in target/fmu/AnimalGaits.
+#   make valgrind-fmu - 100 instantiate/step/free cycles of that binary under valgrind (C harness,
+#                       tools/fmu_leak_harness); fails on definite leaks or memory errors.
+FMU_DIR      := target/fmu
+FMU_STAGE    := $(FMU_DIR)/AnimalGaits
+FMU          := $(FMU_DIR)/AnimalGaits.fmu
+LEAK_HARNESS := $(FMU_DIR)/fmu_leak_harness
+
+.PHONY: fmu valgrind-fmu
+
+fmu:
+	$(CARGO) build --release -p animal_gaits_fmu --lib --bin gen_model_description
+	rm -rf $(FMU_STAGE) $(FMU)
+	mkdir -p $(FMU_STAGE)/binaries/linux64 $(FMU_STAGE)/resources/robots
+	target/release/gen_model_description $(FMU_STAGE)/modelDescription.xml
+	@cmp -s $(FMU_STAGE)/modelDescription.xml modelDescription.xml || echo "make fmu: warning: ./modelDescription.xml differs from the generated one (the cargo test fails until it is regenerated): target/release/gen_model_description modelDescription.xml" >&2
+	cp target/release/libanimal_gaits_fmu.so $(FMU_STAGE)/binaries/linux64/AnimalGaits.so
+	cp robots/*.urdf robots/*.toml $(FMU_STAGE)/resources/robots/
+	cd $(FMU_STAGE) && if command -v zip >/dev/null 2>&1; then zip -q -X -r ../AnimalGaits.fmu modelDescription.xml binaries resources; else python3 -m zipfile -c ../AnimalGaits.fmu modelDescription.xml binaries resources; fi
+	@echo "make fmu: built $(FMU)"
+
+valgrind-fmu: fmu
+	$(CC) -std=c11 -O1 -g -Wall -Wextra -Werror -o $(LEAK_HARNESS) tools/fmu_leak_harness/fmu_leak_harness.c -ldl -lm
+	valgrind --leak-check=full --show-leak-kinds=definite,indirect,possible --errors-for-leak-kinds=definite --error-exitcode=1 $(LEAK_HARNESS) $(FMU_STAGE) 100
+
+# The FMU tests (Rust import test, pytest) need the packed FMU.
+cargo-test pytest: fmu

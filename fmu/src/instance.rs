@@ -1,0 +1,956 @@
+//! One FMU instance: the Co-Simulation state machine, the variable values and the controller.
+//!
+//! Every call goes through [`Instance::begin`], which checks the current state against the
+//! call's row of the standard's allowed-call table ([`Call::allowed_states`], FMI 2.0.4
+//! section 4.2.4), and [`Instance::finish`], which logs a failure and moves to the *error*
+//! state whenever a call returns `fmi2Error`. The per-variable conditions of the table (which
+//! variables may be set or read in which state) are checked by `check_set` / `check_get`.
+
+use crate::ffi::types::fmi2String;
+use crate::logging::Logger;
+use crate::model_description::CAPABILITIES;
+use crate::resources;
+use crate::variables::{self, vr, Causality, Initial, RealScalar};
+use animal_gaits::{Command, Controller, Sensors, StandSettings};
+use std::ffi::{c_void, CStr, CString};
+use std::path::PathBuf;
+
+/// The status a call returns (`fmi2Status` without `fmi2Pending`, which needs asynchronous steps).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+impl Status {
+    /// The `fmi2Status` value.
+    pub fn code(self) -> u32 {
+        match self {
+            Status::Ok => 0,
+            Status::Warning => 1,
+            Status::Discard => 2,
+            Status::Error => 3,
+            Status::Fatal => 4,
+        }
+    }
+}
+
+/// A call that did not succeed: the status to return and why (logged by [`Instance::finish`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Failure {
+    pub status: Status,
+    pub message: String,
+}
+
+impl Failure {
+    pub fn error(message: impl Into<String>) -> Self {
+        Failure {
+            status: Status::Error,
+            message: message.into(),
+        }
+    }
+    pub fn discard(message: impl Into<String>) -> Self {
+        Failure {
+            status: Status::Discard,
+            message: message.into(),
+        }
+    }
+}
+
+pub type CallResult<T = ()> = Result<T, Failure>;
+
+/// The states of the Co-Simulation state machine that this FMU can be in. *stepInProgress*,
+/// *stepFailed* and *stepCanceled* are never entered: `fmi2DoStep` is synchronous and never
+/// returns `fmi2Discard` or `fmi2Pending` (they still appear in the table, [`StateSet`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+/// A set of the standard's Co-Simulation states (one bit each), for the allowed-call table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateSet(u16);
+
+impl StateSet {
+    pub const INSTANTIATED: StateSet = StateSet(1 << 0);
+    pub const INITIALIZATION_MODE: StateSet = StateSet(1 << 1);
+    pub const STEP_COMPLETE: StateSet = StateSet(1 << 2);
+    pub const STEP_IN_PROGRESS: StateSet = StateSet(1 << 3);
+    pub const STEP_FAILED: StateSet = StateSet(1 << 4);
+    pub const STEP_CANCELED: StateSet = StateSet(1 << 5);
+    pub const TERMINATED: StateSet = StateSet(1 << 6);
+    pub const ERROR: StateSet = StateSet(1 << 7);
+    pub const FATAL: StateSet = StateSet(1 << 8);
+
+    const fn or(self, other: StateSet) -> StateSet {
+        StateSet(self.0 | other.0)
+    }
+
+    pub const fn of(state: State) -> StateSet {
+        match state {
+            State::Instantiated => StateSet::INSTANTIATED,
+            State::InitializationMode => StateSet::INITIALIZATION_MODE,
+            State::StepComplete => StateSet::STEP_COMPLETE,
+            State::Terminated => StateSet::TERMINATED,
+            State::Error => StateSet::ERROR,
+            State::Fatal => StateSet::FATAL,
+        }
+    }
+
+    pub const fn contains(self, state: State) -> bool {
+        self.0 & StateSet::of(state).0 != 0
+    }
+}
+
+/// The fmi2 functions that take an instance (the other three, `fmi2GetTypesPlatform`,
+/// `fmi2GetVersion` and `fmi2Instantiate`, are allowed without one).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Call {
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+}
+
+impl Call {
+    pub fn name(self) -> &'static str {
+        match self {
+            Call::SetDebugLogging => "fmi2SetDebugLogging",
+            Call::FreeInstance => "fmi2FreeInstance",
+            Call::SetupExperiment => "fmi2SetupExperiment",
+            Call::EnterInitializationMode => "fmi2EnterInitializationMode",
+            Call::ExitInitializationMode => "fmi2ExitInitializationMode",
+            Call::Terminate => "fmi2Terminate",
+            Call::Reset => "fmi2Reset",
+            Call::GetReal => "fmi2GetReal",
+            Call::GetInteger => "fmi2GetInteger",
+            Call::GetBoolean => "fmi2GetBoolean",
+            Call::GetString => "fmi2GetString",
+            Call::SetReal => "fmi2SetReal",
+            Call::SetInteger => "fmi2SetInteger",
+            Call::SetBoolean => "fmi2SetBoolean",
+            Call::SetString => "fmi2SetString",
+            Call::GetFMUstate => "fmi2GetFMUstate",
+            Call::SetFMUstate => "fmi2SetFMUstate",
+            Call::FreeFMUstate => "fmi2FreeFMUstate",
+            Call::SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
+            Call::SerializeFMUstate => "fmi2SerializeFMUstate",
+            Call::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
+            Call::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+            Call::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
+            Call::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
+            Call::DoStep => "fmi2DoStep",
+            Call::CancelStep => "fmi2CancelStep",
+            Call::GetStatus => "fmi2GetStatus",
+            Call::GetRealStatus => "fmi2GetRealStatus",
+            Call::GetIntegerStatus => "fmi2GetIntegerStatus",
+            Call::GetBooleanStatus => "fmi2GetBooleanStatus",
+            Call::GetStringStatus => "fmi2GetStringStatus",
+        }
+    }
+
+    /// The states in which the call is allowed: the Co-Simulation column of the standard's
+    /// table, row by row. Per-variable conditions of the get/set rows are checked separately.
+    pub const fn allowed_states(self) -> StateSet {
+        const I: StateSet = StateSet::INSTANTIATED;
+        const M: StateSet = StateSet::INITIALIZATION_MODE;
+        const C: StateSet = StateSet::STEP_COMPLETE;
+        const P: StateSet = StateSet::STEP_IN_PROGRESS;
+        const F: StateSet = StateSet::STEP_FAILED;
+        const X: StateSet = StateSet::STEP_CANCELED;
+        const T: StateSet = StateSet::TERMINATED;
+        const E: StateSet = StateSet::ERROR;
+        match self {
+            Call::SetDebugLogging => I.or(M).or(C).or(P).or(F).or(X).or(T).or(E),
+            Call::FreeInstance | Call::Reset => I.or(M).or(C).or(F).or(X).or(T).or(E),
+            Call::SetupExperiment | Call::EnterInitializationMode => I,
+            Call::ExitInitializationMode => M,
+            Call::Terminate => C.or(F),
+            Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => {
+                M.or(C).or(F).or(X).or(T).or(E)
+            }
+            Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => I.or(M).or(C),
+            Call::GetFMUstate
+            | Call::SetFMUstate
+            | Call::FreeFMUstate
+            | Call::SerializedFMUstateSize
+            | Call::SerializeFMUstate
+            | Call::DeSerializeFMUstate => I.or(M).or(C).or(F).or(X).or(T).or(E),
+            Call::GetDirectionalDerivative => M.or(C).or(F).or(X).or(T).or(E),
+            Call::SetRealInputDerivatives => I.or(M).or(C),
+            Call::GetRealOutputDerivatives => C.or(F).or(X).or(T).or(E),
+            Call::DoStep => C,
+            Call::CancelStep => P,
+            Call::GetStatus
+            | Call::GetRealStatus
+            | Call::GetIntegerStatus
+            | Call::GetBooleanStatus
+            | Call::GetStringStatus => C.or(P).or(F).or(T),
+        }
+    }
+}
+
+/// `fmi2SetupExperiment`'s arguments.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Experiment {
+    start_time: f64,
+    stop_time: Option<f64>,
+}
+
+/// Everything an FMU state (`fmi2GetFMUstate`) captures: the whole model-side state of the
+/// instance. The logger, the resource location and the saved states themselves are not part of it.
+#[derive(Debug, Clone)]
+struct Simulation {
+    state: State,
+    /// Real values indexed by value reference.
+    reals: [f64; vr::N_REALS],
+    robot: CString,
+    experiment: Option<Experiment>,
+    /// The time the next fmi2DoStep must start at.
+    time: f64,
+    /// An fmi2SetXXX happened in stepComplete since the last fmi2DoStep (then fmi2GetXXX is illegal).
+    set_since_step: bool,
+    /// Built in fmi2ExitInitializationMode from the parameters.
+    controller: Option<Controller>,
+}
+
+impl Simulation {
+    fn new() -> Self {
+        Simulation {
+            state: State::Instantiated,
+            reals: variables::real_start_values(),
+            robot: CString::new(variables::ROBOT.start).unwrap_or_default(),
+            experiment: None,
+            time: 0.0,
+            set_since_step: false,
+            controller: None,
+        }
+    }
+}
+
+/// Relative tolerance for comparing communication points: masters compute `t0 + n h` or
+/// accumulate `t += h`, which differ from the FMU's `tc + h` by a few ulp (fmpy steps of
+/// 0.009999999999999998 for 0.01), never by 1e-9 of the time.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+fn times_match(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TIME_TOLERANCE * a.abs().max(b.abs()).max(1.0)
+}
+
+pub struct Instance {
+    logger: Logger,
+    /// The unpacked `resources` folder; None if the importer passed no location and none was
+    /// found next to the binary (then fmi2ExitInitializationMode fails with that reason).
+    resources: Option<PathBuf>,
+    sim: Simulation,
+    /// FMU states handed out by fmi2GetFMUstate and not freed yet (freed with the instance).
+    saved_states: Vec<*mut Simulation>,
+}
+
+impl Instance {
+    pub fn new(logger: Logger, resources: Option<PathBuf>) -> Self {
+        let instance = Instance {
+            logger,
+            resources,
+            sim: Simulation::new(),
+            saved_states: Vec::new(),
+        };
+        match &instance.resources {
+            Some(dir) => {
+                instance.log_event(&format!("instantiated; resources at {}", dir.display()))
+            }
+            None => instance.log_event("instantiated without a resource location"),
+        }
+        instance
+    }
+
+    pub fn state(&self) -> State {
+        self.sim.state
+    }
+
+    pub fn logger(&self) -> &Logger {
+        &self.logger
+    }
+
+    pub fn log_event(&self, message: &str) {
+        self.logger.log(Status::Ok, message);
+    }
+
+    /// The state check of every call: `Err` with the reason if `call` is not allowed now.
+    pub fn begin(&self, call: Call) -> CallResult {
+        let state = self.sim.state;
+        if call.allowed_states().contains(state) {
+            Ok(())
+        } else {
+            Err(Failure::error(format!(
+                "illegal call sequence: not allowed in state {state:?}"
+            )))
+        }
+    }
+
+    /// Map a call's result to its status. A failure is logged, prefixed with the function name,
+    /// and an fmi2Error moves the instance to the *error* state (the standard: the instance
+    /// cannot continue; fmi2Reset, fmi2SetFMUstate and fmi2FreeInstance are still allowed).
+    pub fn finish(&mut self, call: Call, result: CallResult<Status>) -> Status {
+        match result {
+            Ok(status) => status,
+            Err(failure) => {
+                self.logger.log(
+                    failure.status,
+                    &format!("{}: {}", call.name(), failure.message),
+                );
+                match failure.status {
+                    Status::Error if self.sim.state != State::Fatal => {
+                        self.sim.state = State::Error
+                    }
+                    Status::Fatal => self.sim.state = State::Fatal,
+                    _ => {}
+                }
+                failure.status
+            }
+        }
+    }
+
+    /// A panic was caught in a call: log it and enter the *fatal* state.
+    pub fn fatal(&mut self, call: Call, what: &str) {
+        self.sim.state = State::Fatal;
+        self.logger.log(
+            Status::Fatal,
+            &format!(
+                "{}: internal error (panic: {what}); the instance is unusable",
+                call.name()
+            ),
+        );
+    }
+
+    // ---- logging -------------------------------------------------------------------------------
+
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&CStr]) -> CallResult {
+        self.logger
+            .set_debug_logging(logging_on, categories)
+            .map_err(Failure::error)
+    }
+
+    // ---- life cycle -----------------------------------------------------------------------------
+
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> CallResult {
+        if !start_time.is_finite() {
+            return Err(Failure::error(format!(
+                "startTime = {start_time} is not finite"
+            )));
+        }
+        if let Some(stop) = stop_time {
+            // Also refuses a NaN stop time.
+            if stop.partial_cmp(&start_time).is_none_or(|o| o.is_lt()) {
+                return Err(Failure::error(format!(
+                    "stopTime = {stop} is before startTime = {start_time}"
+                )));
+            }
+        }
+        // A co-simulation FMU may ignore the tolerance: the controller has no error control.
+        let _ = tolerance;
+        self.sim.experiment = Some(Experiment {
+            start_time,
+            stop_time,
+        });
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        if self.sim.experiment.is_none() {
+            return Err(Failure::error(
+                "fmi2SetupExperiment must be called before fmi2EnterInitializationMode",
+            ));
+        }
+        self.sim.state = State::InitializationMode;
+        Ok(())
+    }
+
+    /// Reads the robot files and builds the controller from the parameters.
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        let robot = self.sim.robot.to_str().unwrap_or("").to_owned();
+        let robots_dir = self.robots_dir()?;
+        if !robots_dir.join(format!("{robot}.toml")).is_file() {
+            return Err(Failure::error(format!(
+                "robot \"{robot}\" not found in {} (available: {})",
+                robots_dir.display(),
+                resources::available_robots(&robots_dir).join(", ")
+            )));
+        }
+        let settings = StandSettings {
+            kp: self.sim.reals[vr::STAND_KP as usize],
+            kd: self.sim.reals[vr::STAND_KD as usize],
+            rise_time: self.sim.reals[vr::STAND_RISE_TIME as usize],
+        };
+        let controller = Controller::load(&robots_dir, &robot, settings).map_err(|e| {
+            Failure::error(format!(
+                "cannot build the controller for robot \"{robot}\": {e}"
+            ))
+        })?;
+        self.log_event(&format!(
+            "robot {robot} loaded from {}",
+            robots_dir.display()
+        ));
+        let experiment = self.sim.experiment.unwrap_or(Experiment {
+            start_time: 0.0,
+            stop_time: None,
+        });
+        self.sim.controller = Some(controller);
+        self.sim.time = experiment.start_time;
+        self.sim.set_since_step = false;
+        self.sim.state = State::StepComplete;
+        Ok(())
+    }
+
+    fn robots_dir(&self) -> CallResult<PathBuf> {
+        let Some(resources) = &self.resources else {
+            return Err(Failure::error(
+                "no resource location: fmi2Instantiate got NULL for fmuResourceLocation and there is no resources \
+                 folder next to the binary, so the robot files cannot be found",
+            ));
+        };
+        let dir = resources::robots_dir(resources);
+        if !dir.is_dir() {
+            return Err(Failure::error(format!(
+                "the robot files are missing: {} is not a folder",
+                dir.display()
+            )));
+        }
+        Ok(dir)
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        self.sim.state = State::Terminated;
+        self.log_event("terminated");
+        Ok(())
+    }
+
+    /// Back to the state right after fmi2Instantiate: every variable at its start value, no
+    /// controller, no experiment. Saved FMU states stay valid.
+    pub fn reset(&mut self) -> CallResult {
+        self.sim = Simulation::new();
+        self.log_event("reset");
+        Ok(())
+    }
+
+    // ---- values ---------------------------------------------------------------------------------
+
+    /// The table's per-variable condition for fmi2SetXXX in the current state.
+    fn check_set(&self, name: &dyn Fn() -> String, causality: Causality) -> CallResult {
+        let initial = Initial::of(causality);
+        let allowed = match self.sim.state {
+            // (1) variability != constant and initial exact or approx: the parameters.
+            State::Instantiated => initial == Initial::Exact,
+            // (3) initial exact, or causality input.
+            State::InitializationMode => initial == Initial::Exact || causality == Causality::Input,
+            // (6) causality input, or a tunable parameter (this FMU has none).
+            State::StepComplete => causality == Causality::Input,
+            _ => false,
+        };
+        if allowed {
+            Ok(())
+        } else {
+            Err(Failure::error(format!(
+                "{} ({}) cannot be set in state {:?}",
+                name(),
+                causality.as_str(),
+                self.sim.state
+            )))
+        }
+    }
+
+    /// The table's per-variable condition for fmi2GetXXX in the current state, and the
+    /// Co-Simulation rule that no fmi2GetXXX may follow an fmi2SetXXX without an fmi2DoStep.
+    fn check_get(&self, name: &dyn Fn() -> String, causality: Causality) -> CallResult {
+        match self.sim.state {
+            // (2) outputs (all of them are InitialUnknowns).
+            State::InitializationMode if causality != Causality::Output => Err(Failure::error(format!(
+                "{} ({}) cannot be read in initialization mode (only outputs can)",
+                name(),
+                causality.as_str()
+            ))),
+            State::StepComplete if self.sim.set_since_step => Err(Failure::error(
+                "fmi2GetXXX after fmi2SetXXX without fmi2DoStep in between is not allowed in Co-Simulation",
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn mark_set(&mut self) {
+        if self.sim.state == State::StepComplete {
+            self.sim.set_since_step = true;
+        }
+    }
+
+    fn real_scalar(vr: u32) -> CallResult<RealScalar> {
+        variables::real(vr)
+            .ok_or_else(|| Failure::error(format!("unknown Real value reference {vr}")))
+    }
+
+    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let s = Self::real_scalar(vr)?;
+            self.check_get(&|| s.name(), s.group.causality)?;
+            *value = self.sim.reals[vr as usize];
+        }
+        Ok(())
+    }
+
+    /// All values are checked before any is stored, so a rejected call changes nothing.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let s = Self::real_scalar(vr)?;
+            self.check_set(&|| s.name(), s.group.causality)?;
+            s.check(value).map_err(Failure::error)?;
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            self.sim.reals[vr as usize] = value;
+        }
+        self.mark_set();
+        Ok(())
+    }
+
+    /// This FMU has no Integer or Boolean variables: any value reference is unknown.
+    pub fn no_such_variables(kind: &str, vrs: &[u32]) -> CallResult {
+        match vrs.first() {
+            Some(vr) => Err(Failure::error(format!(
+                "unknown {kind} value reference {vr} (this FMU has no {kind} variables)"
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// The returned pointers stay valid until the string is set again (or the instance freed).
+    pub fn get_string(&self, vrs: &[u32], values: &mut [fmi2String]) -> CallResult {
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let s = variables::string(vr)
+                .ok_or_else(|| Failure::error(format!("unknown String value reference {vr}")))?;
+            self.check_get(&|| s.name.to_string(), s.causality)?;
+            *value = self.sim.robot.as_ptr();
+        }
+        Ok(())
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&CStr]) -> CallResult {
+        for (&vr, value) in vrs.iter().zip(values) {
+            let s = variables::string(vr)
+                .ok_or_else(|| Failure::error(format!("unknown String value reference {vr}")))?;
+            self.check_set(&|| s.name.to_string(), s.causality)?;
+            self.check_robot(value)?;
+        }
+        for value in values {
+            self.sim.robot = (*value).to_owned();
+        }
+        self.mark_set();
+        Ok(())
+    }
+
+    fn check_robot(&self, value: &CStr) -> CallResult {
+        let name = value.to_str().unwrap_or("");
+        if !resources::is_valid_robot_name(name) {
+            return Err(Failure::error(format!(
+                "robot = \"{}\" rejected: expected a robot name (letters, digits, '_', '-')",
+                value.to_string_lossy()
+            )));
+        }
+        // Check against the packed files now if they can be found; otherwise at initialization.
+        if let Some(resources) = &self.resources {
+            let dir = resources::robots_dir(resources);
+            let available = resources::available_robots(&dir);
+            if dir.is_dir() && !available.iter().any(|r| r == name) {
+                return Err(Failure::error(format!(
+                    "robot = \"{name}\" rejected: no such robot in {} (available: {})",
+                    dir.display(),
+                    available.join(", ")
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    // ---- stepping -------------------------------------------------------------------------------
+
+    /// One communication step: the controller runs once on the inputs of
+    /// `current_communication_point`, and its torques are the outputs at `tc + h`.
+    /// Allocates nothing unless it fails.
+    pub fn do_step(
+        &mut self,
+        current_communication_point: f64,
+        communication_step_size: f64,
+    ) -> CallResult {
+        let (tc, h) = (current_communication_point, communication_step_size);
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(Failure::error(format!(
+                "communicationStepSize = {h}: must be positive and finite"
+            )));
+        }
+        if !times_match(tc, self.sim.time) {
+            return Err(Failure::error(format!(
+                "currentCommunicationPoint = {tc} is not the FMU's current time {} (the previous step's end, or \
+                 startTime before the first step)",
+                self.sim.time
+            )));
+        }
+        let end = tc + h;
+        if let Some(stop) = self.sim.experiment.and_then(|e| e.stop_time) {
+            if end > stop && !times_match(end, stop) {
+                return Err(Failure::error(format!(
+                    "the step to t = {end} goes past stopTime = {stop} set in fmi2SetupExperiment"
+                )));
+            }
+        }
+        let r = &self.sim.reals;
+        let take3 =
+            |at: u32| -> [f64; 3] { [r[at as usize], r[at as usize + 1], r[at as usize + 2]] };
+        let mut sensors = Sensors {
+            base_position_world: take3(vr::BASE_P),
+            base_quat_wxyz: [0.0; 4],
+            base_velocity_world: take3(vr::BASE_V),
+            base_angular_velocity_body: take3(vr::BASE_W),
+            q: [0.0; 12],
+            qd: [0.0; 12],
+        };
+        sensors
+            .base_quat_wxyz
+            .copy_from_slice(&r[vr::BASE_QUAT as usize..vr::BASE_QUAT as usize + 4]);
+        sensors
+            .q
+            .copy_from_slice(&r[vr::Q as usize..vr::Q as usize + 12]);
+        sensors
+            .qd
+            .copy_from_slice(&r[vr::QD as usize..vr::QD as usize + 12]);
+        let command = Command {
+            vx: r[vr::CMD_VX as usize],
+            vy: r[vr::CMD_VY as usize],
+            wz: r[vr::CMD_WZ as usize],
+        };
+        let Some(controller) = self.sim.controller.as_mut() else {
+            return Err(Failure::error(
+                "no controller (fmi2ExitInitializationMode did not succeed)",
+            ));
+        };
+        let tau = controller
+            .step(tc, &sensors, &command)
+            .map_err(|e| Failure::error(format!("step at t = {tc}: {e}")))?;
+        self.sim.reals[vr::TAU as usize..vr::TAU as usize + 12].copy_from_slice(tau);
+        // Anchor on the master's time, never accumulate: no drift over long runs.
+        self.sim.time = end;
+        self.sim.set_since_step = false;
+        Ok(())
+    }
+
+    pub fn cancel_step(&mut self) -> CallResult {
+        // Only allowed in stepInProgress, which this FMU never enters (begin() refuses first).
+        Err(Failure::error(
+            "no asynchronous step to cancel (canRunAsynchronuously=\"false\")",
+        ))
+    }
+
+    pub fn get_status(&self, kind: u32) -> CallResult<Status> {
+        Err(Failure::discard(format!(
+            "status kind {kind} is not available: fmi2DoStep never returns fmi2Pending (canRunAsynchronuously=\"false\")"
+        )))
+    }
+
+    pub fn get_real_status(&self, kind: u32) -> CallResult<f64> {
+        match kind {
+            crate::ffi::types::fmi2LastSuccessfulTime => Ok(self.sim.time),
+            _ => Err(Failure::discard(format!(
+                "Real status kind {kind} is not available (only fmi2LastSuccessfulTime)"
+            ))),
+        }
+    }
+
+    pub fn get_integer_status(&self, kind: u32) -> CallResult<i32> {
+        Err(Failure::discard(format!(
+            "Integer status kind {kind} is not available (FMI 2.0 defines none)"
+        )))
+    }
+
+    pub fn get_boolean_status(&self, kind: u32) -> CallResult<bool> {
+        match kind {
+            // This FMU never asks the master to stop.
+            crate::ffi::types::fmi2Terminated => Ok(false),
+            _ => Err(Failure::discard(format!(
+                "Boolean status kind {kind} is not available (only fmi2Terminated)"
+            ))),
+        }
+    }
+
+    pub fn get_string_status(&self, kind: u32) -> CallResult<fmi2String> {
+        Err(Failure::discard(format!(
+            "String status kind {kind} is not available: fmi2DoStep never returns fmi2Pending"
+        )))
+    }
+
+    // ---- capability-gated functions that this FMU does not provide ------------------------------
+
+    pub fn not_provided(&self, capability: &str, declared: bool) -> CallResult {
+        debug_assert!(!declared, "a declared capability must be implemented");
+        Err(Failure::error(format!(
+            "not supported: the modelDescription declares {capability}=\"{declared}\""
+        )))
+    }
+
+    pub fn set_real_input_derivatives(&self) -> CallResult {
+        self.not_provided("canInterpolateInputs", CAPABILITIES.can_interpolate_inputs)
+    }
+
+    pub fn get_real_output_derivatives(&self) -> CallResult {
+        Err(Failure::error(format!(
+            "not supported: the modelDescription declares maxOutputDerivativeOrder=\"{}\"",
+            CAPABILITIES.max_output_derivative_order
+        )))
+    }
+
+    pub fn get_directional_derivative(&self) -> CallResult {
+        self.not_provided(
+            "providesDirectionalDerivative",
+            CAPABILITIES.provides_directional_derivative,
+        )
+    }
+
+    pub fn serialization(&self) -> CallResult {
+        self.not_provided("canSerializeFMUstate", CAPABILITIES.can_serialize_fmu_state)
+    }
+
+    // ---- FMU states -----------------------------------------------------------------------------
+
+    fn saved_state_index(&self, state: *mut c_void) -> CallResult<usize> {
+        self.saved_states
+            .iter()
+            .position(|&p| p.cast::<c_void>() == state)
+            .ok_or_else(|| {
+                Failure::error(format!(
+                    "{state:p} is not an FMU state of this instance (or was freed)"
+                ))
+            })
+    }
+
+    /// A copy of the model state. `existing`, if not NULL, must be a state of this instance; it
+    /// is overwritten and returned (the standard's reuse of `*FMUstate`).
+    pub fn get_fmu_state(&mut self, existing: *mut c_void) -> CallResult<*mut c_void> {
+        if existing.is_null() {
+            let ptr = Box::into_raw(Box::new(self.sim.clone()));
+            self.saved_states.push(ptr);
+            return Ok(ptr.cast());
+        }
+        let i = self.saved_state_index(existing)?;
+        // SAFETY: the pointer is one of ours (checked above), from Box::into_raw and not freed.
+        unsafe { *self.saved_states[i] = self.sim.clone() };
+        Ok(existing)
+    }
+
+    pub fn set_fmu_state(&mut self, state: *mut c_void) -> CallResult {
+        let i = self.saved_state_index(state)?;
+        // SAFETY: as in get_fmu_state.
+        self.sim = unsafe { (*self.saved_states[i]).clone() };
+        Ok(())
+    }
+
+    pub fn free_fmu_state(&mut self, state: *mut c_void) -> CallResult {
+        if state.is_null() {
+            return Ok(());
+        }
+        let i = self.saved_state_index(state)?;
+        let ptr = self.saved_states.swap_remove(i);
+        // SAFETY: from Box::into_raw, removed from the list, so freed exactly once.
+        drop(unsafe { Box::from_raw(ptr) });
+        Ok(())
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        for ptr in self.saved_states.drain(..) {
+            // SAFETY: every pointer in the list came from Box::into_raw and was not freed.
+            drop(unsafe { Box::from_raw(ptr) });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_rows_match_the_standard() {
+        use State::*;
+        let allowed = |c: Call| -> Vec<State> {
+            [
+                Instantiated,
+                InitializationMode,
+                StepComplete,
+                Terminated,
+                Error,
+                Fatal,
+            ]
+            .into_iter()
+            .filter(|s| c.allowed_states().contains(*s))
+            .collect()
+        };
+        assert_eq!(allowed(Call::DoStep), [StepComplete]);
+        assert_eq!(allowed(Call::SetupExperiment), [Instantiated]);
+        assert_eq!(allowed(Call::ExitInitializationMode), [InitializationMode]);
+        assert_eq!(allowed(Call::Terminate), [StepComplete]);
+        assert_eq!(
+            allowed(Call::Reset),
+            [
+                Instantiated,
+                InitializationMode,
+                StepComplete,
+                Terminated,
+                Error
+            ]
+        );
+        assert_eq!(
+            allowed(Call::GetReal),
+            [InitializationMode, StepComplete, Terminated, Error]
+        );
+        assert_eq!(
+            allowed(Call::SetReal),
+            [Instantiated, InitializationMode, StepComplete]
+        );
+        assert_eq!(allowed(Call::GetStatus), [StepComplete, Terminated]);
+        assert!(allowed(Call::CancelStep).is_empty());
+        for c in [Call::FreeInstance, Call::SetDebugLogging, Call::GetFMUstate] {
+            assert!(!c.allowed_states().contains(Fatal), "{c:?}");
+        }
+    }
+
+    #[test]
+    fn communication_points_compare_with_a_relative_tolerance() {
+        assert!(times_match(0.1 + 0.2, 0.3));
+        assert!(times_match(11958.34, 11958.34 + 1e-9));
+        assert!(!times_match(11958.34, 11958.35));
+        assert!(!times_match(0.0, 1e-6));
+    }
+
+    fn instance() -> Instance {
+        let resources = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+        // The repository root has robots/, just like the packed resources/ folder.
+        Instance::new(
+            Logger::new(None, c"test".to_owned(), false),
+            Some(resources),
+        )
+    }
+
+    fn run(i: &mut Instance, call: Call, f: impl FnOnce(&mut Instance) -> CallResult) -> Status {
+        let r = i.begin(call).and_then(|_| f(i)).map(|_| Status::Ok);
+        i.finish(call, r)
+    }
+
+    #[test]
+    fn a_full_run_and_the_error_state() {
+        let mut i = instance();
+        assert_eq!(
+            run(&mut i, Call::DoStep, |i| i.do_step(0.0, 0.01)),
+            Status::Error,
+            "doStep before init"
+        );
+        assert_eq!(i.state(), State::Error);
+        assert_eq!(run(&mut i, Call::Reset, |i| i.reset()), Status::Ok);
+        assert_eq!(i.state(), State::Instantiated);
+        assert_eq!(
+            run(&mut i, Call::EnterInitializationMode, |i| i
+                .enter_initialization_mode()),
+            Status::Error,
+            "setup first"
+        );
+        run(&mut i, Call::Reset, |i| i.reset());
+        assert_eq!(
+            run(&mut i, Call::SetupExperiment, |i| i.setup_experiment(
+                None,
+                0.0,
+                Some(0.05)
+            )),
+            Status::Ok
+        );
+        assert_eq!(
+            run(&mut i, Call::EnterInitializationMode, |i| i
+                .enter_initialization_mode()),
+            Status::Ok
+        );
+        let stand = animal_gaits::RobotConfig::from_file(
+            &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots/a1.toml"),
+        )
+        .unwrap()
+        .stand
+        .crouch_joint_angles;
+        let q_vrs: Vec<u32> = (vr::Q..vr::Q + 12).collect();
+        assert_eq!(
+            run(&mut i, Call::SetReal, |i| i.set_real(&q_vrs, &stand)),
+            Status::Ok
+        );
+        assert_eq!(
+            run(&mut i, Call::ExitInitializationMode, |i| i
+                .exit_initialization_mode()),
+            Status::Ok
+        );
+        for n in 0..5 {
+            let t = n as f64 * 0.01;
+            assert_eq!(
+                run(&mut i, Call::DoStep, |i| i.do_step(t, 0.01)),
+                Status::Ok,
+                "step {n}"
+            );
+        }
+        let mut tau = [0.0; 12];
+        let tau_vrs: Vec<u32> = (vr::TAU..vr::TAU + 12).collect();
+        assert_eq!(
+            run(&mut i, Call::GetReal, |i| i.get_real(&tau_vrs, &mut tau)),
+            Status::Ok
+        );
+        assert!(tau.iter().any(|&t| t != 0.0));
+        assert_eq!(
+            run(&mut i, Call::DoStep, |i| i.do_step(0.05, 0.01)),
+            Status::Error,
+            "past stopTime"
+        );
+        assert_eq!(
+            run(&mut i, Call::Terminate, |i| i.terminate()),
+            Status::Error,
+            "no terminate after error"
+        );
+    }
+}

@@ -1,0 +1,233 @@
+//! Messages to the importer through the `fmi2CallbackLogger` it passed to `fmi2Instantiate`.
+//!
+//! - The logger is variadic and its `message` argument is a printf format, so every call is
+//!   `logger(env, instanceName, status, category, "%s", text)`: a `%` in the text is never read
+//!   as a conversion.
+//! - `category` is never NULL and always one of [`CATEGORIES`], which the generated
+//!   modelDescription.xml declares in `<LogCategories>`.
+//! - `instanceName` is the FMU's own copy of the name passed to `fmi2Instantiate`.
+//! - What is sent: messages with status Error or Fatal always (the standard has the logger called
+//!   before such a status is returned); Warning and Discard unless their category was switched off
+//!   with `fmi2SetDebugLogging`; debug messages (status OK, category `logEvents`) only with debug
+//!   logging on (`loggingOn` of `fmi2Instantiate`, then `fmi2SetDebugLogging`).
+
+use crate::ffi::types::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2ComponentEnvironment};
+use crate::instance::Status;
+use std::ffi::{CStr, CString};
+
+/// A declared log category.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Category {
+    /// Life-cycle events: instantiation, robot loaded, reset, terminate (debug messages).
+    Events,
+    StatusWarning,
+    StatusDiscard,
+    StatusError,
+    StatusFatal,
+    /// Not a category of its own: enabling it enables every category.
+    All,
+}
+
+/// Name and description of every category, in the order of `<LogCategories>`.
+pub const CATEGORIES: [(Category, &CStr, &str); 6] = [
+    (
+        Category::Events,
+        c"logEvents",
+        "Life-cycle events: instantiation, robot loaded, reset, terminate",
+    ),
+    (
+        Category::StatusWarning,
+        c"logStatusWarning",
+        "Messages of calls that return fmi2Warning",
+    ),
+    (
+        Category::StatusDiscard,
+        c"logStatusDiscard",
+        "Messages of calls that return fmi2Discard",
+    ),
+    (
+        Category::StatusError,
+        c"logStatusError",
+        "Why a call returned fmi2Error (always reported)",
+    ),
+    (
+        Category::StatusFatal,
+        c"logStatusFatal",
+        "Why a call returned fmi2Fatal (always reported)",
+    ),
+    (Category::All, c"logAll", "All of the above"),
+];
+
+impl Category {
+    fn index(self) -> usize {
+        CATEGORIES
+            .iter()
+            .position(|(c, _, _)| *c == self)
+            .unwrap_or(0)
+    }
+
+    pub fn c_name(self) -> &'static CStr {
+        CATEGORIES[self.index()].1
+    }
+
+    pub fn from_name(name: &[u8]) -> Option<Category> {
+        CATEGORIES
+            .iter()
+            .find(|(_, n, _)| n.to_bytes() == name)
+            .map(|(c, _, _)| *c)
+    }
+
+    /// The category a message of this status is logged under (debug messages: `logEvents`).
+    pub fn of_status(status: Status) -> Category {
+        match status {
+            Status::Ok => Category::Events,
+            Status::Warning => Category::StatusWarning,
+            Status::Discard => Category::StatusDiscard,
+            Status::Error => Category::StatusError,
+            Status::Fatal => Category::StatusFatal,
+        }
+    }
+}
+
+/// The importer's logger, copied out of `fmi2CallbackFunctions`, and what is switched on.
+#[derive(Debug)]
+pub struct Logger {
+    callback: fmi2CallbackLogger,
+    environment: fmi2ComponentEnvironment,
+    instance_name: CString,
+    debug_logging: bool,
+    enabled: [bool; CATEGORIES.len()],
+}
+
+impl Logger {
+    /// `callbacks` may be NULL (then nothing is ever logged) and only needs to live for this call.
+    pub fn new(
+        callbacks: Option<&fmi2CallbackFunctions>,
+        instance_name: CString,
+        logging_on: bool,
+    ) -> Self {
+        Logger {
+            callback: callbacks.and_then(|c| c.logger),
+            environment: callbacks.map_or(std::ptr::null_mut(), |c| c.componentEnvironment),
+            instance_name,
+            debug_logging: logging_on,
+            enabled: [true; CATEGORIES.len()],
+        }
+    }
+
+    pub fn instance_name(&self) -> &CStr {
+        &self.instance_name
+    }
+
+    /// `fmi2SetDebugLogging`: with no categories, debug logging and every category follow
+    /// `logging_on`; otherwise only the named ones do (and `logging_on` also switches debug logging
+    /// on). An unknown name is an error and changes nothing.
+    pub fn set_debug_logging(
+        &mut self,
+        logging_on: bool,
+        categories: &[&CStr],
+    ) -> Result<(), String> {
+        let mut wanted = Vec::with_capacity(categories.len());
+        for name in categories {
+            match Category::from_name(name.to_bytes()) {
+                Some(c) => wanted.push(c),
+                None => {
+                    let known: Vec<_> = CATEGORIES
+                        .iter()
+                        .map(|(_, n, _)| n.to_string_lossy())
+                        .collect();
+                    return Err(format!(
+                        "unknown log category \"{}\" (declared: {})",
+                        name.to_string_lossy(),
+                        known.join(", ")
+                    ));
+                }
+            }
+        }
+        if wanted.is_empty() || wanted.contains(&Category::All) {
+            self.enabled = [logging_on; CATEGORIES.len()];
+        } else {
+            for c in wanted {
+                self.enabled[c.index()] = logging_on;
+            }
+        }
+        if logging_on || categories.is_empty() {
+            self.debug_logging = logging_on;
+        }
+        Ok(())
+    }
+
+    fn wants(&self, status: Status, category: Category) -> bool {
+        match status {
+            Status::Error | Status::Fatal => true,
+            Status::Warning | Status::Discard => self.enabled[category.index()],
+            Status::Ok => self.debug_logging && self.enabled[category.index()],
+        }
+    }
+
+    /// Send `message` (no trailing newline) with `status` under the category that status implies.
+    pub fn log(&self, status: Status, message: &str) {
+        self.log_in(status, Category::of_status(status), message);
+    }
+
+    pub fn log_in(&self, status: Status, category: Category, message: &str) {
+        let Some(callback) = self.callback else {
+            return;
+        };
+        if !self.wants(status, category) {
+            return;
+        }
+        // An interior NUL would truncate the text; replace it rather than drop the message.
+        let text = CString::new(message.replace('\0', "\u{FFFD}")).unwrap_or_default();
+        // SAFETY: the importer's logger, called with the FMU's own NUL-terminated strings and a
+        // "%s" format whose one argument is a C string.
+        unsafe {
+            callback(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status.code(),
+                category.c_name().as_ptr(),
+                c"%s".as_ptr(),
+                text.as_ptr(),
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn categories_resolve_by_name() {
+        assert_eq!(
+            Category::from_name(b"logStatusError"),
+            Some(Category::StatusError)
+        );
+        assert_eq!(Category::from_name(b"logAll"), Some(Category::All));
+        assert_eq!(Category::from_name(b"nope"), None);
+        for (c, name, _) in CATEGORIES {
+            assert_eq!(c.c_name(), name);
+        }
+    }
+
+    #[test]
+    fn debug_logging_gates_only_debug_messages() {
+        let mut log = Logger::new(None, c"x".to_owned(), false);
+        assert!(!log.wants(Status::Ok, Category::Events));
+        assert!(log.wants(Status::Error, Category::StatusError));
+        assert!(log.wants(Status::Warning, Category::StatusWarning));
+        log.set_debug_logging(true, &[c"logEvents"]).unwrap();
+        assert!(log.wants(Status::Ok, Category::Events));
+        log.set_debug_logging(false, &[c"logStatusWarning"])
+            .unwrap();
+        assert!(!log.wants(Status::Warning, Category::StatusWarning));
+        assert!(
+            log.wants(Status::Error, Category::StatusError),
+            "errors are always reported"
+        );
+        log.set_debug_logging(false, &[]).unwrap();
+        assert!(!log.wants(Status::Ok, Category::Events));
+        assert!(log.set_debug_logging(true, &[c"logBogus"]).is_err());
+    }
+}

@@ -1,0 +1,518 @@
+//! The one variable table. It drives `fmi2Get/Set*` (value reference -> slot and the rules of the
+//! standard's state table), the generated `modelDescription.xml` and so the GUID.
+//!
+//! Reals are stored in one flat array indexed by value reference, so get and set are an index
+//! and a check: nothing is looked up by name or allocated at run time. The rows are groups of
+//! scalars (`q` is `q[1]` .. `q[12]`); the value-reference constants in [`vr`] say where each
+//! group starts, and a compile-time check below proves that the groups tile `0..N_REALS`.
+//!
+//! Numbers that have a home elsewhere are taken from there: the parameters' and commands'
+//! start, min, max, unit and description from `animal_gaits::params`, the joint names from the
+//! leg and part names of `animal_gaits::robot`.
+
+use animal_gaits::params::{self, RealParam};
+use animal_gaits::robot::{LEG_JOINT_PARTS, LEG_NAMES, NUM_JOINTS};
+
+/// `causality` of the standard. This FMU has no `local`, `calculatedParameter` or `independent`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    Input,
+    Output,
+}
+
+impl Causality {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+/// `variability` of the standard. Parameters are `fixed`: they are read when the controller is
+/// built in `fmi2ExitInitializationMode` and cannot change afterwards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Continuous,
+}
+
+impl Variability {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// `initial` as written in the XML: parameters `exact`, outputs `calculated`, inputs none (the
+/// standard forbids `initial` on inputs and requires a `start`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Calculated,
+    None,
+}
+
+impl Initial {
+    pub fn of(causality: Causality) -> Initial {
+        match causality {
+            Causality::Parameter => Initial::Exact,
+            Causality::Output => Initial::Calculated,
+            Causality::Input => Initial::None,
+        }
+    }
+
+    pub fn as_str(self) -> Option<&'static str> {
+        match self {
+            Initial::Exact => Some("exact"),
+            Initial::Calculated => Some("calculated"),
+            Initial::None => None,
+        }
+    }
+}
+
+/// What the elements of a group are called in their descriptions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Labels {
+    Scalar,
+    Xyz,
+    Wxyz,
+    /// The 12 joints, FR, FL, RR, RL x hip, thigh, calf: `FR_hip_joint` ...
+    Joints,
+}
+
+/// Start values of a group's elements. Outputs have none (`initial="calculated"`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    Calculated,
+    All(f64),
+    Each(&'static [f64]),
+}
+
+/// A group of Real scalars with the same causality, unit and description.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealGroup {
+    /// Structured name; a group of more than one element is an array `name[1]`, `name[2]`, ...
+    pub name: &'static str,
+    pub first_vr: u32,
+    pub len: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub unit: &'static str,
+    pub description: &'static str,
+    pub labels: Labels,
+    pub start: Start,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// Value references. Reals and Strings have separate value-reference spaces.
+pub mod vr {
+    pub const CMD_VX: u32 = 0;
+    pub const CMD_VY: u32 = 1;
+    pub const CMD_WZ: u32 = 2;
+    pub const BASE_P: u32 = 3;
+    pub const BASE_QUAT: u32 = 6;
+    pub const BASE_V: u32 = 10;
+    pub const BASE_W: u32 = 13;
+    pub const Q: u32 = 16;
+    pub const QD: u32 = 28;
+    pub const TAU: u32 = 40;
+    pub const STAND_KP: u32 = 52;
+    pub const STAND_KD: u32 = 53;
+    pub const STAND_RISE_TIME: u32 = 54;
+    /// Number of Real value references (0 .. N_REALS - 1).
+    pub const N_REALS: usize = 55;
+
+    /// String value references.
+    pub const ROBOT: u32 = 0;
+    pub const N_STRINGS: usize = 1;
+}
+
+const fn from_param(
+    p: &RealParam,
+    first_vr: u32,
+    causality: Causality,
+    variability: Variability,
+) -> RealGroup {
+    RealGroup {
+        name: p.name,
+        first_vr,
+        len: 1,
+        causality,
+        variability,
+        unit: p.unit,
+        description: p.description,
+        labels: Labels::Scalar,
+        start: Start::All(p.default),
+        min: Some(p.min),
+        max: Some(p.max),
+    }
+}
+
+const fn sensor(
+    name: &'static str,
+    first_vr: u32,
+    len: u32,
+    unit: &'static str,
+    description: &'static str,
+    labels: Labels,
+    start: Start,
+) -> RealGroup {
+    RealGroup {
+        name,
+        first_vr,
+        len,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        unit,
+        description,
+        labels,
+        start,
+        min: None,
+        max: None,
+    }
+}
+
+const N: u32 = NUM_JOINTS as u32;
+
+/// The Real variables, in `<ModelVariables>` order.
+pub const REAL_GROUPS: [RealGroup; 13] = [
+    from_param(&params::COMMAND_VX, vr::CMD_VX, Causality::Input, Variability::Continuous),
+    from_param(&params::COMMAND_VY, vr::CMD_VY, Causality::Input, Variability::Continuous),
+    from_param(&params::COMMAND_WZ, vr::CMD_WZ, Causality::Input, Variability::Continuous),
+    sensor("base.p", vr::BASE_P, 3, "m", "Trunk origin position, world frame", Labels::Xyz, Start::All(0.0)),
+    sensor(
+        "base.quat",
+        vr::BASE_QUAT,
+        4,
+        "1",
+        "Trunk orientation as a unit quaternion (w, x, y, z), rotating base to world",
+        Labels::Wxyz,
+        // The start is the identity rotation, so the default inputs are a unit quaternion.
+        Start::Each(&[1.0, 0.0, 0.0, 0.0]),
+    ),
+    sensor("base.v", vr::BASE_V, 3, "m/s", "Trunk origin linear velocity, world frame", Labels::Xyz, Start::All(0.0)),
+    sensor(
+        "base.w",
+        vr::BASE_W,
+        3,
+        "rad/s",
+        "Trunk angular velocity, body (trunk) frame, as a gyro measures it",
+        Labels::Xyz,
+        Start::All(0.0),
+    ),
+    sensor("q", vr::Q, N, "rad", "Measured joint angle", Labels::Joints, Start::All(0.0)),
+    sensor("qd", vr::QD, N, "rad/s", "Measured joint rate", Labels::Joints, Start::All(0.0)),
+    RealGroup {
+        name: "tau",
+        first_vr: vr::TAU,
+        len: N,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        unit: "N.m",
+        description: "Joint torque command (computed in fmi2DoStep from the inputs at its currentCommunicationPoint)",
+        labels: Labels::Joints,
+        start: Start::Calculated,
+        min: None,
+        max: None,
+    },
+    from_param(&params::STAND_KP, vr::STAND_KP, Causality::Parameter, Variability::Fixed),
+    from_param(&params::STAND_KD, vr::STAND_KD, Causality::Parameter, Variability::Fixed),
+    from_param(&params::STAND_RISE_TIME, vr::STAND_RISE_TIME, Causality::Parameter, Variability::Fixed),
+];
+
+/// For each Real value reference, the index of its group in [`REAL_GROUPS`]. Building it proves
+/// at compile time that the groups tile `0..N_REALS` with no gap and no overlap.
+const GROUP_OF_VR: [u8; vr::N_REALS] = {
+    let mut table = [u8::MAX; vr::N_REALS];
+    let mut g = 0;
+    while g < REAL_GROUPS.len() {
+        let group = &REAL_GROUPS[g];
+        let mut k = 0;
+        while k < group.len {
+            let v = (group.first_vr + k) as usize;
+            assert!(v < vr::N_REALS, "a Real value reference is >= N_REALS");
+            assert!(
+                table[v] == u8::MAX,
+                "two Real variables share a value reference"
+            );
+            table[v] = g as u8;
+            k += 1;
+        }
+        g += 1;
+    }
+    let mut v = 0;
+    while v < vr::N_REALS {
+        assert!(
+            table[v] != u8::MAX,
+            "a Real value reference below N_REALS has no variable"
+        );
+        v += 1;
+    }
+    table
+};
+
+/// One Real scalar: its group and its 0-based element within the group.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealScalar {
+    pub group: &'static RealGroup,
+    pub element: u32,
+}
+
+impl RealScalar {
+    pub fn vr(&self) -> u32 {
+        self.group.first_vr + self.element
+    }
+
+    pub fn start(&self) -> Option<f64> {
+        match self.group.start {
+            Start::Calculated => None,
+            Start::All(x) => Some(x),
+            Start::Each(values) => Some(values[self.element as usize]),
+        }
+    }
+
+    /// `cmd.vx`, `q[3]`, ...
+    pub fn name(&self) -> String {
+        if self.group.len == 1 {
+            self.group.name.to_string()
+        } else {
+            format!("{}[{}]", self.group.name, self.element + 1)
+        }
+    }
+
+    pub fn description(&self) -> String {
+        let e = self.element as usize;
+        let label = match self.group.labels {
+            Labels::Scalar => return self.group.description.to_string(),
+            Labels::Xyz => ["x", "y", "z"][e].to_string(),
+            Labels::Wxyz => ["w", "x", "y", "z"][e].to_string(),
+            Labels::Joints => joint_name(e),
+        };
+        format!("{}: {label}", self.group.description)
+    }
+
+    /// Whether `value` is allowed: finite, and inside the declared [min, max] if there is one.
+    pub fn check(&self, value: f64) -> Result<(), String> {
+        if !value.is_finite() {
+            return Err(format!(
+                "{} = {value} rejected: not a finite number",
+                self.name()
+            ));
+        }
+        let (min, max) = (
+            self.group.min.unwrap_or(f64::NEG_INFINITY),
+            self.group.max.unwrap_or(f64::INFINITY),
+        );
+        if value < min || value > max {
+            return Err(format!(
+                "{} = {value} rejected: outside its declared range [{min}, {max}] {}",
+                self.name(),
+                self.group.unit
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// `FR_hip_joint`, ..., `RL_calf_joint`: the URDF joint of controller joint `j` (0-based).
+pub fn joint_name(j: usize) -> String {
+    let parts = LEG_JOINT_PARTS.len();
+    format!(
+        "{}_{}_joint",
+        LEG_NAMES[j / parts],
+        LEG_JOINT_PARTS[j % parts]
+    )
+}
+
+/// The Real scalar with value reference `vr`, if there is one. No allocation.
+pub fn real(vr: u32) -> Option<RealScalar> {
+    let g = *GROUP_OF_VR.get(vr as usize)? as usize;
+    let group = &REAL_GROUPS[g];
+    Some(RealScalar {
+        group,
+        element: vr - group.first_vr,
+    })
+}
+
+/// Every Real scalar, in `<ModelVariables>` order.
+pub fn real_scalars() -> impl Iterator<Item = RealScalar> {
+    REAL_GROUPS
+        .iter()
+        .flat_map(|group| (0..group.len).map(move |element| RealScalar { group, element }))
+}
+
+/// The start values of all Reals, indexed by value reference (0 for outputs, which have none).
+pub fn real_start_values() -> [f64; vr::N_REALS] {
+    let mut values = [0.0; vr::N_REALS];
+    for s in real_scalars() {
+        values[s.vr() as usize] = s.start().unwrap_or(0.0);
+    }
+    values
+}
+
+/// A String variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StringVariable {
+    pub name: &'static str,
+    pub vr: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub description: &'static str,
+    pub start: &'static str,
+}
+
+/// The robot whose `resources/robots/<robot>.{toml,urdf}` the controller is built from.
+pub const ROBOT: StringVariable = StringVariable {
+    name: "robot",
+    vr: vr::ROBOT,
+    causality: Causality::Parameter,
+    variability: Variability::Fixed,
+    description: "Robot to control: a1, aliengo or laikago (its files are packed in resources/robots/<robot>.toml and .urdf)",
+    start: "a1",
+};
+
+pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [ROBOT];
+
+pub fn string(vr: u32) -> Option<&'static StringVariable> {
+    STRING_VARIABLES.iter().find(|s| s.vr == vr)
+}
+
+/// A unit of `<UnitDefinitions>`: its name and the exponents of its SI base units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UnitDefinition {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub rad: i32,
+}
+
+const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> UnitDefinition {
+    UnitDefinition {
+        name,
+        kg,
+        m,
+        s,
+        rad,
+    }
+}
+
+/// Every unit the table uses (a unit test checks that none is missing).
+pub const UNITS: [UnitDefinition; 9] = [
+    unit("1", 0, 0, 0, 0),
+    unit("m", 0, 1, 0, 0),
+    unit("m/s", 0, 1, -1, 0),
+    unit("rad", 0, 0, 0, 1),
+    unit("rad/s", 0, 0, -1, 1),
+    unit("s", 0, 0, 1, 0),
+    unit("N.m", 1, 2, -2, 0),
+    unit("N.m/rad", 1, 2, -2, -1),
+    unit("N.m.s/rad", 1, 2, -1, -1),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_references_are_dense_and_in_table_order() {
+        let vrs: Vec<u32> = real_scalars().map(|s| s.vr()).collect();
+        assert_eq!(vrs, (0..vr::N_REALS as u32).collect::<Vec<_>>());
+        for s in real_scalars() {
+            assert_eq!(real(s.vr()), Some(s));
+        }
+        assert_eq!(real(vr::N_REALS as u32), None);
+        assert_eq!(real(u32::MAX), None);
+    }
+
+    #[test]
+    fn names_are_unique_and_structured() {
+        let mut names: Vec<String> = real_scalars().map(|s| s.name()).collect();
+        names.extend(STRING_VARIABLES.iter().map(|s| s.name.to_string()));
+        let n = names.len();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), n);
+        assert_eq!(real(vr::BASE_QUAT).unwrap().name(), "base.quat[1]");
+        assert_eq!(real(vr::Q + 11).unwrap().name(), "q[12]");
+        assert_eq!(
+            real(vr::Q + 11).unwrap().description(),
+            "Measured joint angle: RL_calf_joint"
+        );
+        assert_eq!(real(vr::STAND_KP).unwrap().name(), params::STAND_KP.name);
+    }
+
+    #[test]
+    fn inputs_start_at_a_valid_quaternion_and_parameters_at_their_defaults() {
+        let start = real_start_values();
+        assert_eq!(
+            &start[vr::BASE_QUAT as usize..vr::BASE_QUAT as usize + 4],
+            &[1.0, 0.0, 0.0, 0.0]
+        );
+        assert_eq!(start[vr::STAND_KP as usize], params::STAND_KP.default);
+        assert_eq!(
+            start[vr::STAND_RISE_TIME as usize],
+            params::STAND_RISE_TIME.default
+        );
+        for s in real_scalars() {
+            assert_eq!(
+                s.start().is_none(),
+                s.group.causality == Causality::Output,
+                "{}",
+                s.name()
+            );
+        }
+    }
+
+    #[test]
+    fn every_unit_is_declared_and_every_declared_unit_used() {
+        for g in &REAL_GROUPS {
+            assert!(
+                UNITS.iter().any(|u| u.name == g.unit),
+                "unit {} of {} is not in UNITS",
+                g.unit,
+                g.name
+            );
+        }
+        for u in &UNITS {
+            assert!(
+                REAL_GROUPS.iter().any(|g| g.unit == u.name),
+                "unit {} is declared but unused",
+                u.name
+            );
+        }
+    }
+
+    #[test]
+    fn check_rejects_non_finite_and_out_of_range() {
+        let kp = real(vr::STAND_KP).unwrap();
+        assert!(kp.check(params::STAND_KP.default).is_ok());
+        assert!(kp
+            .check(params::STAND_KP.max + 1.0)
+            .unwrap_err()
+            .contains("outside its declared range"));
+        let q1 = real(vr::Q).unwrap();
+        assert!(q1
+            .check(f64::NAN)
+            .unwrap_err()
+            .contains("q[1] = NaN rejected: not a finite number"));
+        assert!(q1.check(f64::INFINITY).is_err());
+        assert!(
+            q1.check(123.0).is_ok(),
+            "joint ranges depend on the robot and are checked by the controller"
+        );
+    }
+
+    #[test]
+    fn joint_names_follow_the_project_order() {
+        assert_eq!(joint_name(0), "FR_hip_joint");
+        assert_eq!(joint_name(4), "FL_thigh_joint");
+        assert_eq!(joint_name(11), "RL_calf_joint");
+    }
+}

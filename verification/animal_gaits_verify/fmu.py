@@ -1,0 +1,265 @@
+"""Load and step the Animal Gaits FMU (target/fmu/AnimalGaits.fmu) with fmpy's FMU2Slave.
+
+    archive = FmuArchive()                    # reads modelDescription.xml, extracts once
+    ctrl = archive.controller("aliengo")      # instantiate, parameters, setup, init
+    ctrl.initialize(sensors, start_time=0.0, stop_time=5.0)
+    tau = ctrl.step(t, h, sensors)            # set inputs(t) -> fmi2DoStep(t, h) -> get tau
+    ctrl.close()
+    archive.close()
+
+Value references are looked up by name in the modelDescription, never assumed. The FMU's
+inputs are described by `Sensors` (plants/__init__.py) plus a `Command`; their conventions are the
+FMU's: base.p world, base.quat (w, x, y, z) base -> world, base.v world, base.w body, q and qd in
+the order FR, FL, RR, RL x hip, thigh, calf.
+
+Log messages of every instance created here are collected per instance name (`LogMessage`),
+through fmpy's C proxy, which formats the FMU's "%s" + argument calls.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from ctypes import byref
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import paths
+
+DEFAULT_FMU = paths.REPO_ROOT / "target" / "fmu" / "AnimalGaits.fmu"
+
+# The FMU's input groups, in the order of `input_vector`: (name, number of elements).
+INPUT_GROUPS = (
+    ("cmd.vx", 1), ("cmd.vy", 1), ("cmd.wz", 1),
+    ("base.p", 3), ("base.quat", 4), ("base.v", 3), ("base.w", 3),
+    ("q", 12), ("qd", 12),
+)
+OUTPUT_GROUPS = (("tau", 12),)
+
+STATUS_LABELS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+
+
+class MissingFmuError(FileNotFoundError):
+    """The FMU has not been built (or ANIMAL_GAITS_FMU points nowhere)."""
+
+
+def scalar_names(groups) -> list[str]:
+    """`cmd.vx`, ..., `base.p[1]`, ..., `qd[12]`: the structured names of the groups' scalars."""
+    return [name if n == 1 else f"{name}[{k}]" for name, n in groups for k in range(1, n + 1)]
+
+
+INPUT_NAMES = scalar_names(INPUT_GROUPS)
+OUTPUT_NAMES = scalar_names(OUTPUT_GROUPS)
+
+
+def fmu_path(path: str | Path | None = None) -> Path:
+    """The FMU to use: `path`, else $ANIMAL_GAITS_FMU, else <repo>/target/fmu/AnimalGaits.fmu.
+
+    Raises MissingFmuError (saying how to build it) if the file does not exist.
+    """
+    env = os.environ.get("ANIMAL_GAITS_FMU")
+    chosen = Path(path) if path is not None else Path(env) if env else DEFAULT_FMU
+    chosen = chosen.expanduser().resolve()
+    if not chosen.is_file():
+        raise MissingFmuError(f"FMU not found at {chosen}: run `make fmu` in {paths.REPO_ROOT}")
+    return chosen
+
+
+@dataclass(frozen=True)
+class Command:
+    """Velocity command, base frame."""
+
+    vx: float = 0.0
+    vy: float = 0.0
+    wz: float = 0.0
+
+
+def input_vector(command: Command, sensors) -> np.ndarray:
+    """The FMU inputs in INPUT_NAMES order, from a command and a plants.Sensors."""
+    return np.concatenate([
+        [command.vx, command.vy, command.wz],
+        sensors.base_p, sensors.base_quat, sensors.base_v, sensors.base_w, sensors.q, sensors.qd,
+    ]).astype(float)
+
+
+# ---- logging ------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class LogMessage:
+    instance: str
+    status: int
+    category: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"[{STATUS_LABELS[self.status] if 0 <= self.status < 6 else self.status}] {self.category}: {self.message}"
+
+
+_LOGS: dict[str, list[LogMessage]] = {}
+_CALLBACKS = None
+
+
+def _log_callback(_env, instance_name, status, category, message):
+    name = instance_name.decode("utf-8", "replace") if instance_name else ""
+    entry = LogMessage(name, int(status), category.decode("utf-8", "replace") if category else "",
+                       message.decode("utf-8", "replace") if message else "")
+    if name in _LOGS:
+        _LOGS[name].append(entry)
+    else:  # an instance not created here: print, like fmpy's default logger
+        print(entry)
+
+
+def callbacks():
+    """One fmi2CallbackFunctions for every instance, logging into the per-instance lists.
+
+    fmpy's proxy keeps a single Python logger for the process, so there is one dispatcher, which
+    routes by instance name.
+    """
+    global _CALLBACKS
+    if _CALLBACKS is None:
+        from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+        from fmpy.logging import addLoggerProxy
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(_log_callback)
+        # allocateMemory, freeMemory, stepFinished stay NULL (canNotUseMemoryManagementFunctions).
+        addLoggerProxy(byref(cb))
+        _CALLBACKS = cb
+    return _CALLBACKS
+
+
+def log_of(instance_name: str) -> list[LogMessage]:
+    """The messages of an instance created by FmuArchive.instantiate (live list)."""
+    return _LOGS.setdefault(instance_name, [])
+
+
+# ---- the archive and its instances ---------------------------------------------------------------
+
+class FmuArchive:
+    """One FMU file: its model description, extracted once, and a factory of FMU2Slave instances."""
+
+    def __init__(self, path: str | Path | None = None):
+        from fmpy import extract, read_model_description
+
+        self.path = fmu_path(path)
+        self.model_description = read_model_description(str(self.path), validate=True)
+        self.variables = {v.name: v for v in self.model_description.modelVariables}
+        self.unzip_dir = Path(extract(str(self.path)))
+        self.guid = self.model_description.guid
+        self.model_identifier = self.model_description.coSimulation.modelIdentifier
+        self._instances = 0
+
+    @property
+    def step_size(self) -> float:
+        """The FMU's designed communication step (DefaultExperiment stepSize)."""
+        return float(self.model_description.defaultExperiment.stepSize)
+
+    def vr(self, name: str) -> int:
+        try:
+            return self.variables[name].valueReference
+        except KeyError:
+            raise KeyError(f"the FMU has no variable {name!r}") from None
+
+    def vrs(self, names) -> list[int]:
+        return [self.vr(n) for n in names]
+
+    def slave(self, instance_name: str | None = None, guid: str | None = None):
+        """An FMU2Slave (library loaded, not instantiated) with a unique instance name."""
+        from fmpy.fmi2 import FMU2Slave
+
+        self._instances += 1
+        name = instance_name or f"animal_gaits_{self._instances}"
+        log_of(name).clear()
+        return FMU2Slave(guid=guid or self.guid, unzipDirectory=str(self.unzip_dir),
+                         modelIdentifier=self.model_identifier, instanceName=name)
+
+    def instantiate(self, instance_name: str | None = None, logging_on: bool = False, guid: str | None = None):
+        """An instantiated FMU2Slave whose log goes to log_of(its instance name)."""
+        fmu = self.slave(instance_name, guid)
+        fmu.instantiate(loggingOn=logging_on, callbacks=callbacks())
+        return fmu
+
+    def controller(self, robot: str, parameters: dict[str, float] | None = None,
+                   instance_name: str | None = None, logging_on: bool = False) -> "FmuController":
+        return FmuController(self, robot, parameters or {}, instance_name, logging_on)
+
+    def close(self) -> None:
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class FmuError(RuntimeError):
+    """An FMI call failed; the message includes the FMU's own log lines for it."""
+
+
+class FmuController:
+    """The FMU as the controller of a plant: parameters, initialization and the step loop."""
+
+    def __init__(self, archive: FmuArchive, robot: str, parameters: dict[str, float],
+                 instance_name: str | None, logging_on: bool):
+        self.archive = archive
+        self.robot = robot
+        self.parameters = dict(parameters)
+        self.input_vrs = archive.vrs(INPUT_NAMES)
+        self.output_vrs = archive.vrs(OUTPUT_NAMES)
+        self.fmu = archive.instantiate(instance_name, logging_on=logging_on)
+        self.instance_name = self.fmu.instanceName
+        self.log = log_of(self.instance_name)
+        self._freed = False
+
+    def _call(self, what: str, f, *args):
+        from fmpy.fmi1 import FMICallException
+
+        seen = len(self.log)
+        try:
+            return f(*args)
+        except FMICallException as err:
+            lines = "; ".join(m.message for m in self.log[seen:]) or "no log message"
+            raise FmuError(f"{what}: {err} ({lines})") from err
+
+    def initialize(self, sensors, command: Command = Command(), start_time: float = 0.0,
+                   stop_time: float | None = None) -> None:
+        """fmi2SetupExperiment, parameters, fmi2EnterInitializationMode, inputs, fmi2ExitInitializationMode."""
+        fmu = self.fmu
+        self._call("fmi2SetupExperiment", fmu.setupExperiment, None, start_time, stop_time)
+        self._call("set robot", fmu.setString, [self.archive.vr("robot")], [self.robot])
+        if self.parameters:
+            names = list(self.parameters)
+            self._call(f"set {', '.join(names)}", fmu.setReal, self.archive.vrs(names),
+                       [float(self.parameters[n]) for n in names])
+        self._call("fmi2EnterInitializationMode", fmu.enterInitializationMode)
+        self._call("set inputs", fmu.setReal, self.input_vrs, list(input_vector(command, sensors)))
+        self._call("fmi2ExitInitializationMode", fmu.exitInitializationMode)
+
+    def step(self, t: float, h: float, sensors, command: Command = Command()) -> np.ndarray:
+        """Inputs at t -> fmi2DoStep(t, h) -> the torques to apply over [t, t + h]."""
+        fmu = self.fmu
+        self._call("set inputs", fmu.setReal, self.input_vrs, list(input_vector(command, sensors)))
+        self._call(f"fmi2DoStep(t={t})", fmu.doStep, t, h)
+        return np.array(self._call("get tau", fmu.getReal, self.output_vrs))
+
+    def close(self) -> None:
+        """fmi2Terminate (if legal) and fmi2FreeInstance; safe to call twice."""
+        if self._freed:
+            return
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            self.fmu.terminate()
+        except FMICallException:
+            pass  # not allowed after an error; freeing is
+        self.fmu.freeInstance()
+        self._freed = True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
