@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{26e9e670-548e-8155-a72f-70cc16c19d3c}"
+  guid="{5a25a4eb-7486-82ea-ace3-906260ffbec2}"
   description="Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -23,6 +23,7 @@
     providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
@@ -263,8 +264,152 @@
       <Real unit="s" min="0.1" max="10" start="1.5"/>
     </ScalarVariable>
     <!-- index 56 -->
+    <ScalarVariable name="contact[1]" valueReference="55" description="Planned contact (1 stance, 0 swing) in force now: FR" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="contact[2]" valueReference="56" description="Planned contact (1 stance, 0 swing) in force now: FL" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="contact[3]" valueReference="57" description="Planned contact (1 stance, 0 swing) in force now: RR" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="contact[4]" valueReference="58" description="Planned contact (1 stance, 0 swing) in force now: RL" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="f_mpc[1]" valueReference="59" description="MPC ground reaction force in force now, world frame: FR x" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="f_mpc[2]" valueReference="60" description="MPC ground reaction force in force now, world frame: FR y" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="f_mpc[3]" valueReference="61" description="MPC ground reaction force in force now, world frame: FR z" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="f_mpc[4]" valueReference="62" description="MPC ground reaction force in force now, world frame: FL x" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="f_mpc[5]" valueReference="63" description="MPC ground reaction force in force now, world frame: FL y" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="f_mpc[6]" valueReference="64" description="MPC ground reaction force in force now, world frame: FL z" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="f_mpc[7]" valueReference="65" description="MPC ground reaction force in force now, world frame: RR x" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 67 -->
+    <ScalarVariable name="f_mpc[8]" valueReference="66" description="MPC ground reaction force in force now, world frame: RR y" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 68 -->
+    <ScalarVariable name="f_mpc[9]" valueReference="67" description="MPC ground reaction force in force now, world frame: RR z" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 69 -->
+    <ScalarVariable name="f_mpc[10]" valueReference="68" description="MPC ground reaction force in force now, world frame: RL x" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 70 -->
+    <ScalarVariable name="f_mpc[11]" valueReference="69" description="MPC ground reaction force in force now, world frame: RL y" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 71 -->
+    <ScalarVariable name="f_mpc[12]" valueReference="70" description="MPC ground reaction force in force now, world frame: RL z" causality="output" variability="discrete" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- index 72 -->
+    <ScalarVariable name="ref.p[1]" valueReference="71" description="Base (trunk origin) reference position from the MPC plan, world frame: x" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="ref.p[2]" valueReference="72" description="Base (trunk origin) reference position from the MPC plan, world frame: y" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="ref.p[3]" valueReference="73" description="Base (trunk origin) reference position from the MPC plan, world frame: z" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="ref.v[1]" valueReference="74" description="Base (trunk origin) reference velocity from the MPC plan, world frame: x" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="ref.v[2]" valueReference="75" description="Base (trunk origin) reference velocity from the MPC plan, world frame: y" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="ref.v[3]" valueReference="76" description="Base (trunk origin) reference velocity from the MPC plan, world frame: z" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="mpc.status" valueReference="77" description="Status of the last MPC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 79 -->
+    <ScalarVariable name="mpc.iterations" valueReference="78" description="Interior-point iterations of the last MPC solve" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="mpc.solve_time" valueReference="79" description="Wall-clock time of the last MPC solve" causality="output" variability="discrete" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="wbc.status" valueReference="80" description="Status of the last WBC solve (codes as mpc.status)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="wbc.iterations" valueReference="81" description="Iterations of the last WBC solve" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="wbc.solve_time" valueReference="82" description="Wall-clock time of the last WBC solve" causality="output" variability="discrete" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="fallbacks" valueReference="83" description="MPC and WBC solves that failed and used the fallback (previous plan or torques), since initialization" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="mm.v[1]" valueReference="84" description="Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame: vx (m/s)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="mm.v[2]" valueReference="85" description="Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame: vy (m/s)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="mm.v[3]" valueReference="86" description="Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame: wz (rad/s)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- index 88 -->
     <ScalarVariable name="robot" valueReference="0" description="Robot to control: a1, aliengo or laikago (its files are packed in resources/robots/&lt;robot&gt;.toml and .urdf)" causality="parameter" variability="fixed" initial="exact">
       <String start="a1"/>
+    </ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: stand (hold the standing pose) or trot (fixed-period trot through MPC and WBC)" causality="parameter" variability="fixed" initial="exact">
+      <String start="trot"/>
+    </ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable name="joint_output" valueReference="2" description="Joint command between WBC solves: held (the WBC torque) or pd (WBC torque plus a joint PD on the WBC's integrated accelerations)" causality="parameter" variability="fixed" initial="exact">
+      <String start="held"/>
+    </ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable name="qp_dump_dir" valueReference="3" description="Folder to write every MPC and WBC QP to (mpc.jsonl, wbc.jsonl; schema animal_gaits.qp_dump.v1); empty: no dumps" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
+    </ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable name="mocap_dir" valueReference="4" description="Folder of BVH clips for the motion-matching gait source; empty: the default motion data packed in resources/" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -281,6 +426,38 @@
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
       <Unknown index="52" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+      <Unknown index="73" dependencies=""/>
+      <Unknown index="74" dependencies=""/>
+      <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
+      <Unknown index="77" dependencies=""/>
+      <Unknown index="78" dependencies=""/>
+      <Unknown index="79" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="41" dependencies=""/>
@@ -295,6 +472,38 @@
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
       <Unknown index="52" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+      <Unknown index="73" dependencies=""/>
+      <Unknown index="74" dependencies=""/>
+      <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
+      <Unknown index="77" dependencies=""/>
+      <Unknown index="78" dependencies=""/>
+      <Unknown index="79" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
+      <Unknown index="87" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -245,6 +245,12 @@ impl Locomotion {
         if wbc_tick {
             let (q, v) = state_vectors(sensors);
             ws.update_all(model, &q, &v);
+            if self.ticks == 1 {
+                // Locomotion starts from standing: every foot is on the ground where it is.
+                for (f, p) in self.feet.iter_mut().zip(&ws.foot_position) {
+                    *f = FootState { in_contact: true, lift_off_position: *p, ground_height: p.z, foothold: *p };
+                }
+            }
             self.update_feet(t, ws);
             if mpc_tick {
                 self.solve_mpc(model, ws, t, sensors);
@@ -497,6 +503,7 @@ impl Locomotion {
                     dt,
                 );
                 inputs.foot_acceleration[leg] = [a.x, a.y, a.z];
+                if leg == 0 && std::env::var("AG_DEBUG").is_ok() { eprintln!("t={t:.3} w={:.3}-{:.3} lo={:?} fh={:?} sp={:?} p={:?} a={:?}", w.lift_off, w.touch_down, fs.lift_off_position.as_slice(), fs.foothold.as_slice(), sp.position.as_slice(), p.as_slice(), a.as_slice()); }
                 for a in 0..3 {
                     inputs.force_reference[3 * leg + a] = 0.0;
                 }

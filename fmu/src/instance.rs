@@ -11,7 +11,8 @@ use crate::logging::Logger;
 use crate::model_description::CAPABILITIES;
 use crate::resources;
 use crate::variables::{self, vr, Causality, Initial, RealScalar};
-use animal_gaits::{Command, Controller, Sensors, StandSettings};
+use animal_gaits::locomotion::JointOutput;
+use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
 use std::ffi::{c_void, CStr, CString};
 use std::path::PathBuf;
 
@@ -239,7 +240,8 @@ struct Simulation {
     state: State,
     /// Real values indexed by value reference.
     reals: [f64; vr::N_REALS],
-    robot: CString,
+    /// String values indexed by value reference (robot, gait, joint_output, qp_dump_dir, mocap_dir).
+    strings: [CString; vr::N_STRINGS],
     experiment: Option<Experiment>,
     /// The time the next fmi2DoStep must start at.
     time: f64,
@@ -254,7 +256,7 @@ impl Simulation {
         Simulation {
             state: State::Instantiated,
             reals: variables::real_start_values(),
-            robot: CString::new(variables::ROBOT.start).unwrap_or_default(),
+            strings: variables::STRING_VARIABLES.map(|v| CString::new(v.start).unwrap_or_default()),
             experiment: None,
             time: 0.0,
             set_since_step: false,
@@ -408,7 +410,7 @@ impl Instance {
 
     /// Reads the robot files and builds the controller from the parameters.
     pub fn exit_initialization_mode(&mut self) -> CallResult {
-        let robot = self.sim.robot.to_str().unwrap_or("").to_owned();
+        let robot = self.string_value(vr::ROBOT).to_owned();
         let robots_dir = self.robots_dir()?;
         if !robots_dir.join(format!("{robot}.toml")).is_file() {
             return Err(Failure::error(format!(
@@ -422,7 +424,19 @@ impl Instance {
             kd: self.sim.reals[vr::STAND_KD as usize],
             rise_time: self.sim.reals[vr::STAND_RISE_TIME as usize],
         };
-        let controller = Controller::load(&robots_dir, &robot, settings).map_err(|e| {
+        let gait_name = self.string_value(vr::GAIT).to_owned();
+        let gait = GaitChoice::parse(&gait_name).ok_or_else(|| {
+            Failure::error(format!("gait = \"{gait_name}\": expected one of {}", GaitChoice::NAMES.join(", ")))
+        })?;
+        let joint_output = match self.string_value(vr::JOINT_OUTPUT) {
+            "held" => JointOutput::Held,
+            "pd" => JointOutput::IntegratedPd,
+            other => return Err(Failure::error(format!("joint_output = \"{other}\": expected held or pd"))),
+        };
+        let dump = self.string_value(vr::QP_DUMP_DIR);
+        let qp_dump_dir = if dump.is_empty() { None } else { Some(PathBuf::from(dump)) };
+        let full = ControllerSettings { stand: settings, gait, joint_output, qp_dump_dir };
+        let controller = Controller::load_with_settings(&robots_dir, &robot, full).map_err(|e| {
             Failure::error(format!(
                 "cannot build the controller for robot \"{robot}\": {e}"
             ))
@@ -566,7 +580,7 @@ impl Instance {
             let s = variables::string(vr)
                 .ok_or_else(|| Failure::error(format!("unknown String value reference {vr}")))?;
             self.check_get(&|| s.name.to_string(), s.causality)?;
-            *value = self.sim.robot.as_ptr();
+            *value = self.sim.strings[vr as usize].as_ptr();
         }
         Ok(())
     }
@@ -576,13 +590,19 @@ impl Instance {
             let s = variables::string(vr)
                 .ok_or_else(|| Failure::error(format!("unknown String value reference {vr}")))?;
             self.check_set(&|| s.name.to_string(), s.causality)?;
-            self.check_robot(value)?;
+            if vr == vr::ROBOT {
+                self.check_robot(value)?;
+            }
         }
-        for value in values {
-            self.sim.robot = (*value).to_owned();
+        for (&vr, value) in vrs.iter().zip(values) {
+            self.sim.strings[vr as usize] = (*value).to_owned();
         }
         self.mark_set();
         Ok(())
+    }
+
+    fn string_value(&self, vr: u32) -> &str {
+        self.sim.strings[vr as usize].to_str().unwrap_or("")
     }
 
     fn check_robot(&self, value: &CStr) -> CallResult {
@@ -673,6 +693,22 @@ impl Instance {
             .step(tc, &sensors, &command)
             .map_err(|e| Failure::error(format!("step at t = {tc}: {e}")))?;
         self.sim.reals[vr::TAU as usize..vr::TAU as usize + 12].copy_from_slice(tau);
+        let d = controller.diagnostics();
+        let out = &mut self.sim.reals;
+        for (k, &c) in d.contact.iter().enumerate() {
+            out[vr::CONTACT as usize + k] = if c { 1.0 } else { 0.0 };
+        }
+        out[vr::F_MPC as usize..vr::F_MPC as usize + 12].copy_from_slice(&d.f_mpc);
+        out[vr::REF_P as usize..vr::REF_P as usize + 3].copy_from_slice(&d.ref_position);
+        out[vr::REF_V as usize..vr::REF_V as usize + 3].copy_from_slice(&d.ref_velocity);
+        out[vr::MPC_STATUS as usize] = d.mpc.status.code() as f64;
+        out[vr::MPC_ITERATIONS as usize] = d.mpc.iterations as f64;
+        out[vr::MPC_SOLVE_TIME as usize] = d.mpc.solve_time;
+        out[vr::WBC_STATUS as usize] = d.wbc.status.code() as f64;
+        out[vr::WBC_ITERATIONS as usize] = d.wbc.iterations as f64;
+        out[vr::WBC_SOLVE_TIME as usize] = d.wbc.solve_time;
+        out[vr::FALLBACKS as usize] = d.fallbacks as f64;
+        out[vr::MM_V as usize..vr::MM_V as usize + 3].copy_from_slice(&d.planned_speed);
         // Anchor on the master's time, never accumulate: no drift over long runs.
         self.sim.time = end;
         self.sim.set_since_step = false;

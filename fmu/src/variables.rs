@@ -36,6 +36,7 @@ impl Causality {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
     Fixed,
+    Discrete,
     Continuous,
 }
 
@@ -43,6 +44,7 @@ impl Variability {
     pub fn as_str(self) -> &'static str {
         match self {
             Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
             Variability::Continuous => "continuous",
         }
     }
@@ -83,6 +85,12 @@ pub enum Labels {
     Wxyz,
     /// The 12 joints, FR, FL, RR, RL x hip, thigh, calf: `FR_hip_joint` ...
     Joints,
+    /// The 4 feet, FR, FL, RR, RL.
+    Feet,
+    /// The 4 feet × (x, y, z): `FR x`, `FR y`, ...
+    FeetXyz,
+    /// vx, vy, wz of a velocity command or plan.
+    Twist,
 }
 
 /// Start values of a group's elements. Outputs have none (`initial="calculated"`).
@@ -125,12 +133,28 @@ pub mod vr {
     pub const STAND_KP: u32 = 52;
     pub const STAND_KD: u32 = 53;
     pub const STAND_RISE_TIME: u32 = 54;
+    pub const CONTACT: u32 = 55;
+    pub const F_MPC: u32 = 59;
+    pub const REF_P: u32 = 71;
+    pub const REF_V: u32 = 74;
+    pub const MPC_STATUS: u32 = 77;
+    pub const MPC_ITERATIONS: u32 = 78;
+    pub const MPC_SOLVE_TIME: u32 = 79;
+    pub const WBC_STATUS: u32 = 80;
+    pub const WBC_ITERATIONS: u32 = 81;
+    pub const WBC_SOLVE_TIME: u32 = 82;
+    pub const FALLBACKS: u32 = 83;
+    pub const MM_V: u32 = 84;
     /// Number of Real value references (0 .. N_REALS - 1).
-    pub const N_REALS: usize = 55;
+    pub const N_REALS: usize = 87;
 
     /// String value references.
     pub const ROBOT: u32 = 0;
-    pub const N_STRINGS: usize = 1;
+    pub const GAIT: u32 = 1;
+    pub const JOINT_OUTPUT: u32 = 2;
+    pub const QP_DUMP_DIR: u32 = 3;
+    pub const MOCAP_DIR: u32 = 4;
+    pub const N_STRINGS: usize = 5;
 }
 
 const fn from_param(
@@ -180,8 +204,13 @@ const fn sensor(
 
 const N: u32 = NUM_JOINTS as u32;
 
+/// An output group (diagnostics are discrete: they change at the controller's update instants).
+const fn output(name: &'static str, first_vr: u32, len: u32, variability: Variability, unit: &'static str, description: &'static str, labels: Labels) -> RealGroup {
+    RealGroup { name, first_vr, len, causality: Causality::Output, variability, unit, description, labels, start: Start::Calculated, min: None, max: None }
+}
+
 /// The Real variables, in `<ModelVariables>` order.
-pub const REAL_GROUPS: [RealGroup; 13] = [
+pub const REAL_GROUPS: [RealGroup; 25] = [
     from_param(&params::COMMAND_VX, vr::CMD_VX, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_VY, vr::CMD_VY, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_WZ, vr::CMD_WZ, Causality::Input, Variability::Continuous),
@@ -224,6 +253,18 @@ pub const REAL_GROUPS: [RealGroup; 13] = [
     from_param(&params::STAND_KP, vr::STAND_KP, Causality::Parameter, Variability::Fixed),
     from_param(&params::STAND_KD, vr::STAND_KD, Causality::Parameter, Variability::Fixed),
     from_param(&params::STAND_RISE_TIME, vr::STAND_RISE_TIME, Causality::Parameter, Variability::Fixed),
+    output("contact", vr::CONTACT, 4, Variability::Discrete, "1", "Planned contact (1 stance, 0 swing) in force now", Labels::Feet),
+    output("f_mpc", vr::F_MPC, 12, Variability::Discrete, "N", "MPC ground reaction force in force now, world frame", Labels::FeetXyz),
+    output("ref.p", vr::REF_P, 3, Variability::Discrete, "m", "Base (trunk origin) reference position from the MPC plan, world frame", Labels::Xyz),
+    output("ref.v", vr::REF_V, 3, Variability::Discrete, "m/s", "Base (trunk origin) reference velocity from the MPC plan, world frame", Labels::Xyz),
+    output("mpc.status", vr::MPC_STATUS, 1, Variability::Discrete, "1", "Status of the last MPC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet", Labels::Scalar),
+    output("mpc.iterations", vr::MPC_ITERATIONS, 1, Variability::Discrete, "1", "Interior-point iterations of the last MPC solve", Labels::Scalar),
+    output("mpc.solve_time", vr::MPC_SOLVE_TIME, 1, Variability::Discrete, "s", "Wall-clock time of the last MPC solve", Labels::Scalar),
+    output("wbc.status", vr::WBC_STATUS, 1, Variability::Discrete, "1", "Status of the last WBC solve (codes as mpc.status)", Labels::Scalar),
+    output("wbc.iterations", vr::WBC_ITERATIONS, 1, Variability::Discrete, "1", "Iterations of the last WBC solve", Labels::Scalar),
+    output("wbc.solve_time", vr::WBC_SOLVE_TIME, 1, Variability::Discrete, "s", "Wall-clock time of the last WBC solve", Labels::Scalar),
+    output("fallbacks", vr::FALLBACKS, 1, Variability::Discrete, "1", "MPC and WBC solves that failed and used the fallback (previous plan or torques), since initialization", Labels::Scalar),
+    output("mm.v", vr::MM_V, 3, Variability::Discrete, "1", "Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame", Labels::Twist),
 ];
 
 /// For each Real value reference, the index of its group in [`REAL_GROUPS`]. Building it proves
@@ -293,6 +334,9 @@ impl RealScalar {
             Labels::Xyz => ["x", "y", "z"][e].to_string(),
             Labels::Wxyz => ["w", "x", "y", "z"][e].to_string(),
             Labels::Joints => joint_name(e),
+            Labels::Feet => LEG_NAMES[e].to_string(),
+            Labels::FeetXyz => format!("{} {}", LEG_NAMES[e / 3], ["x", "y", "z"][e % 3]),
+            Labels::Twist => ["vx (m/s)", "vy (m/s)", "wz (rad/s)"][e].to_string(),
         };
         format!("{}: {label}", self.group.description)
     }
@@ -377,7 +421,47 @@ pub const ROBOT: StringVariable = StringVariable {
     start: "a1",
 };
 
-pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [ROBOT];
+/// The gait source after the rise.
+pub const GAIT: StringVariable = StringVariable {
+    name: "gait",
+    vr: vr::GAIT,
+    causality: Causality::Parameter,
+    variability: Variability::Fixed,
+    description: "Gait source after the rise: stand (hold the standing pose) or trot (fixed-period trot through MPC and WBC)",
+    start: "trot",
+};
+
+/// How the 120 Hz WBC torque becomes the 480 Hz joint command.
+pub const JOINT_OUTPUT: StringVariable = StringVariable {
+    name: "joint_output",
+    vr: vr::JOINT_OUTPUT,
+    causality: Causality::Parameter,
+    variability: Variability::Fixed,
+    description: "Joint command between WBC solves: held (the WBC torque) or pd (WBC torque plus a joint PD on the WBC's integrated accelerations)",
+    start: "held",
+};
+
+/// Where every solved MPC and WBC QP is written (JSON lines); empty for none.
+pub const QP_DUMP_DIR: StringVariable = StringVariable {
+    name: "qp_dump_dir",
+    vr: vr::QP_DUMP_DIR,
+    causality: Causality::Parameter,
+    variability: Variability::Fixed,
+    description: "Folder to write every MPC and WBC QP to (mpc.jsonl, wbc.jsonl; schema animal_gaits.qp_dump.v1); empty: no dumps",
+    start: "",
+};
+
+/// Motion-capture folder for the motion-matching planner; empty for the packed default data.
+pub const MOCAP_DIR: StringVariable = StringVariable {
+    name: "mocap_dir",
+    vr: vr::MOCAP_DIR,
+    causality: Causality::Parameter,
+    variability: Variability::Fixed,
+    description: "Folder of BVH clips for the motion-matching gait source; empty: the default motion data packed in resources/",
+    start: "",
+};
+
+pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [ROBOT, GAIT, JOINT_OUTPUT, QP_DUMP_DIR, MOCAP_DIR];
 
 pub fn string(vr: u32) -> Option<&'static StringVariable> {
     STRING_VARIABLES.iter().find(|s| s.vr == vr)
@@ -404,8 +488,9 @@ const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> UnitDefi
 }
 
 /// Every unit the table uses (a unit test checks that none is missing).
-pub const UNITS: [UnitDefinition; 9] = [
+pub const UNITS: [UnitDefinition; 10] = [
     unit("1", 0, 0, 0, 0),
+    unit("N", 1, 1, -2, 0),
     unit("m", 0, 1, 0, 0),
     unit("m/s", 0, 1, -1, 0),
     unit("rad", 0, 0, 0, 1),

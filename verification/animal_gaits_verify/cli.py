@@ -1,6 +1,7 @@
 """`gaits-verify`: the verification suite's command line. Subcommands:
 
     dynamics   compare `gaits dynamics` with Pinocchio, MuJoCo and Drake at random states
+    qp         re-solve the MPC and WBC QPs the controller dumped (OSQP, CasADi, KKT residuals)
 """
 
 from __future__ import annotations
@@ -34,6 +35,30 @@ def _cmd_dynamics(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _cmd_qp(args: argparse.Namespace) -> int:
+    from .qp import load, verify
+
+    directory = Path(args.dir)
+    if not load.available_kinds(directory):
+        print(f"error: no mpc.jsonl or wbc.jsonl in {directory} (produce them with "
+              f"`cargo test --release -p animal_gaits --test locomotion_open_loop`, which writes "
+              f"target/tmp/qp_dump_open_loop)", file=sys.stderr)
+        return 2
+    if args.every < 1 or (args.limit is not None and args.limit < 1):
+        print("error: --every and --limit must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        run = verify.verify_dir(directory, every=args.every, limit=args.limit, kinds=args.kinds,
+                                plugin=args.casadi_solver, stages=args.stages, progress=not args.quiet)
+    except load.DumpFormatError as err:
+        print(f"error: malformed dump: {err}", file=sys.stderr)
+        return 2
+    path = verify.write_report(run, Path(args.out) if args.out else None)
+    print(verify.summary_text(run))
+    print(f"report: {path}")
+    return 0 if run.passed else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="gaits-verify",
@@ -65,6 +90,33 @@ def build_parser() -> argparse.ArgumentParser:
                           "and the engines against each other)")
     dyn.add_argument("--quiet", action="store_true", help="no progress bars")
     dyn.set_defaults(func=_cmd_dynamics)
+
+    qp = sub.add_parser(
+        "qp",
+        help="re-solve the dumped MPC and WBC QPs with OSQP and CasADi and check Rust's KKT residuals",
+        description=(
+            "For every QP in DIR/mpc.jsonl and DIR/wbc.jsonl (schema animal_gaits.qp_dump.v1): (a) OSQP "
+            "re-solves the exported standard form, (b) CasADi rebuilds the MPC / WBC from the raw inputs "
+            "alone (WBC dynamics from Pinocchio) and solves it with qpOASES, (c) numpy checks the KKT "
+            "conditions of Rust's primal and dual solution. Prints a table per check x kind (count, pass "
+            "rate, max and p99 error, worst QP) and writes it as JSON. Exit status 0 if every check "
+            "passes on every QP, 1 if not, 2 if DIR has no dumps or a dump is malformed."
+        ),
+    )
+    qp.add_argument("dir", metavar="DIR", help="directory with mpc.jsonl and/or wbc.jsonl")
+    qp.add_argument("--out", default=None, help="JSON report path (default: DIR/qp_report.json)")
+    qp.add_argument("--every", type=int, default=1, metavar="K",
+                    help="check every K-th QP of each kind (default: %(default)s)")
+    qp.add_argument("--limit", type=int, default=None, metavar="N",
+                    help="check at most N QPs of each kind (after --every)")
+    qp.add_argument("--kinds", nargs="+", choices=("mpc", "wbc"), default=["mpc", "wbc"])
+    qp.add_argument("--stages", nargs="+", choices=("osqp", "casadi", "kkt"), default=["osqp", "casadi", "kkt"],
+                    help="which of the three checks to run (default: all)")
+    qp.add_argument("--casadi-solver", default="qpoases", metavar="PLUGIN",
+                    help="CasADi conic plugin for check (b) (default: %(default)s; e.g. daqp is faster on "
+                         "the MPC; clarabel is refused: it is the solver under test)")
+    qp.add_argument("--quiet", action="store_true", help="no progress bars")
+    qp.set_defaults(func=_cmd_qp)
     return parser
 
 

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from . import paths
-from .fmu import INPUT_NAMES, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
+from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
 from .plants import PLANTS, UnknownPlantError, make_plant
 
 # Acceptance of issue #3: after the rise the trunk holds its nominal height (the TOML's
@@ -40,6 +40,31 @@ SETTLE_TIME = 0.5  # s
 FALL_TILT = 0.5  # rad (~29 degrees)
 
 DEFAULT_DURATION = 5.0
+# Locomotion starts this long after the rise ends (core params LOCOMOTION_START_DELAY); the
+# tracking metrics skip a further second of gait start-up.
+LOCOMOTION_START_DELAY = 0.5  # s, mirrors animal_gaits::params::LOCOMOTION_START_DELAY
+TRACKING_SKIP = 1.0  # s
+
+
+@dataclass(frozen=True)
+class CommandProfile:
+    """A velocity command as a function of time: constant, or a forward ramp from 0 to `vmax`
+    between `start` and `end` (then held)."""
+
+    constant: Command = Command()
+    ramp_vmax: float | None = None
+    ramp_start: float = 0.0
+    ramp_end: float = 1.0
+
+    def at(self, t: float) -> Command:
+        if self.ramp_vmax is None:
+            return self.constant
+        s = min(max((t - self.ramp_start) / (self.ramp_end - self.ramp_start), 0.0), 1.0)
+        return Command(self.ramp_vmax * s, 0.0, 0.0)
+
+    @property
+    def is_stand(self) -> bool:
+        return self.ramp_vmax is None and self.constant == Command()
 
 
 class CosimError(Exception):
@@ -58,6 +83,9 @@ class CosimResult:
     outputs: np.ndarray                   # (N, len(OUTPUT_NAMES))
     plant_columns: dict[str, np.ndarray] = field(default_factory=dict)
     effort_limits: np.ndarray | None = None
+    gait: str = "stand"
+    # The FMU's error if a step failed (the arrays then stop before that step).
+    failure: str | None = None
 
     def column(self, name: str) -> np.ndarray:
         if name in INPUT_NAMES:
@@ -85,11 +113,13 @@ class CosimResult:
             "nominal_base_height": self.nominal_base_height,
             "final_base_height": float(z[-1]),
             "max_tilt": float(np.max(tilt)),
-            "fell": fell,
+            "fell": fell or self.failure is not None,
+            "failure": self.failure,
             "hold_window": [float(self.rise_time + SETTLE_TIME), float(len(t) * self.step_size)],
             "tolerance": STANDING_HEIGHT_TOLERANCE,
         }
-        if np.any(hold):
+        out.update(self.locomotion_summary())
+        if np.any(hold) and self.gait == "stand":
             err = z[hold] - self.nominal_base_height
             out.update({
                 "hold_mean_error": float(np.mean(err)),
@@ -97,6 +127,41 @@ class CosimResult:
                 "within_tolerance": bool(np.max(np.abs(err)) <= STANDING_HEIGHT_TOLERANCE),
             })
         return out
+
+    def tracking_window(self) -> np.ndarray:
+        """Samples where locomotion has run for TRACKING_SKIP seconds."""
+        return self.time >= self.rise_time + LOCOMOTION_START_DELAY + TRACKING_SKIP
+
+    def base_frame_velocity(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(vx, vy) of the trunk in its heading frame and the yaw rate, per sample."""
+        qw, qx, qy, qz = (self.column(f"base.quat[{k}]") for k in range(1, 5))
+        yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        vxw, vyw = self.column("base.v[1]"), self.column("base.v[2]")
+        c, s = np.cos(yaw), np.sin(yaw)
+        return c * vxw + s * vyw, -s * vxw + c * vyw, self.column("base.w[3]")
+
+    def locomotion_summary(self) -> dict:
+        """Velocity tracking, bands and solver figures over the tracking window."""
+        w = self.tracking_window()
+        if not np.any(w) or self.gait == "stand":
+            return {}
+        vx, vy, wz = self.base_frame_velocity()
+        cmd = np.column_stack([self.column("cmd.vx"), self.column("cmd.vy"), self.column("cmd.wz")])[w]
+        z = self.base_height[w]
+        tilt = self.plant_columns.get("plant.tilt", np.zeros_like(self.time))[w]
+        mpc_t = self.column("mpc.solve_time")[w]
+        wbc_t = self.column("wbc.solve_time")[w]
+        return {
+            "gait": self.gait,
+            "tracking_window": [float(self.time[w][0]), float(self.time[-1] + self.step_size)],
+            "mean_command": [float(x) for x in cmd.mean(axis=0)],
+            "mean_velocity": [float(np.mean(vx[w])), float(np.mean(vy[w])), float(np.mean(wz[w]))],
+            "base_height_range": [float(np.min(z)), float(np.max(z))],
+            "max_tilt_walking": float(np.max(tilt)),
+            "fallbacks": int(self.column("fallbacks")[-1]),
+            "mpc_solve_time_p50_p99": [float(np.percentile(mpc_t, 50)), float(np.percentile(mpc_t, 99))],
+            "wbc_solve_time_p50_p99": [float(np.percentile(wbc_t, 50)), float(np.percentile(wbc_t, 99))],
+        }
 
     def write_csv(self, path: Path) -> None:
         names = ["time", *INPUT_NAMES, *OUTPUT_NAMES, *self.plant_columns]
@@ -156,6 +221,22 @@ class CosimResult:
         return files
 
 
+def parse_profile(text: str, duration: float, rise_time: float, archive: FmuArchive | None = None) -> CommandProfile:
+    """`stand`, `VX,VY,WZ`, or `ramp[:VMAX]` (forward speed from 0 when locomotion starts to VMAX,
+    default 0.9 m/s, at the end of the run)."""
+    t = text.strip().lower()
+    if t.startswith("ramp"):
+        _, sep, vmax_text = t.partition(":")
+        try:
+            vmax = float(vmax_text) if sep else 0.9
+        except ValueError:
+            raise CosimError(f"bad --command {text!r}: expected ramp or ramp:VMAX (m/s)") from None
+        parse_command(f"{vmax},0,0", archive)  # range check
+        start = rise_time + LOCOMOTION_START_DELAY
+        return CommandProfile(ramp_vmax=vmax, ramp_start=start, ramp_end=max(duration, start + 1e-3))
+    return CommandProfile(constant=parse_command(text, archive))
+
+
 def parse_command(text: str, archive: FmuArchive | None = None) -> Command:
     """`stand` (zero velocity) or `VX,VY,WZ` in m/s, m/s, rad/s (checked against the FMU's ranges)."""
     if text.strip().lower() == "stand":
@@ -206,10 +287,17 @@ def check_robot(robot: str) -> str:
 
 
 def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURATION,
-              command: Command = Command(), parameters: dict[str, float] | None = None,
+              command: Command | CommandProfile = Command(), parameters: dict[str, float] | None = None,
               fmu: str | Path | None = None, archive: FmuArchive | None = None,
-              progress: bool = False) -> CosimResult:
-    """One closed-loop run; raises CosimError, MissingFmuError or FmuError."""
+              progress: bool = False, strings: dict[str, str] | None = None) -> CosimResult:
+    """One closed-loop run; raises CosimError, MissingFmuError or FmuError.
+
+    `strings` sets String parameters (gait, joint_output, qp_dump_dir, mocap_dir); without a
+    `gait`, a zero command runs the `stand` gait and any other command the FMU's default gait."""
+    profile = command if isinstance(command, CommandProfile) else CommandProfile(constant=command)
+    strings = dict(strings or {})
+    if "gait" not in strings and profile.is_stand:
+        strings["gait"] = "stand"
     robot = check_robot(robot)
     if not (duration > 0 and np.isfinite(duration)):
         raise CosimError(f"bad --duration {duration}: must be a positive number of seconds")
@@ -228,29 +316,40 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
         inputs = np.empty((n_steps, len(INPUT_NAMES)))
         outputs = np.empty((n_steps, len(OUTPUT_NAMES)))
         columns: dict[str, list[float]] = {}
-        controller = archive.controller(robot, parameters, instance_name=f"cosim_{robot}")
+        failure = None
+        controller = archive.controller(robot, parameters, instance_name=f"cosim_{robot}", strings=strings)
         try:
             sensors = sim.sensors()
-            controller.initialize(sensors, command, start_time=0.0, stop_time=n_steps * h)
+            controller.initialize(sensors, profile.at(0.0), start_time=0.0, stop_time=n_steps * h)
             from tqdm import tqdm
 
             for n in tqdm(range(n_steps), desc=f"{robot}/{plant}", unit="step", disable=not progress,
                           mininterval=0.5, leave=False):
                 t = times[n]
                 sensors = sim.sensors()
-                inputs[n] = input_vector(command, sensors)
+                command_now = profile.at(t)
+                inputs[n] = input_vector(command_now, sensors)
                 for key, value in sim.record().items():
                     columns.setdefault(key, []).append(value)
-                tau = controller.step(t, h, sensors, command)
-                outputs[n] = tau
-                sim.apply_torques(tau)
+                try:
+                    out = controller.step(t, h, sensors, command_now)
+                except FmuError as err:
+                    # Keep what ran: the run so far is returned with the failure recorded.
+                    failure = str(err)
+                    n_steps = n
+                    for key in columns:
+                        columns[key] = columns[key][:n]
+                    break
+                outputs[n] = out
+                sim.apply_torques(out[:N_TAU])
                 sim.step()
         finally:
             controller.close()
+        times, inputs, outputs = times[:n_steps], inputs[:n_steps], outputs[:n_steps]
         efforts = getattr(sim, "model", None)
         return CosimResult(
             robot=robot, plant=plant, step_size=h, nominal_base_height=sim.nominal_base_height,
-            rise_time=rise_time, time=times, inputs=inputs, outputs=outputs,
+            rise_time=rise_time, time=times, inputs=inputs, outputs=outputs, gait=strings.get("gait", "default"), failure=failure,
             plant_columns={k: np.asarray(v, dtype=float) for k, v in columns.items()},
             effort_limits=efforts.actuator_ctrlrange[:, 1].copy() if efforts is not None else None,
         )
@@ -275,7 +374,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--duration", type=float, default=DEFAULT_DURATION,
                         help=f"simulated time in seconds (default {DEFAULT_DURATION:g})")
     parser.add_argument("--command", default="stand",
-                        help="'stand' (zero velocity), or VX,VY,WZ in m/s, m/s, rad/s, base frame (default stand)")
+                        help="'stand' (zero velocity), VX,VY,WZ in m/s, m/s, rad/s, base frame, or ramp[:VMAX] "
+                             "(forward speed from 0 when walking starts to VMAX, default 0.9, at the end; default stand)")
+    parser.add_argument("--gait", default=None,
+                        help="FMU gait source: stand or trot (default: stand for --command stand, else the FMU's default)")
+    parser.add_argument("--joint-output", default=None, choices=["held", "pd"],
+                        help="FMU joint_output: held WBC torque, or torque + joint PD (default: the FMU's)")
+    parser.add_argument("--qp-dump-dir", default=None, help="FMU qp_dump_dir: write every MPC and WBC QP here")
+    parser.add_argument("--mocap-dir", default=None, help="FMU mocap_dir: BVH clips for the motion-matching gait")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="set a Real FMU parameter, e.g. stand.kp=100 (repeatable)")
     parser.add_argument("--out", default=None,
@@ -293,13 +399,19 @@ def main(argv: list[str] | None = None) -> int:
         robot = check_robot(args.robot)
         if args.plant not in PLANTS:
             raise CosimError(f"unknown plant {args.plant!r} (available: {', '.join(PLANTS)})")
-        parse_command(args.command)  # syntax, before the FMU is opened
+        parse_profile(args.command, args.duration, 0.0)  # syntax, before the FMU is opened
         archive = FmuArchive(args.fmu)
         try:
-            command = parse_command(args.command, archive)
             parameters = parse_parameters(args.param, archive)
+            rise = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
+            command = parse_profile(args.command, args.duration, rise, archive)
+            strings = {k: v for k, v in (("gait", args.gait), ("joint_output", args.joint_output),
+                                         ("qp_dump_dir", args.qp_dump_dir), ("mocap_dir", args.mocap_dir))
+                       if v is not None}
+            if "qp_dump_dir" in strings:
+                strings["qp_dump_dir"] = str(Path(strings["qp_dump_dir"]).resolve())
             result = run_cosim(robot, args.plant, args.duration, command, parameters, archive=archive,
-                               progress=not args.quiet)
+                               progress=not args.quiet, strings=strings)
         finally:
             archive.close()
     except (CosimError, MissingFmuError) as err:
@@ -320,6 +432,10 @@ def main(argv: list[str] | None = None) -> int:
     files.append(out_dir / "summary.json")
     print(json.dumps(summary, indent=2))
     print("wrote " + ", ".join(str(f) for f in files))
+    if result.failure:
+        print(f"gaits-cosim: the FMU failed at t = {result.time[-1] + result.step_size if len(result.time) else 0:.4f} s: "
+              f"{result.failure}", file=sys.stderr)
+        return 1
     return 0
 
 

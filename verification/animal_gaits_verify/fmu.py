@@ -36,7 +36,15 @@ INPUT_GROUPS = (
     ("base.p", 3), ("base.quat", 4), ("base.v", 3), ("base.w", 3),
     ("q", 12), ("qd", 12),
 )
-OUTPUT_GROUPS = (("tau", 12),)
+# Outputs: the torques first, then the controller's diagnostics.
+TAU_GROUPS = (("tau", 12),)
+DIAGNOSTIC_GROUPS = (
+    ("contact", 4), ("f_mpc", 12), ("ref.p", 3), ("ref.v", 3),
+    ("mpc.status", 1), ("mpc.iterations", 1), ("mpc.solve_time", 1),
+    ("wbc.status", 1), ("wbc.iterations", 1), ("wbc.solve_time", 1),
+    ("fallbacks", 1), ("mm.v", 3),
+)
+OUTPUT_GROUPS = TAU_GROUPS + DIAGNOSTIC_GROUPS
 
 STATUS_LABELS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 
@@ -52,6 +60,7 @@ def scalar_names(groups) -> list[str]:
 
 INPUT_NAMES = scalar_names(INPUT_GROUPS)
 OUTPUT_NAMES = scalar_names(OUTPUT_GROUPS)
+N_TAU = 12
 
 
 def fmu_path(path: str | Path | None = None) -> Path:
@@ -182,8 +191,9 @@ class FmuArchive:
         return fmu
 
     def controller(self, robot: str, parameters: dict[str, float] | None = None,
-                   instance_name: str | None = None, logging_on: bool = False) -> "FmuController":
-        return FmuController(self, robot, parameters or {}, instance_name, logging_on)
+                   instance_name: str | None = None, logging_on: bool = False,
+                   strings: dict[str, str] | None = None) -> "FmuController":
+        return FmuController(self, robot, parameters or {}, instance_name, logging_on, strings or {})
 
     def close(self) -> None:
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
@@ -203,10 +213,11 @@ class FmuController:
     """The FMU as the controller of a plant: parameters, initialization and the step loop."""
 
     def __init__(self, archive: FmuArchive, robot: str, parameters: dict[str, float],
-                 instance_name: str | None, logging_on: bool):
+                 instance_name: str | None, logging_on: bool, strings: dict[str, str] | None = None):
         self.archive = archive
         self.robot = robot
         self.parameters = dict(parameters)
+        self.strings = dict(strings or {})
         self.input_vrs = archive.vrs(INPUT_NAMES)
         self.output_vrs = archive.vrs(OUTPUT_NAMES)
         self.fmu = archive.instantiate(instance_name, logging_on=logging_on)
@@ -230,6 +241,8 @@ class FmuController:
         fmu = self.fmu
         self._call("fmi2SetupExperiment", fmu.setupExperiment, None, start_time, stop_time)
         self._call("set robot", fmu.setString, [self.archive.vr("robot")], [self.robot])
+        for name, value in self.strings.items():
+            self._call(f"set {name}", fmu.setString, [self.archive.vr(name)], [value])
         if self.parameters:
             names = list(self.parameters)
             self._call(f"set {', '.join(names)}", fmu.setReal, self.archive.vrs(names),
@@ -239,11 +252,12 @@ class FmuController:
         self._call("fmi2ExitInitializationMode", fmu.exitInitializationMode)
 
     def step(self, t: float, h: float, sensors, command: Command = Command()) -> np.ndarray:
-        """Inputs at t -> fmi2DoStep(t, h) -> the torques to apply over [t, t + h]."""
+        """Inputs at t -> fmi2DoStep(t, h) -> all outputs (OUTPUT_NAMES: the torques to apply over
+        [t, t + h] first, then the diagnostics)."""
         fmu = self.fmu
         self._call("set inputs", fmu.setReal, self.input_vrs, list(input_vector(command, sensors)))
         self._call(f"fmi2DoStep(t={t})", fmu.doStep, t, h)
-        return np.array(self._call("get tau", fmu.getReal, self.output_vrs))
+        return np.array(self._call("get outputs", fmu.getReal, self.output_vrs))
 
     def close(self) -> None:
         """fmi2Terminate (if legal) and fmi2FreeInstance; safe to call twice."""

@@ -99,3 +99,104 @@ FINITE_DIFFERENCE_STEP = 1e-5
 FINITE_DIFFERENCE = Tolerance("relative", 1e-6, 1.0,
     "a central difference with h = 1e-5 s has truncation error ~h^2 |x'''| ~ 1e-10 * O(1e3) and round-off "
     "~1e-16/h = 1e-11, so 1e-6 is safe; a wrong convention (e.g. the missing Ṫv term) gives O(0.1).")
+
+
+# ============================================================================================
+# QP verification (animal_gaits_verify.qp, `gaits-verify qp`): Rust's dumped MPC and WBC QPs
+# re-solved by OSQP and by an independent CasADi formulation, and Rust's KKT residuals.
+# Added as a separate section; nothing above is changed.
+#
+# Error norms (qp/verify.py, qp/kkt.py):
+#   forces     max_i |f_i - f_ref,i| / (m |g|)    over every force entry of the QP (MPC: all u_k,
+#              WBC: f), m = the robot's mass (MPC: inputs.body.mass; WBC: Pinocchio's total mass)
+#   qdd        max_i |(M (q̈ - q̈_ref))_i| / (m |g|)  the generalized force that the acceleration
+#              difference corresponds to, M from Pinocchio (N on base-linear rows, N·m elsewhere)
+#   objective  |J - J_rust| / max(1, |J_rust|, |J|), J = ½xᵀPx + qᵀx (the constant-free objective
+#              Clarabel reports and stops on; floor 1 in cost units against near-zero objectives)
+#   KKT        relative residuals as defined in qp/kkt.py
+#
+# What Rust's solver can promise (core/src/qp/solver.rs; Clarabel 0.11.1, info.rs): it stops when
+#   ‖Ax + s - b‖∞ ≤ 1e-7 max(1, ‖b‖∞ + ‖x‖∞ + ‖s‖∞),  ‖Px + q + Aᵀz‖∞ ≤ 1e-7 max(1, ‖q‖∞ + ‖x‖∞ + ‖z‖∞),
+#   and |pobj - dobj| ≤ 1e-7  OR  ≤ 1e-7 max(1, min(|pobj|, |dobj|)),
+# or, as AlmostSolved (which Rust also uses), at the reduced 5e-5 gap / 1e-4 feasibility.
+# ============================================================================================
+
+@dataclass(frozen=True)
+class QpTolerance:
+    """A QP check's bound: `error <= value` passes. `unit` names what the error is measured in
+    (or relative to); `floor` is the magnitude below which a relative error becomes absolute."""
+
+    kind: str       # "relative" (to the scale named in `unit`) or "absolute"
+    value: float
+    unit: str
+    why: str
+    floor: float = 0.0
+
+
+_FLAG_WHY = "a flag (0 ok, 1 not): {what}; any failure fails the run."
+_FORCE_WHY = (
+    "1e-4 m|g| (0.013 N for A1 to 0.025 N for Laikago): the project's requirement for the QP solutions "
+    "(mpc-wbc-anchors.md section 6; core/src/qp/solver.rs states that its 1e-7 tolerances meet it with three "
+    "orders to spare). The two references agree with each other to <= 4e-6 m|g| (casadi-vs-osqp), so the bound "
+    "is spent on Rust's own accuracy. The WBC, unlike the MPC, does NOT meet it at Clarabel's tol_gap_rel = 1e-7: "
+    "the WBC objective without its constant reaches |J| = 1e5..1e8 and the force weight is 1e-3, so the relative-"
+    "gap stop leaves forces up to 1.4e-2 m|g| (3.4 N) from the optimum (README, 'QP checks'). That is not a "
+    "non-unique solution (P >= 1e-3 I: the optimum is unique), so the bound is NOT loosened for it."
+)
+QP_TOLERANCES: dict[str, QpTolerance] = {
+    "rust-status": QpTolerance("absolute", 0.0, "flag", _FLAG_WHY.format(
+        what="Rust's status is Solved or AlmostSolved (the statuses whose solution the controller uses); "
+             "for any other status x and z are the previous solve's, so no other check is run on that QP")),
+    "osqp-status": QpTolerance("absolute", 0.0, "flag", _FLAG_WHY.format(
+        what="OSQP reports 'solved'; a reference that did not converge cannot judge Rust")),
+    "casadi-status": QpTolerance("absolute", 0.0, "flag", _FLAG_WHY.format(
+        what="the CasADi solver (qpOASES) reports success")),
+    # Rust's solution against each reference: forces, max over all entries, in units of the weight m|g|.
+    "osqp-solution": QpTolerance("relative", 1e-4, "m|g|", _FORCE_WHY),
+    "casadi-solution": QpTolerance("relative", 1e-4, "m|g|", _FORCE_WHY),
+    # WBC accelerations, as the generalized force M Δq̈ they correspond to (N, N·m), in units of m|g|.
+    "osqp-qdd": QpTolerance("relative", 1e-4, "m|g| via M", (
+        "q̈ mixes m/s^2 and rad/s^2 and light legs make raw joint accelerations 100x more sensitive than the "
+        "trunk's, so q̈ is compared as the generalized force M Δq̈ it corresponds to (Pinocchio's M). The EoM "
+        "rows tie M q̈ to Jᵀf, so a solution within the force bound has M Δq̈ within about (lever arm <= 0.5 m) x "
+        "that bound: the same 1e-4 m|g| (N or N·m) is used. Same caveat as the forces for Rust's WBC accuracy.")),
+    "casadi-qdd": QpTolerance("relative", 1e-4, "m|g| via M", "as osqp-qdd."),
+    # The two references against each other (forces): isolates the formulation from Rust's solver.
+    "casadi-vs-osqp": QpTolerance("relative", 3e-5, "m|g|", (
+        "OSQP stops at eps 1e-10 on a dual residual relative to ‖q‖, ‖Px‖, ‖Aᵀy‖ (up to 1e3 in the WBC), and the "
+        "WBC cost's curvature along f is only the force weight 1e-3: OSQP's forces are then good to ~1e-3 N "
+        "(measured <= 3.8e-6 m|g| = 9e-4 N; qpOASES is exact to round-off). 3e-5 m|g| keeps a margin of 8 and is "
+        "still 3x tighter than the Rust bound; a formulation error (a wrong sign, weight or frame) moves the "
+        "solution by far more (the self-tests move it by 1e-2 m|g| with a 2 cm reference change).")),
+    "osqp-objective": QpTolerance("relative", 1e-6, "max(1,|J|)", (
+        "J = ½xᵀPx + qᵀx, the constant-free objective that Clarabel reports and stops on; relative to "
+        "max(1, |J_rust|, |J_ref|) because Clarabel's own rule bounds the gap by 1e-7 max(1, |J|) (floor 1 in cost "
+        "units: a near-zero objective is then judged absolutely, as Clarabel's tol_gap_abs = 1e-7 does). 1e-6 is "
+        "10x that bound (measured <= 4e-8). Note: relative to |J| = 1e5..1e8 for the WBC this is a loose absolute "
+        "bound (1e-1..1e2), which is why the solution itself is compared too."), 1.0),
+    "casadi-objective": QpTolerance("relative", 1e-6, "max(1,|J|)", (
+        "as osqp-objective; the CasADi cost is the documented one with its constant (MPC ½Σ x_refᵀQx_ref; WBC the "
+        "tasks' ½w‖b‖² = the cost at x = 0), which is subtracted before comparing."), 1.0),
+    "kkt-primal": QpTolerance("relative", 1e-6, "max(1,|b|,|Ax|)", (
+        "Clarabel stops at ‖Ax + s − b‖∞ <= 1e-7 max(1, ‖b‖ + ‖x‖ + ‖s‖), at most ~3e-7 in this normalization for "
+        "these QPs; 1e-6 is the 'constraint violation 1e-6' of the requirement made scale-free (rows are in N, "
+        "N·m, rad, m, m/s). Measured <= 1e-11."), 1.0),
+    "kkt-dual": QpTolerance("relative", 1e-6, "max(1,|Px|,|q|,|A'z|)", (
+        "Clarabel stops at ‖Px + q + Aᵀz‖∞ <= 1e-7 max(1, ‖q‖ + ‖x‖ + ‖z‖); ‖z‖ is left out here because on the "
+        "swing-foot rows z drifts to 1e6..1e7 (README), which would make the bound meaningless. Measured <= 3e-9."),
+        1.0),
+    "kkt-complementarity": QpTolerance("relative", 1e-6, "max(1,|J|)", (
+        "Σ s_i z_i over the inequality rows is the duality gap when the dual residual is zero; Clarabel stops at "
+        "gap <= 1e-7 max(1, |J|) (5e-5 for AlmostSolved, which Rust also uses): 1e-6 allows 10x. Measured <= 3e-7 "
+        "(the AlmostSolved WBC QP), <= 1e-7 otherwise."), 1.0),
+    "kkt-dual-sign": QpTolerance("relative", 1e-12, "max(1,|z_in|)", (
+        "an interior-point iterate keeps z strictly inside the cone, so Clarabel's inequality multipliers are "
+        "positive (measured: always); 1e-12 of ‖z_in‖ only admits round-off. A negative one means a sign-convention "
+        "error (z of A x <= b must be >= 0)."), 1.0),
+}
+
+# OSQP settings for check (a). eps 1e-10 (abs and rel): at 1e-9 OSQP's WBC forces are good only to 9e-3 N,
+# at 1e-10 to 9e-4 N (measured against qpOASES on the same matrices); the cost is ~10 % more iterations.
+# Polishing is attempted but never succeeds on these QPs (the swing-foot rows are linearly dependent: 6 active
+# rows on 3 variables), so the ADMM accuracy is what the comparison gets.
+OSQP_SETTINGS = dict(eps_abs=1e-10, eps_rel=1e-10, polishing=True, max_iter=200000, verbose=False)

@@ -9,7 +9,9 @@
 //!   root sits over the hind legs, 0.24 m behind it) expressed in the heading frame (spine-vector
 //!   yaw), forward and sideways smoothed by a Gaussian of standard deviation `speed_sigma`
 //!   frames, truncated at ±⌈3σ⌉ frames and renormalized at the ends of the buffer; the yaw rate
-//!   (central difference of the unwrapped heading) by a running median of `turn_median` frames.
+//!   (central difference of the unwrapped heading) by a running median of `turn_median` frames
+//!   (isolated spikes), then a Gaussian of σ `turn_sigma` frames (dense jitter: on some MANN
+//!   clips the heading jitters by ±0.1 rad from frame to frame, which a 5-frame median keeps).
 //! - **Height**: the trunk-centre height with the same Gaussian.
 //!
 //! All filters run over the whole blended buffer (played context before the plan start,
@@ -27,7 +29,7 @@ use crate::robot::NUM_LEGS;
 /// (runs touching the ends may be longer than what is seen and are kept).
 pub fn debounce(x: &mut [bool], min_run: usize) {
     let n = x.len();
-    let mut i = 0;
+    let (mut i, mut previous_start) = (0, 0);
     while i < n {
         let mut j = i;
         while j < n && x[j] == x[i] {
@@ -36,9 +38,12 @@ pub fn debounce(x: &mut [bool], min_run: usize) {
         if i > 0 && j < n && j - i < min_run {
             let v = !x[i];
             x[i..j].iter_mut().for_each(|e| *e = v);
-            // The flipped run joins its left neighbour; continue after the merged run.
+            // The run merged with both neighbours: rescan from the left neighbour's start. That
+            // run was kept, so the merged run is kept too and this terminates.
+            i = previous_start;
             continue;
         }
+        previous_start = i;
         i = j;
     }
 }
@@ -134,6 +139,8 @@ pub struct ExtractionSettings {
     pub speed_sigma: f64,
     /// Median window for the yaw rate (frames, odd).
     pub turn_median: usize,
+    /// Gaussian σ applied to the yaw rate after the median (frames).
+    pub turn_sigma: f64,
 }
 
 /// Preallocated buffers of the extraction for a blended buffer of fixed length.
@@ -141,6 +148,7 @@ pub struct ExtractionSettings {
 pub struct Extractor {
     settings: ExtractionSettings,
     kernel: GaussianKernel,
+    turn_kernel: GaussianKernel,
     heading: Vec<f64>,
     raw: [Vec<f64>; 4],
     filtered: [Vec<f64>; 4],
@@ -154,6 +162,7 @@ impl Extractor {
         Extractor {
             settings,
             kernel: GaussianKernel::new(settings.speed_sigma),
+            turn_kernel: GaussianKernel::new(settings.turn_sigma),
             heading: v(),
             raw: [v(), v(), v(), v()],
             filtered: [v(), v(), v(), v()],
@@ -166,7 +175,7 @@ impl Extractor {
     pub fn margin(settings: &ExtractionSettings) -> usize {
         GaussianKernel::new(settings.speed_sigma)
             .half_width()
-            .max(settings.turn_median / 2)
+            .max(GaussianKernel::new(settings.turn_sigma).half_width() + settings.turn_median / 2)
             .max(settings.min_run)
             + 1
     }
@@ -199,12 +208,16 @@ impl Extractor {
         gaussian_filter(&vx[..n], &self.kernel, &mut fvx[..n]);
         gaussian_filter(&vy[..n], &self.kernel, &mut fvy[..n]);
         gaussian_filter(&height[..n], &self.kernel, &mut fh[..n]);
+        // Median into the raw buffer's place is not possible (it reads a window): go through
+        // the filtered buffer, then Gaussian back into it from the raw one.
         median_filter(
             &wz[..n],
             self.settings.turn_median.max(1),
             &mut self.scratch,
             &mut fwz[..n],
         );
+        wz[..n].copy_from_slice(&fwz[..n]);
+        gaussian_filter(&wz[..n], &self.turn_kernel, &mut fwz[..n]);
         for leg in 0..NUM_LEGS {
             let c = &mut self.contacts[leg];
             for i in 0..n {

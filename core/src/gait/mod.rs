@@ -3,3 +3,8 @@
 
 pub mod plan;
 pub mod trot;
+pub mod extract;
+pub mod inertialization;
+pub mod matching;
+pub mod motion_matching;
+pub mod transfer;

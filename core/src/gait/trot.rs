@@ -1,7 +1,11 @@
 //! A fixed-period trot: diagonal pairs (FR + RL, then FL + RR) alternate with duty factor 0.5.
 //! The speed profile is the command held over the horizon; the height is the nominal one.
 
-use super::plan::{GaitPlan, GaitSource, PlanFrame, PLAN_RATE_HZ};
+use super::plan::{GaitPlan, GaitSource, PlanFrame, PLAN_CAPACITY, PLAN_RATE_HZ};
+
+/// Plan history kept behind the current time (s) and horizon ahead of it (s).
+const PLAN_HISTORY: f64 = 0.5;
+const PLAN_HORIZON: f64 = 1.0;
 use crate::controller::Command;
 
 #[derive(Debug, Clone)]
@@ -37,16 +41,14 @@ impl TrotGait {
 impl GaitSource for TrotGait {
     fn update(&mut self, t: f64, command: &Command) {
         let start = *self.start.get_or_insert(t);
-        // One second ahead, as the motion-matching planner gives.
-        self.plan.clear((t * PLAN_RATE_HZ).floor() / PLAN_RATE_HZ);
-        let t0 = self.plan.start_time;
-        for k in 0..(PLAN_RATE_HZ as usize) {
-            let tk = t0 + k as f64 * GaitPlan::DT;
-            self.plan.push(PlanFrame {
-                contact: self.contacts_at(tk.max(start), start),
-                speed: [command.vx, command.vy, command.wz],
-                base_height: self.base_height,
-            });
+        // Half a second of history (so a swing under way keeps its lift-off time), then one
+        // second ahead, as the motion-matching planner gives.
+        let first = ((t - PLAN_HISTORY).max(start) * PLAN_RATE_HZ).floor() / PLAN_RATE_HZ;
+        self.plan.clear(first);
+        let frames = ((t + PLAN_HORIZON - first) * PLAN_RATE_HZ).ceil() as usize;
+        for k in 0..frames.min(PLAN_CAPACITY) {
+            let tk = first + k as f64 * GaitPlan::DT;
+            self.plan.push(PlanFrame { contact: self.contacts_at(tk.max(start), start), speed: [command.vx, command.vy, command.wz], base_height: self.base_height });
         }
     }
     fn plan(&self) -> &GaitPlan {

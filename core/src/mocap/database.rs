@@ -3,6 +3,11 @@
 //! future in its range), built from a directory of BVH clips and an optional manifest, and saved
 //! to / loaded from a compact little-endian binary file.
 //!
+//! **Mirroring.** With [`DatabaseOptions::mirror`] every range is also added mirrored left/right
+//! (reflection y -> -y of the world, `Left*` and `Right*` joints swapped), as Holden's database
+//! builder does: it doubles the scarce fast data and balances the data's slight right-turn bias.
+//! The skeleton must be left/right symmetric (offsets within 1 cm), else the build fails.
+//!
 //! **Clip selection.** Without a manifest every `*.bvh` of the directory is used whole. With a
 //! manifest (the format of `../shared/mocap/manifest.csv`: a CSV with at least the columns `clip`,
 //! `category` and `usable_ranges`, ranges written `a-b;c-d`, 0-based, end exclusive) every row
@@ -15,7 +20,7 @@
 //! contact rule: f64 height, f64 speed, u8 swing_when | f64 reference_base_height
 //! skeleton: u32 channels | u8 has_root_pos (+3×u32) | 3×f64 root_rest | per joint: str name,
 //!           i32 parent, 3×f64 offset, u32 n (+n × (u32 channel index, u8 axis)), u8 has_site (+3×f64)
-//! clips: str name each | ranges: 4×u32 (clip, source_start, start, end) each
+//! clips: str name each | ranges: 5×u32 (clip, source_start, start, end, mirrored) each
 //! frames: 3×f32 root position each | 4×f32 (w,x,y,z) per joint per frame | 3×f32 (x, y, yaw) each
 //! rows: u32 frame each | 43×f32 raw feature each | 43×f64 mean | 43×f64 std | magic "AGMMEND\0"
 //! ```
@@ -44,6 +49,8 @@ pub struct DatabaseOptions {
     pub contact_rule: ContactRule,
     /// Manifest categories whose usable ranges are used.
     pub categories: Vec<String>,
+    /// Also add every range mirrored left/right.
+    pub mirror: bool,
 }
 
 impl Default for DatabaseOptions {
@@ -53,6 +60,7 @@ impl Default for DatabaseOptions {
         DatabaseOptions {
             contact_rule: ContactRule::default(),
             categories: vec!["locomotion".into(), "mixed".into()],
+            mirror: true,
         }
     }
 }
@@ -66,6 +74,8 @@ pub struct FrameRange {
     /// Database frames `start..end`.
     pub start: u32,
     pub end: u32,
+    /// Mirrored left/right copy of the clip frames.
+    pub mirrored: bool,
 }
 
 /// What a build used.
@@ -240,6 +250,65 @@ fn list_clips(dir: &Path) -> Result<Vec<PathBuf>, MocapError> {
     Ok(clips)
 }
 
+/// The left/right counterpart of every joint (`Left*` <-> `Right*`, others themselves), after
+/// checking that the skeleton is symmetric under y -> -y.
+fn mirror_pairs_of(sk: &Skeleton) -> Result<Vec<usize>, String> {
+    let mirror = |v: &Vector3<f64>| Vector3::new(v.x, -v.y, v.z);
+    let mut pairs = Vec::with_capacity(sk.num_joints());
+    for j in &sk.joints {
+        let other = if let Some(rest) = j.name.strip_prefix("Left") {
+            format!("Right{rest}")
+        } else if let Some(rest) = j.name.strip_prefix("Right") {
+            format!("Left{rest}")
+        } else {
+            j.name.clone()
+        };
+        let k = sk
+            .joints
+            .iter()
+            .position(|x| x.name == other)
+            .ok_or_else(|| format!("joint '{}' has no counterpart '{other}'", j.name))?;
+        pairs.push(k);
+    }
+    for (i, j) in sk.joints.iter().enumerate() {
+        let o = &sk.joints[pairs[i]];
+        let parent_ok = match (j.parent, o.parent) {
+            (None, None) => true,
+            (Some(p), Some(q)) => pairs[p] == q,
+            _ => false,
+        };
+        let site_ok = match (j.end_site, o.end_site) {
+            (None, None) => true,
+            (Some(a), Some(b)) => (mirror(&a) - b).norm() < 0.01,
+            _ => false,
+        };
+        if !parent_ok || !site_ok || (mirror(&j.offset) - o.offset).norm() > 0.01 {
+            return Err(format!(
+                "joints '{}' and '{}' are not mirror images (offsets within 1 cm)",
+                j.name, o.name
+            ));
+        }
+    }
+    Ok(pairs)
+}
+
+/// Reflect a pose through the world plane y = 0: positions (x, −y, z), each rotation
+/// M·R·M with M = diag(1, −1, 1) moved to the counterpart joint.
+fn mirror_pose(
+    pairs: &[usize],
+    root: &mut Vector3<f64>,
+    rotations: &mut [UnitQuaternion<f64>],
+    scratch: &mut [UnitQuaternion<f64>],
+) {
+    root.y = -root.y;
+    scratch.copy_from_slice(rotations);
+    for (j, q) in scratch.iter().enumerate() {
+        let q = q.quaternion();
+        rotations[pairs[j]] =
+            UnitQuaternion::new_unchecked(Quaternion::new(q.w, -q.i, q.j, -q.k));
+    }
+}
+
 fn round_quat(q: &UnitQuaternion<f64>) -> [f32; 4] {
     // One hemisphere (w >= 0) so that stored rotations are comparable.
     let q = if q.w < 0.0 {
@@ -303,6 +372,7 @@ impl MotionDatabase {
         let mut db: Option<MotionDatabase> = None;
         let mut reference_file = PathBuf::new();
         let mut trunk_heights: Vec<f64> = Vec::new();
+        let mut mirror_pairs: Option<Vec<usize>> = None;
         for (path, ranges, manifest_line) in &plan {
             let bvh = read_bvh(path)?;
             let skeleton = Skeleton::from_bvh(&bvh)?;
@@ -333,6 +403,14 @@ impl MotionDatabase {
                     db.insert(MotionDatabase::empty(skeleton, bvh.frame_time, options))
                 }
             };
+            if options.mirror && mirror_pairs.is_none() {
+                mirror_pairs = Some(mirror_pairs_of(&db.skeleton).map_err(|message| {
+                    MocapError::Skeleton {
+                        file: path.clone(),
+                        message: format!("cannot mirror: {message}"),
+                    }
+                })?);
+            }
             let ranges = match ranges {
                 Some(r) => r.clone(),
                 None => vec![(0, bvh.num_frames as u32)],
@@ -354,7 +432,10 @@ impl MotionDatabase {
                         ),
                     });
                 }
-                used |= db.add_range(&bvh, clip, a, b, &mut trunk_heights);
+                used |= db.add_range(&bvh, clip, a, b, None, &mut trunk_heights);
+                if let Some(pairs) = &mirror_pairs {
+                    db.add_range(&bvh, clip, a, b, Some(pairs), &mut trunk_heights);
+                }
             }
             if used {
                 db.clip_names.push(name);
@@ -398,13 +479,15 @@ impl MotionDatabase {
         }
     }
 
-    /// Append clip frames `a..b`; false if the range is too short to give a feature.
+    /// Append clip frames `a..b` (mirrored with the joint pairing `mirror`, if given); false if
+    /// the range is too short to give a feature.
     fn add_range(
         &mut self,
         bvh: &super::bvh::Bvh,
         clip: u32,
         a: u32,
         b: u32,
+        mirror: Option<&[usize]>,
         trunk_heights: &mut Vec<f64>,
     ) -> bool {
         let n = (b - a) as usize;
@@ -417,9 +500,13 @@ impl MotionDatabase {
         let mut rotations = vec![UnitQuaternion::identity(); nj];
         let mut root = Vector3::zeros();
         let mut keys: Vec<KeyPoints> = Vec::with_capacity(n);
+        let mut scratch = rotations.clone();
         for f in a..b {
             self.skeleton
                 .pose_from_row(bvh.frame(f as usize), &mut root, &mut rotations);
+            if let Some(pairs) = mirror {
+                mirror_pose(pairs, &mut root, &mut rotations, &mut scratch);
+            }
             // Store in f32, and compute everything from the stored values, so that a loaded
             // database is identical to a built one.
             let rp = [root.x as f32, root.y as f32, root.z as f32];
@@ -455,6 +542,7 @@ impl MotionDatabase {
             source_start: a,
             start,
             end: start + n as u32,
+            mirrored: mirror.is_some(),
         });
         true
     }
@@ -625,7 +713,7 @@ impl MotionDatabase {
         }
         self.clip_names.iter().for_each(|c| put_str(&mut w, c));
         for r in &self.ranges {
-            for x in [r.clip, r.source_start, r.start, r.end] {
+            for x in [r.clip, r.source_start, r.start, r.end, r.mirrored as u32] {
                 put_u32(&mut w, x);
             }
         }
@@ -760,6 +848,11 @@ impl MotionDatabase {
                 source_start: r.u32("range source start")?,
                 start: r.u32("range start")?,
                 end: r.u32("range end")?,
+                mirrored: match r.u32("range mirrored flag")? {
+                    0 => false,
+                    1 => true,
+                    k => return Err(r.err(format!("bad mirrored flag {k}"))),
+                },
             };
             if fr.clip as usize >= nc || fr.start != expect_start || fr.end <= fr.start {
                 return Err(r.err(format!("bad frame range {fr:?}")));

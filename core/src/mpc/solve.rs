@@ -6,9 +6,6 @@ use super::qp::{
 };
 use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
 
-/// Time limit of one MPC solve (s): a third of the 33 ms MPC period.
-pub const MPC_TIME_LIMIT: f64 = 0.010;
-
 /// The MPC's output: predicted states x_0..x_N at `start_time + k·dt` and forces u_k held over
 /// [t_k, t_{k+1}).
 #[derive(Debug, Clone, PartialEq)]
@@ -59,6 +56,10 @@ pub struct Mpc {
 
 impl Mpc {
     pub fn new(inputs: &MpcInputs) -> Self {
+        Self::with_settings(inputs, SolverSettings::default_for_control())
+    }
+
+    pub fn with_settings(inputs: &MpcInputs, settings: SolverSettings) -> Self {
         let p = SparseMatrix::new(N_VARIABLES, N_VARIABLES, |s| assemble_p(inputs, s));
         let a = SparseMatrix::new(N_EQUALITIES + N_INEQUALITIES, N_VARIABLES, |s| {
             assemble_a(inputs, s)
@@ -68,7 +69,7 @@ impl Mpc {
                 p,
                 a,
                 N_EQUALITIES,
-                SolverSettings::with_time_limit(MPC_TIME_LIMIT),
+                settings,
             ),
             plan: MpcPlan::default(),
             last: SolveSummary::default(),

@@ -8,6 +8,7 @@
 //! i.e. the first `m_eq` rows of A x = b are equalities and the remaining rows are A x ≤ b.
 //! P is stored as its upper triangle (CSC), A in full (CSC).
 
+pub mod active_set;
 pub mod dump;
 pub mod solver;
 pub mod sparse;

@@ -8,27 +8,30 @@ use clarabel::solver::{
 };
 
 /// Interior-point settings. Defaults: tolerances 1e-7 (absolute and relative gap, feasibility),
-/// tighter than the verification's force tolerance of 1e-4·m·g needs by three orders; at most 50
-/// iterations (our QPs take 8 to 15) and a time limit below the control period, so a hard
-/// problem costs a bounded time and is then reported, never waited for.
+/// tighter than the verification's force tolerance of 1e-4·m·g needs by three orders; at most 30
+/// iterations (our QPs take 8 to 15), so a hard problem costs a bounded amount of work and is then
+/// reported. There is deliberately no wall-clock limit: it would make the result depend on the
+/// machine's load, and the controller must be deterministic (bit-identical reruns after reset). Iterative refinement is
+/// off: measured on the trot MPC it costs 35 % of the solve time and changes no digit that the
+/// verification tolerances see (the KKT residual checks of `gaits-verify qp` guard this).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolverSettings {
     pub tol_gap_abs: f64,
     pub tol_gap_rel: f64,
     pub tol_feas: f64,
     pub max_iter: u32,
-    /// Seconds.
-    pub time_limit: f64,
+    /// Iterative refinement of each KKT solve (Clarabel's default: on).
+    pub iterative_refinement: bool,
 }
 
 impl SolverSettings {
-    pub const fn with_time_limit(time_limit: f64) -> Self {
+    pub const fn default_for_control() -> Self {
         SolverSettings {
             tol_gap_abs: 1e-7,
             tol_gap_rel: 1e-7,
             tol_feas: 1e-7,
-            max_iter: 50,
-            time_limit,
+            max_iter: 30,
+            iterative_refinement: false,
         }
     }
     fn clarabel(&self) -> DefaultSettings<f64> {
@@ -39,7 +42,7 @@ impl SolverSettings {
             .tol_gap_rel(self.tol_gap_rel)
             .tol_feas(self.tol_feas)
             .max_iter(self.max_iter)
-            .time_limit(self.time_limit)
+            .iterative_refinement_enable(self.iterative_refinement)
             .build()
             .expect("valid Clarabel settings")
     }

@@ -9,9 +9,6 @@ use crate::qp::{QpSolver, SolveSummary, SolverSettings, SparseMatrix};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::NUM_JOINTS;
 
-/// Time limit of one WBC solve (s): a quarter of the 8.3 ms WBC period.
-pub const WBC_TIME_LIMIT: f64 = 0.002;
-
 #[derive(Debug, Clone)]
 pub struct Wbc {
     qp: QpSolver,
@@ -32,7 +29,7 @@ impl Wbc {
         let p = SparseMatrix::new(N_WBC, N_WBC, |s| assemble_p(&cost, s));
         let a = SparseMatrix::new(N_EQ + N_INEQ, N_WBC, |s| assemble_a(inputs, dyn_, s));
         Wbc {
-            qp: QpSolver::new(p, a, N_EQ, SolverSettings::with_time_limit(WBC_TIME_LIMIT)),
+            qp: QpSolver::new(p, a, N_EQ, SolverSettings::default_for_control()),
             cost,
             torques: [0.0; NUM_JOINTS],
             accelerations: [0.0; N_ACC],

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod dynamics;
+mod plan;
 
 #[derive(Parser)]
 #[command(name = "gaits", version, about = "Animal Gaits: quadruped controller tools", long_about = None)]
@@ -35,6 +36,10 @@ enum Command {
         #[arg(long, default_value = "robots")]
         robots_dir: PathBuf,
     },
+    /// Run the motion-matching gait planner open-loop over a command profile and write the plan
+    /// (per 60 Hz frame: time, command, planned speed, contacts FR FL RR RL, base height) as CSV
+    /// and JSON. Plot it with `python -m animal_gaits_verify.plan_plots <out>`.
+    Plan(plan::PlanArgs),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +51,7 @@ fn main() -> ExitCode {
             out,
             robots_dir,
         } => dynamics::run(robot, states, out, robots_dir),
+        Command::Plan(args) => plan::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,309 @@
+//! Dense dual active-set solver vs Clarabel on WBC-size QPs (30 variables, 6 equalities, 48
+//! inequalities): 200 random strictly convex QPs (feasible through a known interior point, about
+//! 20 active inequalities at the optimum) and 40 real WBC QPs of Aliengo (standing pose with
+//! perturbed joints and velocities, five contact patterns). Clarabel runs as the project runs it
+//! (`qp::SolverSettings`: tolerances 1e-7, presolve and iterative refinement off, built once and
+//! updated in place; time limit 1 s instead of 2 ms so that every solve runs to completion). Prints per-solve p50/p99/max measured with `Instant`, then runs criterion.
+//!
+//! `cargo bench -p animal_gaits --bench active_set`
+
+use animal_gaits::qp::active_set::{ActiveSetSolver, ActiveSetStatus, DenseQp};
+use animal_gaits::robot::dynamics::composite_body;
+use animal_gaits::wbc::qp::{N_EQ, N_INEQ, N_WBC};
+use animal_gaits::wbc::{Wbc, WbcInputs};
+use animal_gaits::{Controller, DynamicsWorkspace, StandSettings};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{SMatrix, SVector};
+use std::hint::black_box;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+const N: usize = N_WBC;
+const ME: usize = N_EQ;
+const MI: usize = N_INEQ;
+type WbcQp = DenseQp<N, ME, MI>;
+
+/// SplitMix64 with Box–Muller normals.
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u1, u2) = (self.uniform(), self.uniform());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// As `Family::WellConditioned` in `tests/active_set_qp.rs`.
+fn random_qp(rng: &mut Rng) -> Box<WbcQp> {
+    let mut qp = Box::new(WbcQp::zeros());
+    let b = SMatrix::<f64, N, N>::from_fn(|_, _| rng.normal());
+    let p = b.transpose() * b / N as f64 + SMatrix::<f64, N, N>::identity() * 0.1;
+    qp.p = (p + p.transpose()) * 0.5;
+    let x0 = SVector::<f64, N>::from_fn(|_, _| rng.normal());
+    qp.a_eq = SMatrix::from_fn(|_, _| rng.normal());
+    qp.b_eq = qp.a_eq * x0;
+    qp.a_in = SMatrix::from_fn(|_, _| rng.normal());
+    qp.b_in = qp.a_in * x0 + SVector::<f64, MI>::from_fn(|_, _| rng.uniform());
+    let x_unc = x0 + SVector::<f64, N>::from_fn(|_, _| 3.0 * rng.normal());
+    qp.q = -(qp.p * x_unc);
+    qp
+}
+
+/// Real WBC QPs, as in `tests/active_set_qp.rs::real_wbc_qps_match_clarabel`.
+fn real_wbc_qps(count: usize) -> Vec<Box<WbcQp>> {
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    let controller = Controller::load(&robots, "aliengo", StandSettings::default()).unwrap();
+    let (model, config) = (controller.model(), controller.config());
+    let mut ws = DynamicsWorkspace::new();
+    let mut rng = Rng(42);
+    let patterns = [
+        [true; 4],
+        [true, false, false, true],
+        [false, true, true, false],
+        [true, true, true, false],
+        [false, false, false, false],
+    ];
+    (0..count)
+        .map(|case| {
+            let contact = patterns[case % patterns.len()];
+            let mut q = [0.0; 19];
+            q[2] = config.stand.base_height;
+            q[3] = 1.0;
+            for j in 0..12 {
+                q[7 + j] = config.stand.joint_angles[j] + 0.1 * rng.normal();
+            }
+            let v: [f64; 18] = std::array::from_fn(|_| 0.3 * rng.normal());
+            ws.update_all(model, &SVector::from(q), &SVector::from(v));
+            let mass = composite_body(model, &ws.kinematics).mass;
+            let stance = contact.iter().filter(|c| **c).count().max(1) as f64;
+            let mut force_reference = [0.0; 12];
+            for leg in 0..4 {
+                if contact[leg] {
+                    force_reference[3 * leg + 2] = mass * 9.81 / stance;
+                    force_reference[3 * leg] = 5.0 * rng.normal();
+                }
+            }
+            let inputs = WbcInputs {
+                q,
+                v,
+                contact,
+                base_linear_acceleration: std::array::from_fn(|_| rng.normal()),
+                base_angular_acceleration: std::array::from_fn(|_| 2.0 * rng.normal()),
+                foot_acceleration: std::array::from_fn(|_| {
+                    std::array::from_fn(|_| 5.0 * rng.normal())
+                }),
+                force_reference,
+                friction_coefficient: config.contact.friction_coefficient,
+                force_min: config.contact.force_min,
+                force_max: config.contact.force_max,
+                torque_limit: std::array::from_fn(|j| model.limits[j].effort),
+                weights: Default::default(),
+            };
+            let mut wbc = Wbc::new(&inputs, &ws);
+            wbc.solve(&inputs, &ws);
+            let qp = wbc.qp();
+            let (p, a) = qp.matrices();
+            let mut dense = Box::new(WbcQp::zeros());
+            dense.set_from_csc(p, &qp.q, a, &qp.b);
+            dense
+        })
+        .collect()
+}
+
+/// Dense-pattern CSC (every entry stored, so all problems share one sparsity pattern and
+/// Clarabel can be updated in place): P upper triangle, A = [A_eq; A_in].
+fn csc(qp: &WbcQp) -> (CscMatrix<f64>, CscMatrix<f64>, Vec<f64>) {
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for c in 0..N {
+        for r in 0..=c {
+            rowval.push(r);
+            nzval.push(qp.p[(r, c)]);
+        }
+        colptr.push(rowval.len());
+    }
+    let p = CscMatrix::new(N, N, colptr, rowval, nzval);
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for c in 0..N {
+        for r in 0..ME + MI {
+            rowval.push(r);
+            nzval.push(if r < ME {
+                qp.a_eq[(r, c)]
+            } else {
+                qp.a_in[(r - ME, c)]
+            });
+        }
+        colptr.push(rowval.len());
+    }
+    let a = CscMatrix::new(ME + MI, N, colptr, rowval, nzval);
+    let b = qp.b_eq.iter().chain(qp.b_in.iter()).copied().collect();
+    (p, a, b)
+}
+
+/// Clarabel as the project configures it (`qp::SolverSettings::with_time_limit`), except for
+/// the time limit.
+struct Clarabel {
+    solver: DefaultSolver<f64>,
+    data: Vec<(CscMatrix<f64>, CscMatrix<f64>, Vec<f64>, Vec<f64>)>,
+}
+
+impl Clarabel {
+    fn new(qps: &[Box<WbcQp>]) -> Self {
+        let data: Vec<_> = qps
+            .iter()
+            .map(|qp| {
+                let (p, a, b) = csc(qp);
+                (p, a, b, qp.q.as_slice().to_vec())
+            })
+            .collect();
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .tol_gap_abs(1e-7)
+            .tol_gap_rel(1e-7)
+            .tol_feas(1e-7)
+            .max_iter(50)
+            // The project's 2 ms limit would cut the slowest dense random solves short.
+            .time_limit(1.0)
+            .iterative_refinement_enable(false)
+            .build()
+            .unwrap();
+        let cones = [
+            SupportedConeT::ZeroConeT(ME),
+            SupportedConeT::NonnegativeConeT(MI),
+        ];
+        let (p, a, b, q) = &data[0];
+        let solver = DefaultSolver::new(p, q, a, b, &cones, settings).unwrap();
+        Clarabel { solver, data }
+    }
+    fn solve(&mut self, i: usize) -> SolverStatus {
+        let (p, a, b, q) = &self.data[i];
+        self.solver.update_P(&p.nzval).unwrap();
+        self.solver.update_A(&a.nzval).unwrap();
+        self.solver.update_q(q).unwrap();
+        self.solver.update_b(b).unwrap();
+        self.solver.solve();
+        self.solver.solution.status
+    }
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+/// Per-solve times in µs over `reps` passes through all problems.
+fn time_solves(count: usize, reps: usize, mut solve: impl FnMut(usize)) -> Vec<f64> {
+    let mut t = Vec::with_capacity(count * reps);
+    for _ in 0..reps {
+        for i in 0..count {
+            let start = Instant::now();
+            solve(i);
+            t.push(start.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    t
+}
+
+fn report(name: &str, qps: &[Box<WbcQp>], reps: usize) {
+    let mut solver = Box::new(ActiveSetSolver::<N, ME, MI>::default());
+    let mut clarabel = Clarabel::new(qps);
+    let mut iters: Vec<u32> = Vec::new();
+    let mut active: Vec<usize> = Vec::new();
+    for (i, qp) in qps.iter().enumerate() {
+        let s = solver.solve(qp);
+        assert_eq!(s.status, ActiveSetStatus::Solved, "{name} #{i}");
+        iters.push(s.iterations);
+        active.push(s.num_active);
+        let st = clarabel.solve(i);
+        assert!(
+            matches!(st, SolverStatus::Solved | SolverStatus::AlmostSolved),
+            "{name} #{i}: {st:?}"
+        );
+    }
+    iters.sort();
+    active.sort();
+    let mut t_as = time_solves(qps.len(), reps, |i| {
+        black_box(solver.solve(black_box(&qps[i])).status);
+    });
+    let mut t_cl = time_solves(qps.len(), reps.div_ceil(5), |i| {
+        black_box(clarabel.solve(i));
+    });
+    let (as50, as99, asmax) = (
+        percentile(&mut t_as, 0.5),
+        percentile(&mut t_as, 0.99),
+        percentile(&mut t_as, 1.0),
+    );
+    let (cl50, cl99, clmax) = (
+        percentile(&mut t_cl, 0.5),
+        percentile(&mut t_cl, 0.99),
+        percentile(&mut t_cl, 1.0),
+    );
+    println!(
+        "{name}: {} QPs (30 vars, 6 eq, 48 ineq), active set: iterations median {} max {}, active \
+         inequalities median {} max {}",
+        qps.len(),
+        iters[iters.len() / 2],
+        iters[iters.len() - 1],
+        active[active.len() / 2],
+        active[active.len() - 1]
+    );
+    println!(
+        "  active-set  p50 {as50:8.1} µs  p99 {as99:8.1} µs  max {asmax:8.1} µs  ({} solves)",
+        t_as.len()
+    );
+    println!(
+        "  Clarabel    p50 {cl50:8.1} µs  p99 {cl99:8.1} µs  max {clmax:8.1} µs  ({} solves)",
+        t_cl.len()
+    );
+    println!("  median speed-up {:.1}x", cl50 / as50);
+}
+
+fn bench(c: &mut Criterion) {
+    let mut rng = Rng(0xBE7C_0001);
+    let random: Vec<Box<WbcQp>> = (0..200).map(|_| random_qp(&mut rng)).collect();
+    let real = real_wbc_qps(40);
+    report("random WBC-size", &random, 10);
+    report("real WBC (Aliengo, perturbed standing states)", &real, 25);
+
+    let mut group = c.benchmark_group("wbc_size_qp");
+    group
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    for (name, qps) in [("random", &random), ("real_wbc", &real)] {
+        let mut solver = Box::new(ActiveSetSolver::<N, ME, MI>::default());
+        let mut i = 0;
+        group.bench_function(format!("active_set/{name}"), |b| {
+            b.iter(|| {
+                i = (i + 1) % qps.len();
+                black_box(solver.solve(black_box(&qps[i])).status)
+            })
+        });
+        let mut clarabel = Clarabel::new(qps);
+        let mut i = 0;
+        group.bench_function(format!("clarabel/{name}"), |b| {
+            b.iter(|| {
+                i = (i + 1) % qps.len();
+                black_box(clarabel.solve(i))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,46 @@
+//! Transfer of the dog's motion to the robot: one speed factor and one height factor per robot.
+//!
+//! - **Speeds**: forward and sideways speeds are multiplied by `k = [gait_transfer] speed_scale`
+//!   of `robots/<name>.toml` (0.4 for Aliengo: it maps the MANN dog's walk/pace/trot speeds onto
+//!   the paper's robot ranges). The dog's timing is kept (same stride frequencies), so distances
+//!   scale by k as well, turning radii too, and the **yaw rate is not scaled**.
+//!   Commands go the other way: `vx/k, vy/k, wz`.
+//! - **Height**: the trunk-centre height is multiplied by `stand.base_height / h_ref`, where h_ref
+//!   is the database's median trunk-centre height (the dog's nominal standing height, ≈ 0.38 m on
+//!   the MANN clips). The nominal dog height maps exactly to the robot's standing height; the
+//!   dog's bobbing (0.5 cm at walk, 1.4 cm at trot) is scaled by the same factor.
+
+use crate::controller::Command;
+use crate::robot::config::RobotConfig;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitTransfer {
+    /// Robot speed per dog speed (k).
+    pub speed_scale: f64,
+    /// Robot base height per dog trunk-centre height.
+    pub height_scale: f64,
+}
+
+impl GaitTransfer {
+    /// From the robot's configuration and the dog's nominal trunk-centre height (m).
+    pub fn new(robot: &RobotConfig, dog_reference_height: f64) -> Self {
+        GaitTransfer {
+            speed_scale: robot.gait_transfer.speed_scale,
+            height_scale: robot.stand.base_height / dog_reference_height,
+        }
+    }
+
+    /// A robot-unit command as dog-unit (forward, sideways) velocity and yaw rate.
+    pub fn command_to_dog(&self, c: &Command) -> ([f64; 2], f64) {
+        ([c.vx / self.speed_scale, c.vy / self.speed_scale], c.wz)
+    }
+
+    /// A dog (forward, sideways, yaw rate) speed in robot units.
+    pub fn speed_to_robot(&self, v: [f64; 3]) -> [f64; 3] {
+        [v[0] * self.speed_scale, v[1] * self.speed_scale, v[2]]
+    }
+
+    pub fn height_to_robot(&self, h: f64) -> f64 {
+        h * self.height_scale
+    }
+}
