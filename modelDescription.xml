@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{5a25a4eb-7486-82ea-ace3-906260ffbec2}"
+  guid="{bebef658-82f6-8627-8be7-204c9556e296}"
   description="Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -410,6 +410,10 @@
     <!-- index 92 -->
     <ScalarVariable name="mocap_dir" valueReference="4" description="Folder of BVH clips for the motion-matching gait source; empty: the default motion data packed in resources/" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
+    </ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable name="wbc_solver" valueReference="5" description="QP solver of the whole-body controller: active_set (dense Goldfarb-Idnani, the fast path) or clarabel (the reference path)" causality="parameter" variability="fixed" initial="exact">
+      <String start="active_set"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -153,11 +153,14 @@ fn csc(qp: &WbcQp) -> (CscMatrix<f64>, CscMatrix<f64>, Vec<f64>) {
     (p, a, b)
 }
 
+/// P, A, b, q of one problem in CSC / standard form.
+type CscProblem = (CscMatrix<f64>, CscMatrix<f64>, Vec<f64>, Vec<f64>);
+
 /// Clarabel as the project configures it (`qp::SolverSettings::with_time_limit`), except for
 /// the time limit.
 struct Clarabel {
     solver: DefaultSolver<f64>,
-    data: Vec<(CscMatrix<f64>, CscMatrix<f64>, Vec<f64>, Vec<f64>)>,
+    data: Vec<CscProblem>,
 }
 
 impl Clarabel {
@@ -218,6 +221,25 @@ fn time_solves(count: usize, reps: usize, mut solve: impl FnMut(usize)) -> Vec<f
     t
 }
 
+/// The fastest of each problem's repetitions (its cost without preemption by other processes),
+/// then p50 / p99 / max over the problems.
+fn per_problem_min(t: &[f64], count: usize) -> (f64, f64, f64) {
+    let mut m: Vec<f64> = (0..count)
+        .map(|i| {
+            t.iter()
+                .skip(i)
+                .step_by(count)
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    (
+        percentile(&mut m, 0.5),
+        percentile(&mut m, 0.99),
+        percentile(&mut m, 1.0),
+    )
+}
+
 fn report(name: &str, qps: &[Box<WbcQp>], reps: usize) {
     let mut solver = Box::new(ActiveSetSolver::<N, ME, MI>::default());
     let mut clarabel = Clarabel::new(qps);
@@ -242,6 +264,8 @@ fn report(name: &str, qps: &[Box<WbcQp>], reps: usize) {
     let mut t_cl = time_solves(qps.len(), reps.div_ceil(5), |i| {
         black_box(clarabel.solve(i));
     });
+    let (as_min50, as_min99, as_minmax) = per_problem_min(&t_as, qps.len());
+    let (cl_min50, cl_min99, cl_minmax) = per_problem_min(&t_cl, qps.len());
     let (as50, as99, asmax) = (
         percentile(&mut t_as, 0.5),
         percentile(&mut t_as, 0.99),
@@ -268,6 +292,11 @@ fn report(name: &str, qps: &[Box<WbcQp>], reps: usize) {
     println!(
         "  Clarabel    p50 {cl50:8.1} µs  p99 {cl99:8.1} µs  max {clmax:8.1} µs  ({} solves)",
         t_cl.len()
+    );
+    println!(
+        "  per-problem fastest repetition (no preemption): active-set p50 {as_min50:.1} µs p99 \
+         {as_min99:.1} µs max {as_minmax:.1} µs; Clarabel p50 {cl_min50:.1} µs p99 {cl_min99:.1} µs \
+         max {cl_minmax:.1} µs"
     );
     println!("  median speed-up {:.1}x", cl50 / as50);
 }

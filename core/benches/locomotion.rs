@@ -9,7 +9,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 fn controller(robot: &str) -> (Controller, Sensors) {
-    let settings = ControllerSettings { stand: StandSettings { rise_time: 0.2, ..Default::default() }, gait: GaitChoice::Trot, joint_output: JointOutput::Held, qp_dump_dir: None };
+    let settings = ControllerSettings { stand: StandSettings { rise_time: 0.2, ..Default::default() }, gait: GaitChoice::Trot, joint_output: JointOutput::Held, qp_dump_dir: None, ..Default::default() };
     let c = Controller::load_with_settings(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots"), robot, settings).unwrap();
     let s = Sensors { base_position_world: [0.0, 0.0, c.config().stand.base_height], base_quat_wxyz: [1.0, 0.0, 0.0, 0.0], q: c.config().stand.joint_angles, ..Default::default() };
     (c, s)

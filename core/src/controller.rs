@@ -86,6 +86,8 @@ pub struct ControllerSettings {
     pub stand: StandSettings,
     pub gait: GaitChoice,
     pub joint_output: JointOutput,
+    /// The WBC's QP solver: the dense active set (default) or Clarabel (the reference path).
+    pub wbc_solver: crate::wbc::WbcSolver,
     /// Write every MPC and WBC QP to this folder (diagnostic; allocates while writing).
     pub qp_dump_dir: Option<std::path::PathBuf>,
 }
@@ -96,6 +98,7 @@ impl Default for ControllerSettings {
             stand: StandSettings::default(),
             gait: GaitChoice::Stand,
             joint_output: JointOutput::Held,
+            wbc_solver: crate::wbc::WbcSolver::ActiveSet,
             qp_dump_dir: None,
         }
     }
@@ -233,6 +236,7 @@ impl Controller {
             config,
             gait,
             full.joint_output,
+            full.wbc_solver,
             full.qp_dump_dir.as_deref(),
             ws,
         )?))

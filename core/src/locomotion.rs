@@ -141,6 +141,7 @@ impl Locomotion {
         config: &RobotConfig,
         gait: Gait,
         joint_output: JointOutput,
+        wbc_solver: crate::wbc::WbcSolver,
         dump_dir: Option<&std::path::Path>,
         ws: &mut DynamicsWorkspace,
     ) -> std::io::Result<Self> {
@@ -194,7 +195,7 @@ impl Locomotion {
         Ok(Locomotion {
             gait,
             mpc: Mpc::new(&mpc_inputs),
-            wbc: Wbc::new(&wbc_inputs, ws),
+            wbc: Wbc::with_solver(&wbc_inputs, ws, wbc_solver),
             joint_output,
             lift_height: config.swing.lift_height,
             nominal_height: config.stand.base_height,
@@ -390,12 +391,15 @@ impl Locomotion {
         t: f64,
         sensors: &Sensors,
     ) -> Vector3<f64> {
-        let dt = 1.0 / params::MPC_RATE_HZ;
-        let idx = (((touch_down - t) / dt).round().max(0.0) as usize).min(HORIZON);
-        let b = &self.base_ref[idx];
-        let hip = b.position
-            + yaw_rotation(b.yaw)
-                * Vector3::new(self.nominal_feet[leg].x, self.nominal_feet[leg].y, 0.0);
+        // The hip at touch-down, predicted with the MEASURED velocity (and the reference yaw
+        // rate): predicting it with the reference velocity would place the foot ahead of where
+        // the body will really be whenever the body lags the command, and that brakes it.
+        let lead = (touch_down - t).max(0.0);
+        let b0 = &self.base_ref[0];
+        let yaw = b0.yaw + b0.yaw_rate * lead;
+        let mut hip_base = vec3(&sensors.base_position_world) + lead * vec3(&sensors.base_velocity_world);
+        hip_base.z = b0.position.z;
+        let hip = hip_base + yaw_rotation(yaw) * Vector3::new(self.nominal_feet[leg].x, self.nominal_feet[leg].y, 0.0);
         // Stance after touch-down: until the plan's next lift-off, else the last swing's length.
         let stance = match plan.swing_window(leg, touch_down + 1e-6) {
             Some(w) if w.lift_off > touch_down => w.lift_off - touch_down,
@@ -484,9 +488,12 @@ impl Locomotion {
                         lift_off: t,
                         touch_down: t + 0.25,
                     });
+                // Aim the touch-down slightly below the ground, so a foot that lags its
+                // trajectory still reaches the ground when its stance begins.
+                let landing = fs.foothold - Vector3::new(0.0, 0.0, params::SWING_LANDING_DEPTH);
                 let sp = swing_point(
                     &fs.lift_off_position,
-                    &fs.foothold,
+                    &landing,
                     w.lift_off,
                     w.touch_down,
                     self.lift_height,
@@ -503,7 +510,6 @@ impl Locomotion {
                     dt,
                 );
                 inputs.foot_acceleration[leg] = [a.x, a.y, a.z];
-                if leg == 0 && std::env::var("AG_DEBUG").is_ok() { eprintln!("t={t:.3} w={:.3}-{:.3} lo={:?} fh={:?} sp={:?} p={:?} a={:?}", w.lift_off, w.touch_down, fs.lift_off_position.as_slice(), fs.foothold.as_slice(), sp.position.as_slice(), p.as_slice(), a.as_slice()); }
                 for a in 0..3 {
                     inputs.force_reference[3 * leg + a] = 0.0;
                 }

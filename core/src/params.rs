@@ -112,15 +112,17 @@ pub const RAIBERT_CENTRIFUGAL_FACTOR: f64 = 0.5;
 /// Trot gait (the fixed-period source of the locomotion issue): period (s) and duty factor.
 pub const TROT_PERIOD: f64 = 0.5;
 pub const TROT_DUTY_FACTOR: f64 = 0.5;
+/// Rate limits of the trot source's speed profile: linear (m/s²) and yaw (rad/s²). 1 m/s² takes
+/// the robots from rest to 0.5 m/s in half a second, well inside what the MPC's forces can give.
+pub const COMMAND_ACCELERATION_LIMIT: f64 = 1.0;
+pub const COMMAND_YAW_ACCELERATION_LIMIT: f64 = 2.0;
 /// Time after the rise before locomotion starts (s): the stand settles first.
 pub const LOCOMOTION_START_DELAY: f64 = 0.5;
 
 /// MPC state weights Q (diagonal; ½‖x − x_ref‖²_Q per step) for
 /// [roll, pitch, yaw, x, y, z, ωx, ωy, ωz, vx, vy, vz] (world frame). Our tuning, on the pattern of
 /// MIT's Cheetah weights (orientation and height stiff, planar position soft).
-pub const MPC_STATE_WEIGHTS: [f64; 12] = [
-    20.0, 20.0, 5.0, 1.0, 1.0, 50.0, 0.5, 0.5, 0.5, 2.0, 2.0, 1.0,
-];
+pub const MPC_STATE_WEIGHTS: [f64; 12] = [5.0, 5.0, 10.0, 5.0, 5.0, 50.0, 0.2, 0.2, 5.0, 20.0, 20.0, 2.0];
 /// MPC force weight R (diagonal; ½‖f‖²_R per step and foot), N⁻².
 pub const MPC_FORCE_WEIGHT: f64 = 1e-5;
 
@@ -129,8 +131,10 @@ pub const WBC_BASE_POSITION_KP: [f64; 3] = [50.0, 50.0, 100.0];
 pub const WBC_BASE_POSITION_KD: [f64; 3] = [10.0, 10.0, 20.0];
 pub const WBC_BASE_ORIENTATION_KP: [f64; 3] = [150.0, 150.0, 100.0];
 pub const WBC_BASE_ORIENTATION_KD: [f64; 3] = [20.0, 20.0, 15.0];
-pub const WBC_SWING_KP: f64 = 600.0;
-pub const WBC_SWING_KD: f64 = 40.0;
+pub const WBC_SWING_KP: f64 = 1000.0;
+pub const WBC_SWING_KD: f64 = 60.0;
+/// Depth below the ground (m) at which the swing trajectory ends (see locomotion.rs).
+pub const SWING_LANDING_DEPTH: f64 = 0.01;
 /// Whole-body task weights, each the factor of ½‖A x − b‖² (applied once, never squared).
 pub const WBC_WEIGHT_BASE: f64 = 1.0;
 pub const WBC_WEIGHT_SWING: f64 = 10.0;

@@ -237,6 +237,7 @@ fn clarabel_solve<const NN: usize, const E: usize, const I: usize>(
 
 /// Compare one solved QP with Clarabel; returns (‖Δx‖∞, relative objective difference,
 /// max KKT residual).
+#[allow(clippy::too_many_arguments)]
 fn compare<const NN: usize, const E: usize, const I: usize>(
     qp: &DenseQp<NN, E, I>,
     sol: &ActiveSetSolution<NN, E, I>,
@@ -901,6 +902,8 @@ fn solve_does_not_allocate() {
     problems.push(indefinite);
     let mut solver = Box::new(ActiveSetSolver::<N, ME, MI>::default());
     let mut statuses = Vec::with_capacity(problems.len());
+    // The counter sees allocations on this thread.
+    assert!(allocations_during(|| drop(std::hint::black_box(vec![0u8; 16]))) > 0);
     let n = allocations_during(|| {
         for qp in &problems {
             statuses.push(solver.solve(qp).status);

@@ -3,6 +3,7 @@
 //! carries the weight, and QP dumps are written when asked.
 
 use animal_gaits::locomotion::JointOutput;
+use animal_gaits::wbc::WbcSolver;
 use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
 use std::path::Path;
 
@@ -31,6 +32,7 @@ fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
             },
             gait: GaitChoice::Trot,
             joint_output: JointOutput::Held,
+            wbc_solver: if robot == "laikago" { WbcSolver::Clarabel } else { WbcSolver::ActiveSet },
             qp_dump_dir: if robot == "aliengo" {
                 Some(dump.clone())
             } else {

@@ -122,7 +122,11 @@ fn tiny_file_forward_kinematics_is_exact() {
     // Frame 1: BVH Yrotation (up) 90° is +90° of yaw about world z; the LeftUpLeg's
     // Zrotation 90° swings the leg from straight down to BVH +X (the tail side).
     let k = key_points(&sk, bvh.frame(1));
-    assert!((k.heading - (-std::f64::consts::FRAC_PI_2)).abs() < 1e-9, "{}", k.heading);
+    assert!(
+        (k.heading - (-std::f64::consts::FRAC_PI_2)).abs() < 1e-9,
+        "{}",
+        k.heading
+    );
     assert!(close(&k.feet[3], [1.05, -1.6, 0.45]), "{:?}", k.feet[3]);
     assert!(close(&k.feet[2], [0.95, -2.0, 0.05]), "{:?}", k.feet[2]);
 }
@@ -217,12 +221,18 @@ fn mann_conventions_hold_on_a_walking_clip() {
         let mut z: Vec<f64> = keys.iter().map(|k| k.feet[leg].z).collect();
         z.sort_by(f64::total_cmp);
         let p2 = z[z.len() / 50];
-        assert!((-0.02..0.03).contains(&p2), "foot {leg}: 2nd percentile height {p2}");
+        assert!(
+            (-0.02..0.03).contains(&p2),
+            "foot {leg}: 2nd percentile height {p2}"
+        );
     }
     let mut h: Vec<f64> = keys.iter().map(|k| k.trunk_centre.z).collect();
     h.sort_by(f64::total_cmp);
     let median = h[h.len() / 2];
-    assert!((0.33..0.43).contains(&median), "trunk centre height {median}");
+    assert!(
+        (0.33..0.43).contains(&median),
+        "trunk centre height {median}"
+    );
     // Heading vs direction of travel where the dog moves faster than 0.6 m/s.
     let (mut agree, mut total) = (0, 0);
     for i in 10..keys.len() - 10 {

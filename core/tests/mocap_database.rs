@@ -140,21 +140,32 @@ fn mann_database_build_load_and_statistics() {
     // (index, notes mean, notes std) for dimensions unaffected by mirroring; the notes' feet
     // order is LF, RF, LH, RH, ours FR, FL, RR, RL.
     let reference = [
-        (0, 0.137, 0.195), // traj pos 20 forward
-        (4, 0.389, 0.560), // traj pos 60 forward
-        (6, 0.972, 0.069), // traj dir 20 forward
-        (12, 0.396, 0.095), // FR/FL forward (0.388 / 0.405)
-        (14, 0.035, 0.026), // FR/FL height
+        (0, 0.137, 0.195),   // traj pos 20 forward
+        (4, 0.389, 0.560),   // traj pos 60 forward
+        (6, 0.972, 0.069),   // traj dir 20 forward
+        (12, 0.396, 0.095),  // FR/FL forward (0.388 / 0.405)
+        (14, 0.035, 0.026),  // FR/FL height
         (18, -0.073, 0.090), // RR/RL forward (-0.080 / -0.066)
-        (20, 0.027, 0.021), // RR/RL height
-        (36, 0.405, 0.595), // base velocity forward
-        (39, 0.761, 0.427), // FR contact
-        (41, 0.797, 0.403), // RR contact
+        (20, 0.027, 0.021),  // RR/RL height
+        (36, 0.405, 0.595),  // base velocity forward
+        (39, 0.761, 0.427),  // FR contact
+        (41, 0.797, 0.403),  // RR contact
     ];
     for (i, mean, std) in reference {
-        println!("  dim {i:2}: mean {:.3} (notes {mean:.3}), std {:.3} (notes {std:.3})", m[i], s[i]);
-        assert!((m[i] - mean).abs() < 0.06, "dim {i}: mean {} vs {mean}", m[i]);
-        assert!((s[i] / std - 1.0).abs() < 0.25, "dim {i}: std {} vs {std}", s[i]);
+        println!(
+            "  dim {i:2}: mean {:.3} (notes {mean:.3}), std {:.3} (notes {std:.3})",
+            m[i], s[i]
+        );
+        assert!(
+            (m[i] - mean).abs() < 0.06,
+            "dim {i}: mean {} vs {mean}",
+            m[i]
+        );
+        assert!(
+            (s[i] / std - 1.0).abs() < 0.25,
+            "dim {i}: std {} vs {std}",
+            s[i]
+        );
     }
     // Mirroring: lateral means vanish.
     for i in [1, 3, 5, 7, 9, 11, 37] {

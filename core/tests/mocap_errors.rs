@@ -24,7 +24,10 @@ fn truncated_bvh_mid_row_names_file_line_and_expectation() {
     let line = text[..cut].lines().count();
     let e = read_bvh(&file).unwrap_err().to_string();
     assert!(e.contains("broken.bvh"), "{e}");
-    assert!(e.contains(&format!(":{line}:")), "line {line} expected in: {e}");
+    assert!(
+        e.contains(&format!(":{line}:")),
+        "line {line} expected in: {e}"
+    );
     assert!(e.contains("66 values"), "{e}");
     // The same error comes out of a database build, as an error.
     let e = build(&dir, None).unwrap_err();
@@ -40,7 +43,10 @@ fn truncated_bvh_missing_rows_says_how_many() {
     std::fs::write(&file, keep[..keep.len() - 100].concat()).unwrap();
     let e = read_bvh(&file).unwrap_err().to_string();
     assert!(e.contains("short.bvh:"), "{e}");
-    assert!(e.contains("1081 motion rows") && e.contains("after 981 rows"), "{e}");
+    assert!(
+        e.contains("1081 motion rows") && e.contains("after 981 rows"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -61,7 +67,10 @@ fn bad_number_names_the_channel() {
     let file = dir.join("nan.bvh");
     std::fs::write(&file, text).unwrap();
     let e = read_bvh(&file).unwrap_err().to_string();
-    assert!(e.contains("'4x4'") && e.contains("channel 2 of frame 1"), "{e}");
+    assert!(
+        e.contains("'4x4'") && e.contains("channel 2 of frame 1"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -76,7 +85,10 @@ fn clip_with_a_different_skeleton_is_rejected() {
     let e = build(&dir, None).unwrap_err();
     let s = e.to_string();
     assert!(matches!(e, MocapError::SkeletonMismatch { .. }), "{s}");
-    assert!(s.contains("b.bvh") && s.contains("a.bvh") && s.contains("OFFSET"), "{s}");
+    assert!(
+        s.contains("b.bvh") && s.contains("a.bvh") && s.contains("OFFSET"),
+        "{s}"
+    );
 
     // A clip without one of the feet.
     let dir = support::scratch_dir("missing_foot");
@@ -110,7 +122,10 @@ fn manifest_naming_a_missing_clip_is_an_error() {
     let e = build(&dir, Some(&manifest)).unwrap_err();
     let s = e.to_string();
     assert!(matches!(e, MocapError::ManifestMissingClip { .. }), "{s}");
-    assert!(s.contains("manifest.csv:3") && s.contains("ghost.bvh"), "{s}");
+    assert!(
+        s.contains("manifest.csv:3") && s.contains("ghost.bvh"),
+        "{s}"
+    );
 }
 
 #[test]
@@ -120,9 +135,18 @@ fn malformed_manifests_name_the_line() {
     let manifest = dir.join("m.csv");
     let cases = [
         ("clip,category\na.bvh,locomotion\n", "usable_ranges"),
-        ("clip,category,usable_ranges\na.bvh,locomotion,10-5\n", "m.csv:2"),
-        ("clip,category,usable_ranges\na.bvh,locomotion,0-5000\n", "past its 1081 frames"),
-        ("clip,category,usable_ranges\na.bvh,locomotion,\"0-10\n", "unterminated"),
+        (
+            "clip,category,usable_ranges\na.bvh,locomotion,10-5\n",
+            "m.csv:2",
+        ),
+        (
+            "clip,category,usable_ranges\na.bvh,locomotion,0-5000\n",
+            "past its 1081 frames",
+        ),
+        (
+            "clip,category,usable_ranges\na.bvh,locomotion,\"0-10\n",
+            "unterminated",
+        ),
     ];
     for (text, expect) in cases {
         std::fs::write(&manifest, text).unwrap();
@@ -130,7 +154,11 @@ fn malformed_manifests_name_the_line() {
         assert!(s.contains(expect), "{expect:?} not in: {s}");
     }
     // Only non-selected categories: nothing usable.
-    std::fs::write(&manifest, "clip,category,usable_ranges\na.bvh,special,0-1081\n").unwrap();
+    std::fs::write(
+        &manifest,
+        "clip,category,usable_ranges\na.bvh,special,0-1081\n",
+    )
+    .unwrap();
     let e = build(&dir, Some(&manifest)).unwrap_err();
     assert!(matches!(e, MocapError::NoUsableFrames { .. }), "{e}");
 }
@@ -144,7 +172,10 @@ fn broken_database_files_are_rejected() {
         let e = MotionDatabase::from_bytes(b, p).unwrap_err();
         let s = e.to_string();
         assert!(matches!(e, MocapError::Database { .. }), "{s}");
-        assert!(s.contains("x.agmm") && s.contains(expect), "{expect:?} not in: {s}");
+        assert!(
+            s.contains("x.agmm") && s.contains(expect),
+            "{expect:?} not in: {s}"
+        );
     };
     check(b"", "magic");
     check(b"BVH HIERARCHY", "magic");

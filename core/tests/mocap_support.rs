@@ -31,9 +31,7 @@ pub fn mann() -> Option<(PathBuf, PathBuf)> {
     let manifest = base.join("manifest.csv");
     let present = manifest.is_file()
         && std::fs::read_dir(&dir).is_ok_and(|mut d| {
-            d.any(|e| {
-                e.is_ok_and(|e| e.path().extension().is_some_and(|x| x == "bvh"))
-            })
+            d.any(|e| e.is_ok_and(|e| e.path().extension().is_some_and(|x| x == "bvh")))
         });
     if present {
         return Some((dir, manifest));
@@ -56,8 +54,7 @@ pub fn mann_db() -> Option<Arc<MotionDatabase>> {
     Some(
         DB.get_or_init(|| {
             let (db, _) =
-                MotionDatabase::build(&dir, Some(&manifest), &DatabaseOptions::default())
-                    .unwrap();
+                MotionDatabase::build(&dir, Some(&manifest), &DatabaseOptions::default()).unwrap();
             Arc::new(db)
         })
         .clone(),

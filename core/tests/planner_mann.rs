@@ -53,8 +53,11 @@ fn ramp_is_tracked_open_loop() {
         .sqrt();
     println!("MANN ramp 0 -> 0.9 m/s over 30 s (Aliengo, k = 0.4): tracking RMSE {rmse:.4} m/s");
     for band in [(0.0, 0.3), (0.3, 0.6), (0.6, 0.9)] {
-        let sel: Vec<usize> = (0..n).filter(|&i| r[i].1 >= band.0 && r[i].1 < band.1).collect();
-        let e = (sel.iter().map(|&i| (avg[i] - r[i].1).powi(2)).sum::<f64>() / sel.len() as f64).sqrt();
+        let sel: Vec<usize> = (0..n)
+            .filter(|&i| r[i].1 >= band.0 && r[i].1 < band.1)
+            .collect();
+        let e =
+            (sel.iter().map(|&i| (avg[i] - r[i].1).powi(2)).sum::<f64>() / sel.len() as f64).sqrt();
         println!("  command {:.1}-{:.1} m/s: RMSE {e:.4}", band.0, band.1);
     }
     assert!(rmse <= 0.08, "tracking RMSE {rmse} m/s > 0.08");

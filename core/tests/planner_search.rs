@@ -43,8 +43,8 @@ fn queries(db: &MotionDatabase, idx: &SearchIndex, n: usize) -> Vec<Row> {
         let i = (rng.next() * db.features.len() as f64) as usize % db.features.len();
         let noise = [0.0, 0.05, 0.3, 1.0][k % 4];
         let mut raw = [0.0; FEATURE_DIM];
-        for d in 0..FEATURE_DIM {
-            raw[d] = db.features[i][d] as f64 + noise * db.feature_std[d] * rng.normal();
+        for (d, x) in raw.iter_mut().enumerate() {
+            *x = db.features[i][d] as f64 + noise * db.feature_std[d] * rng.normal();
         }
         let mut q = [0.0f32; PADDED_DIM];
         idx.normalize(&raw, &mut q);
@@ -61,7 +61,8 @@ fn check_same(db: &MotionDatabase, label: &str) {
         let (mut t_brute, mut t_boxes) = (0.0, 0.0);
         for (k, q) in qs.iter().enumerate() {
             // Half the searches with a current row and its exclusion window, as in the planner.
-            let current = (k % 2 == 1).then(|| (rng.next() * idx.len() as f64) as usize % idx.len());
+            let current =
+                (k % 2 == 1).then(|| (rng.next() * idx.len() as f64) as usize % idx.len());
             let exclude = current.map(|r| idx.exclusion(db, r, 20));
             let t = Instant::now();
             let a = idx.search(q, current, exclude, SearchMethod::BruteForce);
@@ -70,10 +71,17 @@ fn check_same(db: &MotionDatabase, label: &str) {
             let b = idx.search(q, current, exclude, SearchMethod::BoundingBoxes);
             t_boxes += t.elapsed().as_secs_f64();
             assert_eq!(a.row, b.row, "{label} {mode:?} query {k}");
-            assert_eq!(a.cost.to_bits(), b.cost.to_bits(), "{label} {mode:?} query {k}");
+            assert_eq!(
+                a.cost.to_bits(),
+                b.cost.to_bits(),
+                "{label} {mode:?} query {k}"
+            );
             assert_eq!(a.frame, idx.frame_of_row(a.row));
             if let (Some(c), Some((lo, hi))) = (current, exclude) {
-                assert!(a.row == c || a.row < lo || a.row > hi, "excluded row returned");
+                assert!(
+                    a.row == c || a.row < lo || a.row > hi,
+                    "excluded row returned"
+                );
             }
         }
         println!(

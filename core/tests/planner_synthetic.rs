@@ -40,7 +40,11 @@ fn run(mm: &mut MotionMatching, rate: f64, duration: f64) -> Vec<(f64, [f64; 3],
         mm.update(t, &command(t));
         let p: &GaitPlan = mm.plan();
         assert!(p.start_time <= t + 1e-9, "plan starts after now at t={t}");
-        assert!(p.end_time() >= t + 0.7 - 1e-9, "plan covers less than 0.7 s at t={t}: ends {}", p.end_time());
+        assert!(
+            p.end_time() >= t + 0.7 - 1e-9,
+            "plan covers less than 0.7 s at t={t}: ends {}",
+            p.end_time()
+        );
         if (t * 60.0 - (t * 60.0).round()).abs() < 1e-6 {
             let f = p.at(t);
             out.push((t, f.speed, f.contact, f.base_height));
@@ -60,7 +64,10 @@ fn plan_contract_at_control_rate() {
         let m = *mm.last_match().unwrap();
         if m.time > last_search {
             if searches > 0 {
-                assert!((m.time - last_search - 0.5).abs() < 1e-9, "searches every 0.5 s");
+                assert!(
+                    (m.time - last_search - 0.5).abs() < 1e-9,
+                    "searches every 0.5 s"
+                );
             }
             last_search = m.time;
             searches += 1;
@@ -104,10 +111,10 @@ fn plan_follows_the_command_and_steps() {
     let vx: Vec<f64> = r.iter().map(|x| x.1[0]).collect();
     let n = vx.len();
     let mut se = 0.0;
-    for i in 0..n {
+    for (i, x) in r.iter().enumerate() {
         let (a, b) = (i.saturating_sub(30), (i + 30).min(n));
         let avg = vx[a..b].iter().sum::<f64>() / (b - a) as f64;
-        se += (avg - command(r[i].0).vx).powi(2);
+        se += (avg - command(x.0).vx).powi(2);
     }
     let rmse = (se / n as f64).sqrt();
     println!("synthetic data: forward-speed tracking RMSE {rmse:.4} m/s");
@@ -117,19 +124,44 @@ fn plan_follows_the_command_and_steps() {
     let swings = r[900..].iter().filter(|x| x.2.iter().any(|c| !c)).count();
     assert!(swings > 300, "{swings}");
     // The turn is planned: positive yaw rate during the commanded turn.
-    let wz: f64 = r.iter().filter(|x| (13.0..16.0).contains(&x.0)).map(|x| x.1[2]).sum::<f64>() / 180.0;
-    assert!(wz > 0.1, "mean planned yaw rate {wz} during a 0.3 rad/s turn");
+    let wz: f64 = r
+        .iter()
+        .filter(|x| (13.0..16.0).contains(&x.0))
+        .map(|x| x.1[2])
+        .sum::<f64>()
+        / 180.0;
+    assert!(
+        wz > 0.1,
+        "mean planned yaw rate {wz} during a 0.3 rad/s turn"
+    );
     // Base height near the robot's standing height.
     let h = support::robot("aliengo").stand.base_height;
-    assert!(r.iter().all(|x| (x.3 - h).abs() < 0.1), "base height far from {h}");
+    assert!(
+        r.iter().all(|x| (x.3 - h).abs() < 0.1),
+        "base height far from {h}"
+    );
 }
 
 #[test]
 fn odd_inputs_do_not_panic() {
     let mut mm = planner(SearchMethod::BoundingBoxes);
     mm.update(0.0, &Command::default());
-    mm.update(1.0, &Command { vx: f64::NAN, vy: f64::INFINITY, wz: -1e9 });
-    mm.update(0.5, &Command { vx: 5.0, vy: -3.0, wz: 9.0 }); // time going back: restart
+    mm.update(
+        1.0,
+        &Command {
+            vx: f64::NAN,
+            vy: f64::INFINITY,
+            wz: -1e9,
+        },
+    );
+    mm.update(
+        0.5,
+        &Command {
+            vx: 5.0,
+            vy: -3.0,
+            wz: 9.0,
+        },
+    ); // time going back: restart
     assert!(mm.plan().end_time() >= 1.2 - 1e-9);
     mm.update(1000.0, &Command::default()); // long jump: restart
     assert!(mm.plan().start_time <= 1000.0 && mm.plan().end_time() >= 1000.7);
@@ -142,14 +174,46 @@ fn bad_settings_are_rejected_by_name() {
     let db = support::synthetic_db();
     let robot = support::robot("aliengo");
     let cases: [(MotionMatchingSettings, &str); 5] = [
-        (MotionMatchingSettings { time_shift: 40, ..Default::default() }, "time_shift"),
-        (MotionMatchingSettings { horizon: 100, ..Default::default() }, "horizon"),
-        (MotionMatchingSettings { blend_time: 0.0, ..Default::default() }, "blend_time"),
-        (MotionMatchingSettings { turn_median: 4, ..Default::default() }, "turn_median"),
-        (MotionMatchingSettings { speed_sigma: -1.0, ..Default::default() }, "speed_sigma"),
+        (
+            MotionMatchingSettings {
+                time_shift: 40,
+                ..Default::default()
+            },
+            "time_shift",
+        ),
+        (
+            MotionMatchingSettings {
+                horizon: 100,
+                ..Default::default()
+            },
+            "horizon",
+        ),
+        (
+            MotionMatchingSettings {
+                blend_time: 0.0,
+                ..Default::default()
+            },
+            "blend_time",
+        ),
+        (
+            MotionMatchingSettings {
+                turn_median: 4,
+                ..Default::default()
+            },
+            "turn_median",
+        ),
+        (
+            MotionMatchingSettings {
+                speed_sigma: -1.0,
+                ..Default::default()
+            },
+            "speed_sigma",
+        ),
     ];
     for (s, name) in cases {
-        let e = MotionMatching::new(db.clone(), &robot, s).unwrap_err().to_string();
+        let e = MotionMatching::new(db.clone(), &robot, s)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(name), "{name} not in {e}");
     }
 }

@@ -12,6 +12,7 @@ use crate::model_description::CAPABILITIES;
 use crate::resources;
 use crate::variables::{self, vr, Causality, Initial, RealScalar};
 use animal_gaits::locomotion::JointOutput;
+use animal_gaits::wbc::WbcSolver;
 use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
 use std::ffi::{c_void, CStr, CString};
 use std::path::PathBuf;
@@ -435,7 +436,12 @@ impl Instance {
         };
         let dump = self.string_value(vr::QP_DUMP_DIR);
         let qp_dump_dir = if dump.is_empty() { None } else { Some(PathBuf::from(dump)) };
-        let full = ControllerSettings { stand: settings, gait, joint_output, qp_dump_dir };
+        let wbc_solver = match self.string_value(vr::WBC_SOLVER) {
+            "active_set" => WbcSolver::ActiveSet,
+            "clarabel" => WbcSolver::Clarabel,
+            other => return Err(Failure::error(format!("wbc_solver = \"{other}\": expected active_set or clarabel"))),
+        };
+        let full = ControllerSettings { stand: settings, gait, joint_output, wbc_solver, qp_dump_dir };
         let controller = Controller::load_with_settings(&robots_dir, &robot, full).map_err(|e| {
             Failure::error(format!(
                 "cannot build the controller for robot \"{robot}\": {e}"

@@ -154,7 +154,8 @@ pub mod vr {
     pub const JOINT_OUTPUT: u32 = 2;
     pub const QP_DUMP_DIR: u32 = 3;
     pub const MOCAP_DIR: u32 = 4;
-    pub const N_STRINGS: usize = 5;
+    pub const WBC_SOLVER: u32 = 5;
+    pub const N_STRINGS: usize = 6;
 }
 
 const fn from_param(
@@ -461,7 +462,17 @@ pub const MOCAP_DIR: StringVariable = StringVariable {
     start: "",
 };
 
-pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [ROBOT, GAIT, JOINT_OUTPUT, QP_DUMP_DIR, MOCAP_DIR];
+/// The WBC's QP solver.
+pub const WBC_SOLVER: StringVariable = StringVariable {
+    name: "wbc_solver",
+    vr: vr::WBC_SOLVER,
+    causality: Causality::Parameter,
+    variability: Variability::Fixed,
+    description: "QP solver of the whole-body controller: active_set (dense Goldfarb-Idnani, the fast path) or clarabel (the reference path)",
+    start: "active_set",
+};
+
+pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [ROBOT, GAIT, JOINT_OUTPUT, QP_DUMP_DIR, MOCAP_DIR, WBC_SOLVER];
 
 pub fn string(vr: u32) -> Option<&'static StringVariable> {
     STRING_VARIABLES.iter().find(|s| s.vr == vr)

@@ -1,6 +1,6 @@
 """Solve times on the dumped QPs: OSQP and CasADi's solver next to Rust's recorded Clarabel time.
 
-    python -m animal_gaits_verify.bench_qp DIR [--every K] [--limit N] [--casadi-solver qpoases] [--out FILE]
+    python -m animal_gaits_verify.bench_qp DIR [--every K] [--limit N] [--casadi-mpc-solver daqp] [--casadi-wbc-solver qpoases] [--out FILE]
 
 In one run, for every selected QP of DIR/{mpc,wbc}.jsonl: OSQP on the exported standard form (the
 settings of the verification, tolerances.OSQP_SETTINGS, i.e. eps 1e-10: far tighter than Rust's
@@ -13,9 +13,9 @@ What each time includes:
     Rust    Clarabel's own solve timer as dumped (numeric factorisation + iterations; the solver was
             built once, so no symbolic analysis), on the machine and load of the run that dumped it
     OSQP    OSQP's run_time: setup (scaling + factorisation) + ADMM + polish attempt, fresh per QP
-    CasADi  the conic solver alone (qpOASES, CasADi's t_wall_solver; it hot-starts from the previous
-            QP's active set) and, as "CasADi call", the whole qpsol call including the evaluation of
-            H, g, A from the parameters
+    CasADi  the conic solver alone (CasADi's t_wall_solver: DAQP for the MPC, cold start; qpOASES for
+            the WBC, hot-started from the previous QP's active set) and, as "CasADi call", the whole
+            qpsol call including the evaluation of H, g, A from the parameters
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .qp import load, osqp_check
+from .qp.casadi_common import DEFAULT_PLUGINS
 from .qp.casadi_mpc import MpcCasadi, horizon_of
 from .qp.casadi_wbc import PinocchioDynamics, WbcCasadi
 from .qp.verify import gravity_from_dumps
@@ -43,8 +44,9 @@ def _pct(values) -> dict:
             "mean": float(v.mean()), "max": float(v.max())}
 
 
-def bench(directory: Path, every: int = 1, limit: int | None = None, plugin: str = "qpoases",
+def bench(directory: Path, every: int = 1, limit: int | None = None, plugins: dict | None = None,
           progress: bool = True) -> dict:
+    plugins = {**DEFAULT_PLUGINS, **(plugins or {})}
     gravity, _ = gravity_from_dumps(directory)
     dynamics = PinocchioDynamics(gravity)
     mpc_solvers: dict[int, MpcCasadi] = {}
@@ -71,11 +73,11 @@ def bench(directory: Path, every: int = 1, limit: int | None = None, plugin: str
             if kind == "mpc":
                 N = horizon_of(d)
                 if N not in mpc_solvers:
-                    mpc_solvers[N] = MpcCasadi(N, plugin)
+                    mpc_solvers[N] = MpcCasadi(N, plugins["mpc"])
                 c = mpc_solvers[N].solve(d)
             else:
                 if wbc_solver is None:
-                    wbc_solver = WbcCasadi(plugin)
+                    wbc_solver = WbcCasadi(plugins["wbc"])
                 dyn = dynamics.evaluate(d.robot, d.inputs["q"], d.inputs["v"])   # not timed
                 c = wbc_solver.solve(d, dyn)
             cas_t.append(c.solver_time if c.solved else np.nan)
@@ -85,7 +87,7 @@ def bench(directory: Path, every: int = 1, limit: int | None = None, plugin: str
             bar.close()
         r, o, c, cc = _pct(rust), _pct(osqp_t), _pct(cas_t), _pct(cas_call)
         results[kind] = {
-            "qps": len(rust), "failures": failures, "rust": r, "osqp": o, f"casadi_{plugin}": c,
+            "qps": len(rust), "failures": failures, "casadi_solver": plugins[kind], "rust": r, "osqp": o, "casadi": c,
             "casadi_call": cc,
             "ratio_osqp_rust": {"p50": o["p50"] / r["p50"], "p99": o["p99"] / r["p99"]},
             "ratio_casadi_rust": {"p50": c["p50"] / r["p50"], "p99": c["p99"] / r["p99"]},
@@ -93,20 +95,21 @@ def bench(directory: Path, every: int = 1, limit: int | None = None, plugin: str
     return results
 
 
-def format_results(results: dict, plugin: str) -> str:
+def format_results(results: dict) -> str:
     ms = lambda v: f"{1e3 * v:9.3f}"  # noqa: E731
     header = (f"{'kind':4}  {'QPs':>5}  {'Rust p50':>9}  {'Rust p99':>9}  {'OSQP p50':>9}  {'OSQP p99':>9}  "
               f"{'CasADi p50':>10}  {'CasADi p99':>10}  {'OSQP/Rust p50,p99':>18}  {'CasADi/Rust p50,p99':>20}   (ms)")
     lines = [header, "-" * len(header)]
     for kind, r in results.items():
-        c = r[f"casadi_{plugin}"]
+        c = r["casadi"]
         lines.append(
             f"{kind:4}  {r['qps']:5d}  {ms(r['rust']['p50'])}  {ms(r['rust']['p99'])}  {ms(r['osqp']['p50'])}  "
             f"{ms(r['osqp']['p99'])}  {ms(c['p50']):>10}  {ms(c['p99']):>10}  "
             f"{r['ratio_osqp_rust']['p50']:8.1f},{r['ratio_osqp_rust']['p99']:8.1f}  "
             f"{r['ratio_casadi_rust']['p50']:9.2f},{r['ratio_casadi_rust']['p99']:9.2f}")
-    lines.append(f"CasADi = the {plugin} solver inside qpsol; the whole qpsol call (evaluating H, A from the "
-                 f"parameters too) p50: " + ", ".join(f"{k} {1e3 * r['casadi_call']['p50']:.3f} ms" for k, r in results.items()))
+    lines.append("CasADi = the conic solver inside qpsol (" + ", ".join(f"{k}: {r['casadi_solver']}" for k, r in results.items())
+                 + "); the whole qpsol call (evaluating H, A from the parameters too) p50: "
+                 + ", ".join(f"{k} {1e3 * r['casadi_call']['p50']:.3f} ms" for k, r in results.items()))
     fails = {k: r["failures"] for k, r in results.items() if any(r["failures"].values())}
     if fails:
         lines.append(f"not timed (failed solves): {fails}")
@@ -118,7 +121,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("dir", metavar="DIR", help="directory with mpc.jsonl and/or wbc.jsonl")
     parser.add_argument("--every", type=int, default=1, metavar="K")
     parser.add_argument("--limit", type=int, default=None, metavar="N", help="at most N QPs per kind")
-    parser.add_argument("--casadi-solver", default="qpoases", metavar="PLUGIN")
+    parser.add_argument("--casadi-mpc-solver", default=DEFAULT_PLUGINS["mpc"], metavar="PLUGIN")
+    parser.add_argument("--casadi-wbc-solver", default=DEFAULT_PLUGINS["wbc"], metavar="PLUGIN")
     parser.add_argument("--out", default=None, help="also write the numbers as JSON here")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
@@ -127,8 +131,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: no mpc.jsonl or wbc.jsonl in {directory}", file=sys.stderr)
         return 2
     t0 = time.perf_counter()
-    results = bench(directory, args.every, args.limit, args.casadi_solver, progress=not args.quiet)
-    print(format_results(results, args.casadi_solver))
+    plugins = {"mpc": args.casadi_mpc_solver, "wbc": args.casadi_wbc_solver}
+    results = bench(directory, args.every, args.limit, plugins, progress=not args.quiet)
+    print(format_results(results))
     print(f"({time.perf_counter() - t0:.1f} s)")
     if args.out:
         Path(args.out).write_text(json.dumps(results, indent=2) + "\n")

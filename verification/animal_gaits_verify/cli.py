@@ -35,6 +35,17 @@ def _cmd_dynamics(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _casadi_plugins(args: argparse.Namespace) -> dict:
+    plugins = {}
+    if args.casadi_solver:
+        plugins = {"mpc": args.casadi_solver, "wbc": args.casadi_solver}
+    if args.casadi_mpc_solver:
+        plugins["mpc"] = args.casadi_mpc_solver
+    if args.casadi_wbc_solver:
+        plugins["wbc"] = args.casadi_wbc_solver
+    return plugins
+
+
 def _cmd_qp(args: argparse.Namespace) -> int:
     from .qp import load, verify
 
@@ -49,7 +60,8 @@ def _cmd_qp(args: argparse.Namespace) -> int:
         return 2
     try:
         run = verify.verify_dir(directory, every=args.every, limit=args.limit, kinds=args.kinds,
-                                plugin=args.casadi_solver, stages=args.stages, progress=not args.quiet)
+                                plugins=_casadi_plugins(args), stages=args.stages, progress=not args.quiet,
+                                jobs=args.jobs)
     except load.DumpFormatError as err:
         print(f"error: malformed dump: {err}", file=sys.stderr)
         return 2
@@ -97,7 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "For every QP in DIR/mpc.jsonl and DIR/wbc.jsonl (schema animal_gaits.qp_dump.v1): (a) OSQP "
             "re-solves the exported standard form, (b) CasADi rebuilds the MPC / WBC from the raw inputs "
-            "alone (WBC dynamics from Pinocchio) and solves it with qpOASES, (c) numpy checks the KKT "
+            "alone (WBC dynamics from Pinocchio) and solves it with DAQP (MPC) / qpOASES (WBC), (c) numpy checks the KKT "
             "conditions of Rust's primal and dual solution. Prints a table per check x kind (count, pass "
             "rate, max and p99 error, worst QP) and writes it as JSON. Exit status 0 if every check "
             "passes on every QP, 1 if not, 2 if DIR has no dumps or a dump is malformed."
@@ -112,9 +124,13 @@ def build_parser() -> argparse.ArgumentParser:
     qp.add_argument("--kinds", nargs="+", choices=("mpc", "wbc"), default=["mpc", "wbc"])
     qp.add_argument("--stages", nargs="+", choices=("osqp", "casadi", "kkt"), default=["osqp", "casadi", "kkt"],
                     help="which of the three checks to run (default: all)")
-    qp.add_argument("--casadi-solver", default="qpoases", metavar="PLUGIN",
-                    help="CasADi conic plugin for check (b) (default: %(default)s; e.g. daqp is faster on "
-                         "the MPC; clarabel is refused: it is the solver under test)")
+    qp.add_argument("--casadi-solver", default=None, metavar="PLUGIN",
+                    help="CasADi conic plugin for check (b), both kinds (default: daqp for the MPC, qpoases for "
+                         "the WBC; clarabel is refused: it is the solver under test)")
+    qp.add_argument("--casadi-mpc-solver", default=None, metavar="PLUGIN", help="plugin for the MPC only")
+    qp.add_argument("--casadi-wbc-solver", default=None, metavar="PLUGIN", help="plugin for the WBC only")
+    qp.add_argument("--jobs", type=int, default=1, metavar="J",
+                    help="worker processes (each builds its CasADi solvers once, ~6 s for the MPC; default: %(default)s)")
     qp.add_argument("--quiet", action="store_true", help="no progress bars")
     qp.set_defaults(func=_cmd_qp)
     return parser

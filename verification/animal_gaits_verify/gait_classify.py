@@ -7,7 +7,8 @@ and the commanded speed to group strides into speed bands.
 Method, per stride of the left hind foot (RL), i.e. from one RL touchdown to the next (period T):
 
 * a *touchdown* is the first frame of a stance run that follows a swing run; stance and swing
-  runs shorter than ``MIN_RUN`` frames are first merged into their neighbours (chatter);
+  runs shorter than ``MIN_RUN`` frames are first merged into their neighbours, shortest first
+  (chatter);
 * every other foot must touch down exactly once in the stride, otherwise the stride is
   ``irregular`` (starting, stopping, turning on the spot);
 * hind phase h = (RR touchdown − RL touchdown) / T; lateral phase φ = (FL touchdown − RL
@@ -61,20 +62,17 @@ class Stride:
 
 
 def debounce(x: np.ndarray, min_run: int = MIN_RUN) -> np.ndarray:
-    """Flip interior runs shorter than ``min_run`` (runs at the ends are kept)."""
+    """Flip interior runs shorter than ``min_run``, shortest first (runs at the ends are kept)."""
     x = np.asarray(x, dtype=bool).copy()
-    changed = True
-    while changed:
-        changed = False
+    while True:
         edges = np.flatnonzero(np.diff(x.astype(np.int8))) + 1
         starts = np.concatenate([[0], edges])
         ends = np.concatenate([edges, [len(x)]])
-        for a, b in zip(starts, ends):
-            if a > 0 and b < len(x) and b - a < min_run:
-                x[a:b] = ~x[a:b]
-                changed = True
-                break
-    return x
+        short = [(b - a, a, b) for a, b in zip(starts, ends) if a > 0 and b < len(x) and b - a < min_run]
+        if not short:
+            return x
+        _, a, b = min(short)
+        x[a:b] = ~x[a:b]
 
 
 def touchdowns(contact: np.ndarray) -> np.ndarray:

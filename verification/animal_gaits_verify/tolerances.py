@@ -137,11 +137,19 @@ _FLAG_WHY = "a flag (0 ok, 1 not): {what}; any failure fails the run."
 _FORCE_WHY = (
     "1e-4 m|g| (0.013 N for A1 to 0.025 N for Laikago): the project's requirement for the QP solutions "
     "(mpc-wbc-anchors.md section 6; core/src/qp/solver.rs states that its 1e-7 tolerances meet it with three "
-    "orders to spare). The two references agree with each other to <= 4e-6 m|g| (casadi-vs-osqp), so the bound "
-    "is spent on Rust's own accuracy. The WBC, unlike the MPC, does NOT meet it at Clarabel's tol_gap_rel = 1e-7: "
-    "the WBC objective without its constant reaches |J| = 1e5..1e8 and the force weight is 1e-3, so the relative-"
-    "gap stop leaves forces up to 1.4e-2 m|g| (3.4 N) from the optimum (README, 'QP checks'). That is not a "
-    "non-unique solution (P >= 1e-3 I: the optimum is unique), so the bound is NOT loosened for it."
+    "orders to spare). The two references agree with each other to <= 6e-6 m|g| (casadi-vs-osqp), so the bound "
+    "is spent on Rust's own accuracy. Rust at Clarabel's 1e-7 gap tolerances does NOT meet it everywhere: the "
+    "cost is flat along the forces (MPC R = 1e-5, WBC force weight 1e-3) and the gap stop is loose (WBC: relative "
+    "to |J| = 1e5..1e8, the objective without its constant; MPC: the absolute 1e-7 for the A1's |J| = 34), so "
+    "forces end up to 1.7e-2 m|g| (WBC) and 7e-4 m|g| (A1 MPC) from the optimum. The optimum is unique (P >= 1e-5 I "
+    "on the forces), so the bound is NOT loosened: with tol_gap_rel = 1e-10 and tol_gap_abs = 1e-9 (+1.5 "
+    "iterations) all 1,485 QPs of a three-robot corpus pass, worst 4.2e-5 m|g| (README, 'QP checks')."
+)
+_QDD_WHY = (
+    "q̈ mixes m/s^2 and rad/s^2 and light legs make raw joint accelerations 100x more sensitive than the "
+    "trunk's, so q̈ is compared as the generalized force M Δq̈ it corresponds to (Pinocchio's M). The EoM "
+    "rows tie M q̈ to Jᵀf, so a solution within the force bound has M Δq̈ within about (lever arm <= 0.5 m) x "
+    "that bound: the same 1e-4 m|g| (N or N·m) is used. Same caveat as the forces for Rust's WBC accuracy."
 )
 QP_TOLERANCES: dict[str, QpTolerance] = {
     "rust-status": QpTolerance("absolute", 0.0, "flag", _FLAG_WHY.format(
@@ -150,22 +158,18 @@ QP_TOLERANCES: dict[str, QpTolerance] = {
     "osqp-status": QpTolerance("absolute", 0.0, "flag", _FLAG_WHY.format(
         what="OSQP reports 'solved'; a reference that did not converge cannot judge Rust")),
     "casadi-status": QpTolerance("absolute", 0.0, "flag", _FLAG_WHY.format(
-        what="the CasADi solver (qpOASES) reports success")),
+        what="the CasADi solver (DAQP for the MPC, qpOASES for the WBC) reports success")),
     # Rust's solution against each reference: forces, max over all entries, in units of the weight m|g|.
     "osqp-solution": QpTolerance("relative", 1e-4, "m|g|", _FORCE_WHY),
     "casadi-solution": QpTolerance("relative", 1e-4, "m|g|", _FORCE_WHY),
     # WBC accelerations, as the generalized force M Δq̈ they correspond to (N, N·m), in units of m|g|.
-    "osqp-qdd": QpTolerance("relative", 1e-4, "m|g| via M", (
-        "q̈ mixes m/s^2 and rad/s^2 and light legs make raw joint accelerations 100x more sensitive than the "
-        "trunk's, so q̈ is compared as the generalized force M Δq̈ it corresponds to (Pinocchio's M). The EoM "
-        "rows tie M q̈ to Jᵀf, so a solution within the force bound has M Δq̈ within about (lever arm <= 0.5 m) x "
-        "that bound: the same 1e-4 m|g| (N or N·m) is used. Same caveat as the forces for Rust's WBC accuracy.")),
-    "casadi-qdd": QpTolerance("relative", 1e-4, "m|g| via M", "as osqp-qdd."),
+    "osqp-qdd": QpTolerance("relative", 1e-4, "m|g| via M", _QDD_WHY),
+    "casadi-qdd": QpTolerance("relative", 1e-4, "m|g| via M", _QDD_WHY),
     # The two references against each other (forces): isolates the formulation from Rust's solver.
     "casadi-vs-osqp": QpTolerance("relative", 3e-5, "m|g|", (
         "OSQP stops at eps 1e-10 on a dual residual relative to ‖q‖, ‖Px‖, ‖Aᵀy‖ (up to 1e3 in the WBC), and the "
         "WBC cost's curvature along f is only the force weight 1e-3: OSQP's forces are then good to ~1e-3 N "
-        "(measured <= 3.8e-6 m|g| = 9e-4 N; qpOASES is exact to round-off). 3e-5 m|g| keeps a margin of 8 and is "
+        "(measured <= 5.3e-6 m|g| = 1.3e-3 N; the active-set solvers are exact to round-off). 3e-5 m|g| keeps a margin of 5 and is "
         "still 3x tighter than the Rust bound; a formulation error (a wrong sign, weight or frame) moves the "
         "solution by far more (the self-tests move it by 1e-2 m|g| with a 2 cm reference change).")),
     "osqp-objective": QpTolerance("relative", 1e-6, "max(1,|J|)", (

@@ -90,7 +90,9 @@ def test_every_dumped_qp_passes_every_check(run_for, kind):
         expected |= {"osqp-qdd", "casadi-qdd"}
     assert checks == expected, f"checks run: {sorted(checks)}"
     print(f"\n{verify.summary_text(run)}")
-    assert run.passed, f"{kind} QP verification failed:\n{_describe_failures(run)}"
+    passed = run.passed
+    assert passed, (f"{kind} QP verification failed (see verification/README.md, 'QP checks', for what the "
+                    f"checks measure and the known causes):\n{_describe_failures(run)}")
 
 
 def test_independent_references_agree_with_each_other(run_for):
@@ -101,7 +103,8 @@ def test_independent_references_agree_with_each_other(run_for):
         run = run_for(kind)
         rows = {r.check: r for r in run.rows}
         for check in ("osqp-status", "casadi-status", "casadi-vs-osqp"):
-            assert rows[check].ok, f"{check} [{kind}]: {_describe_failures(run)}"
+            ok = rows[check].ok
+            assert ok, f"{check} [{kind}]: {_describe_failures(run)}"
 
 
 # ---------------------------------------------------------------------------------------------

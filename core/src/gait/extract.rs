@@ -4,7 +4,8 @@
 //!
 //! - **Contacts**: the [`ContactRule`] on each foot's world height and speed (dog units, speed
 //!   by the central difference of the End Site position), then [`debounce`]: runs of stance or
-//!   swing shorter than `min_run` frames that are bounded on both sides are flipped.
+//!   swing shorter than `min_run` frames that are bounded on both sides are flipped, shortest
+//!   first.
 //! - **Speed**: the velocity of the trunk centre (midpoint of hip and shoulder joints; the Hips
 //!   root sits over the hind legs, 0.24 m behind it) expressed in the heading frame (spine-vector
 //!   yaw), forward and sideways smoothed by a Gaussian of standard deviation `speed_sigma`
@@ -25,26 +26,29 @@ use crate::mocap::finite_difference;
 use crate::mocap::skeleton::KeyPoints;
 use crate::robot::NUM_LEGS;
 
-/// Flip every run of equal values shorter than `min_run` that has neighbours on both sides
-/// (runs touching the ends may be longer than what is seen and are kept).
+/// Flip runs of equal values shorter than `min_run` that have neighbours on both sides, the
+/// shortest first (so one-frame chatter is resolved before two-frame runs are judged); runs
+/// touching the ends may be longer than what is seen and are kept.
 pub fn debounce(x: &mut [bool], min_run: usize) {
     let n = x.len();
-    let (mut i, mut previous_start) = (0, 0);
-    while i < n {
-        let mut j = i;
-        while j < n && x[j] == x[i] {
-            j += 1;
+    loop {
+        // The shortest interior run below min_run (the first of equals).
+        let mut best: Option<(usize, usize)> = None;
+        let mut i = 0;
+        while i < n {
+            let mut j = i;
+            while j < n && x[j] == x[i] {
+                j += 1;
+            }
+            if i > 0 && j < n && j - i < min_run && best.is_none_or(|(a, b)| j - i < b - a) {
+                best = Some((i, j));
+            }
+            i = j;
         }
-        if i > 0 && j < n && j - i < min_run {
-            let v = !x[i];
-            x[i..j].iter_mut().for_each(|e| *e = v);
-            // The run merged with both neighbours: rescan from the left neighbour's start. That
-            // run was kept, so the merged run is kept too and this terminates.
-            i = previous_start;
-            continue;
+        match best {
+            Some((a, b)) => x[a..b].iter_mut().for_each(|e| *e = !*e),
+            None => return,
         }
-        previous_start = i;
-        i = j;
     }
 }
 
@@ -222,7 +226,10 @@ impl Extractor {
             let c = &mut self.contacts[leg];
             for i in 0..n {
                 let speed = finite_difference(n, i, dt, |j| keys[j].feet[leg]).norm();
-                c[i] = self.settings.contact_rule.contact(keys[i].feet[leg].z, speed);
+                c[i] = self
+                    .settings
+                    .contact_rule
+                    .contact(keys[i].feet[leg].z, speed);
             }
             debounce(&mut c[..n], self.settings.min_run);
         }
@@ -242,12 +249,19 @@ mod tests {
 
     #[test]
     fn debounce_removes_short_interior_runs() {
-        let mut x = [true, true, false, true, true, true, false, false, false, true];
+        let mut x = [
+            true, true, false, true, true, true, false, false, false, true,
+        ];
         debounce(&mut x, 3);
         assert_eq!(
             x,
             [true, true, true, true, true, true, false, false, false, true]
         );
+        // Shortest first: the single frame at 12 goes before the pair at 10..12.
+        let b = |s: &str| s.bytes().map(|c| c == b'1').collect::<Vec<bool>>();
+        let mut z = b("1110111000110111");
+        debounce(&mut z, 3);
+        assert_eq!(z, b("1111111000111111"));
         // Edge runs are kept even when short.
         let mut y = [false, true, true, true, false];
         debounce(&mut y, 3);

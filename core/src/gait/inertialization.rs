@@ -41,7 +41,7 @@ impl Quintic {
     /// 4. A = −(a0·t1² + 6·v0·t1 + 12·x0)/(2·t1⁵), B = (3·a0·t1² + 16·v0·t1 + 30·x0)/(2·t1⁴),
     ///    C = −(3·a0·t1² + 12·v0·t1 + 20·x0)/(2·t1³).
     pub fn new(x0: f64, x_prev: f64, dt: f64, t1: f64) -> Quintic {
-        if !(x0 > 1e-12) || !(t1 > 0.0) {
+        if x0.is_nan() || x0 <= 1e-12 || t1.is_nan() || t1 <= 0.0 {
             return Quintic::ZERO;
         }
         let mut v0 = (x0 - x_prev) / dt;

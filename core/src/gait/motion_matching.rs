@@ -115,19 +115,39 @@ impl MotionMatchingSettings {
             })
         };
         if !(1..=600).contains(&self.search_interval) {
-            return bad("search_interval", self.search_interval.to_string(), "expected 1..=600 frames");
+            return bad(
+                "search_interval",
+                self.search_interval.to_string(),
+                "expected 1..=600 frames",
+            );
         }
         if self.horizon < self.search_interval {
-            return bad("horizon", self.horizon.to_string(), "must be at least search_interval (the next search starts inside this plan)");
+            return bad(
+                "horizon",
+                self.horizon.to_string(),
+                "must be at least search_interval (the next search starts inside this plan)",
+            );
         }
         if self.time_shift > self.search_interval {
-            return bad("time_shift", self.time_shift.to_string(), "must not exceed search_interval (the plan would have a gap)");
+            return bad(
+                "time_shift",
+                self.time_shift.to_string(),
+                "must not exceed search_interval (the plan would have a gap)",
+            );
         }
         if self.time_shift + self.horizon > PLAN_CAPACITY {
-            return bad("horizon", self.horizon.to_string(), "time_shift + horizon exceeds the plan capacity (120 frames)");
+            return bad(
+                "horizon",
+                self.horizon.to_string(),
+                "time_shift + horizon exceeds the plan capacity (120 frames)",
+            );
         }
         if !(self.blend_time > 0.0 && self.blend_time <= 2.0) {
-            return bad("blend_time", self.blend_time.to_string(), "expected (0, 2] s");
+            return bad(
+                "blend_time",
+                self.blend_time.to_string(),
+                "expected (0, 2] s",
+            );
         }
         let w = &self.weights;
         for (name, v) in [
@@ -143,23 +163,47 @@ impl MotionMatchingSettings {
             }
         }
         if self.ignore_surrounding > 600 {
-            return bad("ignore_surrounding", self.ignore_surrounding.to_string(), "expected <= 600 frames");
+            return bad(
+                "ignore_surrounding",
+                self.ignore_surrounding.to_string(),
+                "expected <= 600 frames",
+            );
         }
         let c = &self.contact_rule;
         if !(c.height > 0.0 && c.height.is_finite() && c.speed > 0.0 && c.speed.is_finite()) {
-            return bad("contact_rule", format!("{c:?}"), "thresholds must be positive and finite");
+            return bad(
+                "contact_rule",
+                format!("{c:?}"),
+                "thresholds must be positive and finite",
+            );
         }
         if !(1..=30).contains(&self.min_run) {
-            return bad("min_run", self.min_run.to_string(), "expected 1..=30 frames");
+            return bad(
+                "min_run",
+                self.min_run.to_string(),
+                "expected 1..=30 frames",
+            );
         }
         if !(self.speed_sigma >= 0.0 && self.speed_sigma <= 30.0) {
-            return bad("speed_sigma", self.speed_sigma.to_string(), "expected [0, 30] frames");
+            return bad(
+                "speed_sigma",
+                self.speed_sigma.to_string(),
+                "expected [0, 30] frames",
+            );
         }
         if !(self.turn_sigma >= 0.0 && self.turn_sigma <= 30.0) {
-            return bad("turn_sigma", self.turn_sigma.to_string(), "expected [0, 30] frames");
+            return bad(
+                "turn_sigma",
+                self.turn_sigma.to_string(),
+                "expected [0, 30] frames",
+            );
         }
-        if self.turn_median % 2 == 0 || self.turn_median > 31 {
-            return bad("turn_median", self.turn_median.to_string(), "expected an odd window of 1..=31 frames");
+        if self.turn_median.is_multiple_of(2) || self.turn_median > 31 {
+            return bad(
+                "turn_median",
+                self.turn_median.to_string(),
+                "expected an odd window of 1..=31 frames",
+            );
         }
         Ok(())
     }
@@ -288,7 +332,7 @@ impl MotionMatching {
                 db.frame_time, PLAN_RATE_HZ
             )));
         }
-        if !(db.reference_base_height > 0.05) {
+        if db.reference_base_height.is_nan() || db.reference_base_height <= 0.05 {
             return Err(MotionMatchingError::Database(format!(
                 "reference trunk height {} m is not plausible",
                 db.reference_base_height
@@ -482,9 +526,10 @@ impl MotionMatching {
         } else {
             None
         };
-        let exclude =
-            current_row.map(|r| self.index.exclusion(&self.db, r, s.ignore_surrounding));
-        let m: Match = self.index.search(&self.query, current_row, exclude, s.search);
+        let exclude = current_row.map(|r| self.index.exclusion(&self.db, r, s.ignore_surrounding));
+        let m: Match = self
+            .index
+            .search(&self.query, current_row, exclude, s.search);
 
         // Re-anchor the match onto the current character frame, then inertialize from the
         // current pose (buffer index i_now) and its predecessor.

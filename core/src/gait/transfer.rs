@@ -1,14 +1,15 @@
 //! Transfer of the dog's motion to the robot: one speed factor and one height factor per robot.
 //!
 //! - **Speeds**: forward and sideways speeds are multiplied by `k = [gait_transfer] speed_scale`
-//!   of `robots/<name>.toml` (0.4 for Aliengo: it maps the MANN dog's walk/pace/trot speeds onto
-//!   the paper's robot ranges). The dog's timing is kept (same stride frequencies), so distances
-//!   scale by k as well, turning radii too, and the **yaw rate is not scaled**.
-//!   Commands go the other way: `vx/k, vy/k, wz`.
+//!   of `robots/<name>.toml` (0.4 for Aliengo: it maps the speeds at which the MANN dog changes
+//!   its footfall pattern onto the paper's robot speed ranges). The dog's timing is kept (same
+//!   stride frequencies), so distances and turning radii scale by k as well and the **yaw rate is
+//!   not scaled**. Commands go the other way: `vx/k, vy/k, wz`.
 //! - **Height**: the trunk-centre height is multiplied by `stand.base_height / h_ref`, where h_ref
-//!   is the database's median trunk-centre height (the dog's nominal standing height, ≈ 0.38 m on
-//!   the MANN clips). The nominal dog height maps exactly to the robot's standing height; the
-//!   dog's bobbing (0.5 cm at walk, 1.4 cm at trot) is scaled by the same factor.
+//!   is the database's median trunk-centre height (the dog's nominal height: 0.365 m on the MANN
+//!   clips, 0.367 m on the synthetic set). The nominal dog height maps exactly to the robot's
+//!   standing height; the dog's bobbing (0.5 to 1.4 cm, growing with speed) is scaled by the same
+//!   factor (1.16 for Aliengo on the MANN clips).
 
 use crate::controller::Command;
 use crate::robot::config::RobotConfig;

@@ -7,6 +7,7 @@ use super::plan::{GaitPlan, GaitSource, PlanFrame, PLAN_CAPACITY, PLAN_RATE_HZ};
 const PLAN_HISTORY: f64 = 0.5;
 const PLAN_HORIZON: f64 = 1.0;
 use crate::controller::Command;
+use crate::params;
 
 #[derive(Debug, Clone)]
 pub struct TrotGait {
@@ -15,6 +16,9 @@ pub struct TrotGait {
     base_height: f64,
     /// Time the gait started (phase 0).
     start: Option<f64>,
+    /// The command after rate limiting, and when it was last updated.
+    speed: [f64; 3],
+    last_update: Option<f64>,
     plan: GaitPlan,
 }
 
@@ -25,6 +29,8 @@ impl TrotGait {
             duty_factor,
             base_height,
             start: None,
+            speed: [0.0; 3],
+            last_update: None,
             plan: GaitPlan::default(),
         }
     }
@@ -41,6 +47,17 @@ impl TrotGait {
 impl GaitSource for TrotGait {
     fn update(&mut self, t: f64, command: &Command) {
         let start = *self.start.get_or_insert(t);
+        // The speed profile is the command, rate limited: a step in the command would otherwise
+        // ask the MPC for an acceleration the feet cannot give.
+        let dt = self.last_update.map_or(0.0, |last| (t - last).max(0.0));
+        self.last_update = Some(t);
+        let target = [command.vx, command.vy, command.wz];
+        let limits = [params::COMMAND_ACCELERATION_LIMIT, params::COMMAND_ACCELERATION_LIMIT, params::COMMAND_YAW_ACCELERATION_LIMIT];
+        for i in 0..3 {
+            let step = limits[i] * dt;
+            self.speed[i] += (target[i] - self.speed[i]).clamp(-step, step);
+        }
+        let speed = self.speed;
         // Half a second of history (so a swing under way keeps its lift-off time), then one
         // second ahead, as the motion-matching planner gives.
         let first = ((t - PLAN_HISTORY).max(start) * PLAN_RATE_HZ).floor() / PLAN_RATE_HZ;
@@ -48,7 +65,7 @@ impl GaitSource for TrotGait {
         let frames = ((t + PLAN_HORIZON - first) * PLAN_RATE_HZ).ceil() as usize;
         for k in 0..frames.min(PLAN_CAPACITY) {
             let tk = first + k as f64 * GaitPlan::DT;
-            self.plan.push(PlanFrame { contact: self.contacts_at(tk.max(start), start), speed: [command.vx, command.vy, command.wz], base_height: self.base_height });
+            self.plan.push(PlanFrame { contact: self.contacts_at(tk.max(start), start), speed, base_height: self.base_height });
         }
     }
     fn plan(&self) -> &GaitPlan {
@@ -56,6 +73,8 @@ impl GaitSource for TrotGait {
     }
     fn reset(&mut self) {
         self.start = None;
+        self.speed = [0.0; 3];
+        self.last_update = None;
         self.plan.clear(0.0);
     }
 }

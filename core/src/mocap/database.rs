@@ -112,6 +112,9 @@ pub struct MotionDatabase {
     pub reference_base_height: f64,
 }
 
+/// A clip to read: its file, its ranges (None: the whole clip) and its manifest line.
+type ClipPlan = (PathBuf, Option<Vec<(u32, u32)>>, usize);
+
 struct ManifestRow {
     line: usize,
     clip: String,
@@ -304,8 +307,7 @@ fn mirror_pose(
     scratch.copy_from_slice(rotations);
     for (j, q) in scratch.iter().enumerate() {
         let q = q.quaternion();
-        rotations[pairs[j]] =
-            UnitQuaternion::new_unchecked(Quaternion::new(q.w, -q.i, q.j, -q.k));
+        rotations[pairs[j]] = UnitQuaternion::new_unchecked(Quaternion::new(q.w, -q.i, q.j, -q.k));
     }
 }
 
@@ -337,7 +339,7 @@ impl MotionDatabase {
     ) -> Result<(MotionDatabase, BuildReport), MocapError> {
         let files = list_clips(dir)?;
         // (file, Some(ranges)) or (file, None) = whole clip.
-        let mut plan: Vec<(PathBuf, Option<Vec<(u32, u32)>>, usize)> = Vec::new();
+        let mut plan: Vec<ClipPlan> = Vec::new();
         let mut report = BuildReport::default();
         match manifest {
             None => plan.extend(files.iter().map(|f| (f.clone(), None, 0))),
@@ -446,14 +448,16 @@ impl MotionDatabase {
         }
         let mut db = match db {
             Some(d) if !d.features.is_empty() => d,
-            _ => return Err(MocapError::NoUsableFrames {
-                dir: dir.to_path_buf(),
-                message: format!(
+            _ => {
+                return Err(MocapError::NoUsableFrames {
+                    dir: dir.to_path_buf(),
+                    message: format!(
                     "no selected range has the {} frames a feature needs (categories used: {:?})",
                     FEATURE_LOOKAHEAD + 2,
                     options.categories
                 ),
-            }),
+                })
+            }
         };
         db.finish_statistics(&mut trunk_heights);
         report.frames = db.num_frames();

@@ -116,13 +116,15 @@ impl Skeleton {
                 if has_pos {
                     match pos {
                         [Some(x), Some(y), Some(z)] => root_position_channels = Some([x, y, z]),
-                        _ => return Err(MocapError::Skeleton {
-                            file: bvh.file.clone(),
-                            message: format!(
+                        _ => {
+                            return Err(MocapError::Skeleton {
+                                file: bvh.file.clone(),
+                                message: format!(
                                 "line {}: root '{}' must have all three position channels or none",
                                 j.line, j.name
                             ),
-                        }),
+                            })
+                        }
                     }
                 } else {
                     root_rest_position = bvh_to_world(j.offset);

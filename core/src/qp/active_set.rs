@@ -52,12 +52,13 @@ use nalgebra::{Cholesky, SMatrix, SVector};
 
 use super::QpStatus;
 
-/// Tolerances and limits. All tolerances are relative (scale-free); the defaults suit problems
-/// whose data are in double precision with no more than ~1e12 condition number of P.
+/// Tolerances and limits. All tolerances are relative (scale-free). The defaults are tested on
+/// P with condition numbers up to ~1e7 (the WBC's: task weights 1e-4 to 1e2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActiveSetSettings {
     /// Maximum number of active-set changes (one per constraint added, dropped or tried),
-    /// equalities included. Default 200: ample for 30 variables (a WBC solve takes 10 to 40);
+    /// equalities included. Default 200: ample for 30 variables (the WBC's QPs take 10 to 25,
+    /// random dense QPs of that size with ~20 active rows 30 to 90);
     /// reaching it returns [`ActiveSetStatus::MaxIterations`] with the last (dual-feasible,
     /// possibly primal-infeasible) iterate.
     pub max_iterations: u32,
@@ -653,7 +654,8 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         let max_diag = (0..N).map(|i| qp.p[(i, i)]).fold(0.0, f64::max);
         for i in 0..N {
             let lii = l[(i, i)];
-            if !(lii * lii >= st.min_pivot * max_diag) || !lii.is_finite() {
+            let acceptable = lii.is_finite() && lii * lii >= st.min_pivot * max_diag;
+            if !acceptable {
                 return ActiveSetStatus::NotPositiveDefinite;
             }
         }
@@ -694,7 +696,8 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
             self.sol.iterations += 1;
             let (d2sq, dsq) = self.step_directions();
             let dep = st.dependence_tol;
-            if !(d2sq > dep * dep * dsq) || dsq == 0.0 {
+            let independent = dsq > 0.0 && d2sq > dep * dep * dsq;
+            if !independent {
                 return ActiveSetStatus::NumericalError;
             }
             let s = self.normal.dot(&self.sol.x) - qp.b_eq[e];

@@ -11,4 +11,4 @@ pub mod solve;
 pub mod tasks;
 
 pub use qp::{WbcInputs, N_WBC};
-pub use solve::Wbc;
+pub use solve::{Wbc, WbcSolver};

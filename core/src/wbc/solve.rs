@@ -5,13 +5,27 @@ use super::qp::{
     N_WBC,
 };
 use super::tasks::Cost;
-use crate::qp::{QpSolver, SolveSummary, SolverSettings, SparseMatrix};
+use crate::qp::active_set::{ActiveSetSettings, ActiveSetSolver, DenseQp};
+use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::NUM_JOINTS;
+
+/// Which solver the WBC uses. Both solve the same standard-form QP; the dump and the
+/// verification see the solution of whichever ran.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WbcSolver {
+    /// Dense Goldfarb–Idnani active set (`qp/active_set.rs`): about 20× faster on this QP.
+    ActiveSet,
+    /// Clarabel, the reference path.
+    Clarabel,
+}
 
 #[derive(Debug, Clone)]
 pub struct Wbc {
     qp: QpSolver,
+    backend: WbcSolver,
+    dense: Box<DenseQp<N_WBC, N_EQ, N_INEQ>>,
+    active_set: Box<ActiveSetSolver<N_WBC, N_EQ, N_INEQ>>,
     cost: Cost,
     /// Torques and accelerations of the last successful solve (the fallback reuses them).
     pub torques: [f64; NUM_JOINTS],
@@ -24,12 +38,19 @@ pub struct Wbc {
 
 impl Wbc {
     pub fn new(inputs: &WbcInputs, dyn_: &DynamicsWorkspace) -> Self {
+        Self::with_solver(inputs, dyn_, WbcSolver::ActiveSet)
+    }
+
+    pub fn with_solver(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, backend: WbcSolver) -> Self {
         let mut cost = Cost::default();
         build_cost(inputs, dyn_, &mut cost);
         let p = SparseMatrix::new(N_WBC, N_WBC, |s| assemble_p(&cost, s));
         let a = SparseMatrix::new(N_EQ + N_INEQ, N_WBC, |s| assemble_a(inputs, dyn_, s));
         Wbc {
             qp: QpSolver::new(p, a, N_EQ, SolverSettings::default_for_control()),
+            backend,
+            dense: Box::new(DenseQp::zeros()),
+            active_set: Box::new(ActiveSetSolver::new(ActiveSetSettings::default())),
             cost,
             torques: [0.0; NUM_JOINTS],
             accelerations: [0.0; N_ACC],
@@ -48,7 +69,10 @@ impl Wbc {
         self.qp.a.update(|s| assemble_a(inputs, dyn_, s));
         self.qp.q.copy_from_slice(self.cost.q.as_slice());
         fill_b(inputs, dyn_, &mut self.qp.b);
-        self.last = self.qp.solve();
+        self.last = match self.backend {
+            WbcSolver::Clarabel => self.qp.solve(),
+            WbcSolver::ActiveSet => self.solve_active_set(),
+        };
         if self.last.status.is_ok() {
             let tau = joint_torques(&self.qp.x, dyn_);
             if tau.iter().all(|t| t.is_finite()) {
@@ -62,6 +86,29 @@ impl Wbc {
         }
         self.failures += 1;
         self.last
+    }
+
+    /// Solve the assembled QP with the dense active-set solver; the solution goes where
+    /// Clarabel's would (`qp.x`, `qp.z`, `qp.summary`), so dumps and fallbacks do not care.
+    fn solve_active_set(&mut self) -> SolveSummary {
+        let start = std::time::Instant::now();
+        let (p, a) = self.qp.matrices();
+        self.dense.set_from_csc(p, &self.qp.q, a, &self.qp.b);
+        let sol = self.active_set.solve(&self.dense);
+        let mut status: QpStatus = sol.status.into();
+        if status.is_ok() && sol.x.iter().any(|v| !v.is_finite()) {
+            status = QpStatus::NonFinite;
+        }
+        if status.is_ok() {
+            self.qp.x.copy_from_slice(sol.x.as_slice());
+            sol.write_standard_z(&mut self.qp.z);
+        }
+        self.qp.summary = SolveSummary { status, iterations: sol.iterations, solve_time: start.elapsed().as_secs_f64(), objective: sol.objective };
+        self.qp.summary
+    }
+
+    pub fn backend(&self) -> WbcSolver {
+        self.backend
     }
 
     pub fn qp(&self) -> &QpSolver {

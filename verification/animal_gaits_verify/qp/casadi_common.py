@@ -11,18 +11,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# qpOASES (online active set, Ferreau et al.) through CasADi's qpsol: an active-set method gives
-# the exact solution of the identified active set (to linear-algebra round-off), shares no code
-# with Clarabel (interior point) or OSQP (ADMM), and is fast enough on these sizes (measured in
-# bench_qp). Other conic plugins of the casadi wheel can be chosen with --casadi-solver.
-DEFAULT_PLUGIN = "qpoases"
+# The CasADi solvers are active-set methods: they return the exact minimizer of the identified
+# active set (to linear-algebra round-off) and share no code with Clarabel (interior point) or
+# OSQP (ADMM). Per kind, measured on 1,485 dumped QPs of three robots (README, "QP checks"):
+#   WBC  qpOASES (online active set, Ferreau et al.): ~1.5 ms per QP; it hot-starts from the
+#        previous QP's active set, which suits the WBC's small, slowly changing problem.
+#   MPC  DAQP (dual active set, Arnström et al. 2022): ~20 ms per condensed MPC (252 variables,
+#        378 rows, cold start). qpOASES works too (same solutions to 1e-6 N) but costs 0.2-1 s per
+#        MPC: its hot start from a QP one MPC period (or, subsampled, many periods) away needs
+#        500-900 working-set changes, and a run of 300 MPCs would take minutes.
+# Any other conic plugin of the casadi wheel can be chosen with --casadi-solver.
+DEFAULT_PLUGINS = {"mpc": "daqp", "wbc": "qpoases"}
 PLUGIN_OPTIONS = {
     # hessian_type posdef: both QPs are strictly convex (R > 0 on every force; WBC regularization
     # > 0 on every acceleration), which lets qpOASES use its Cholesky path. nWSR: active-set changes
     # allowed per solve; the MPC needs a few hundred from a cold start.
     "qpoases": {"printLevel": "none", "sparse": False, "hessian_type": "posdef", "nWSR": 100000,
                 "error_on_fail": False},
-    "daqp": {"error_on_fail": False},
+    # primal_tol: the allowed constraint violation of DAQP's termination (default 1e-6, in row
+    # units: N, rad); 1e-10 costs nothing measurable.
+    "daqp": {"error_on_fail": False, "daqp": {"primal_tol": 1e-10}},
     "proxqp": {"error_on_fail": False},
     "piqp": {"error_on_fail": False},
     "osqp": {"error_on_fail": False},  # not independent of check (a); only for experiments

@@ -22,7 +22,8 @@ dynamics as equality rows). Different variables, different constraint matrix, sa
 plus the implied variable bounds |f_x|, |f_y| ≤ μ c f_max (they follow from the first two lines;
 for a swing foot they fix f = 0 as bounds). The standard form drops the constant
 ½ Σ_k x_ref,kᵀ Q x_ref,k (its q = −Q x_ref), so that constant is subtracted before comparing
-objectives. The solver is built once per horizon length, with all inputs as parameters.
+objectives. The solver (DAQP by default, see casadi_common.py) is built once per horizon length, with
+all inputs as parameters.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .casadi_common import CasadiResult, plugin_options, quiet_stdout, run_qpsol, solver_succeeded
+from .casadi_common import DEFAULT_PLUGINS, CasadiResult, plugin_options, quiet_stdout, run_qpsol, solver_succeeded
 from .load import QpDump
 
 NX, NU, N_LEGS = 12, 12, 4
@@ -57,7 +58,7 @@ def srb_derivative(x, u, psi, feet_from_com, mass, inertia_body, gravity):
 class MpcCasadi:
     """The condensed MPC for horizon N, built once; `solve(dump)` sets the parameters and solves."""
 
-    def __init__(self, horizon: int, plugin: str = "qpoases", options: dict | None = None):
+    def __init__(self, horizon: int, plugin: str = DEFAULT_PLUGINS["mpc"], options: dict | None = None):
         self.N = N = horizon
         self.plugin = plugin
         U = ca.SX.sym("U", NU, N)

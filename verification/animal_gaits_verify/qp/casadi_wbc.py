@@ -36,7 +36,7 @@ import numpy as np
 
 from .. import conventions as cv
 from .. import dynamics, engines, paths
-from .casadi_common import CasadiResult, plugin_options, quiet_stdout, run_qpsol, solver_succeeded
+from .casadi_common import DEFAULT_PLUGINS, CasadiResult, plugin_options, quiet_stdout, run_qpsol, solver_succeeded
 from .load import QpDump
 
 N_ACC, N_FORCE, N_LEGS, N_JOINTS = 18, 12, 4, 12
@@ -79,7 +79,7 @@ class PinocchioDynamics:
 class WbcCasadi:
     """The WBC QP in CasADi, built once; `solve(dump, dyn)` sets the parameters and solves."""
 
-    def __init__(self, plugin: str = "qpoases", options: dict | None = None):
+    def __init__(self, plugin: str = DEFAULT_PLUGINS["wbc"], options: dict | None = None):
         self.plugin = plugin
         qdd = ca.SX.sym("qdd", N_ACC)
         f = ca.SX.sym("f", N_FORCE)

@@ -154,9 +154,9 @@ def count_records(path: str | Path) -> int:
         return sum(1 for line in f if line.strip())
 
 
-def iter_dump(path: str | Path, every: int = 1, limit: int | None = None) -> Iterator[QpDump]:
-    """The records of one .jsonl file: every `every`-th record (the 1st, (every+1)-th, ...), at most
-    `limit` of them. Only the selected lines are decoded."""
+def iter_lines(path: str | Path, every: int = 1, limit: int | None = None) -> Iterator[tuple[str, str]]:
+    """(where, line) of every `every`-th record (the 1st, (every+1)-th, ...) of a .jsonl file, at
+    most `limit` of them; `where` is "<file>:<line>". Nothing is decoded here."""
     if every < 1:
         raise ValueError("every must be >= 1")
     path = Path(path)
@@ -171,16 +171,27 @@ def iter_dump(path: str | Path, every: int = 1, limit: int | None = None) -> Ite
                 continue
             if limit is not None and taken >= limit:
                 return
-            where = f"{path}:{lineno}"
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError as err:
-                raise DumpFormatError(f"{where}: not JSON ({err})") from err
-            dump = parse_record(record, where)
-            if dump.kind != path.stem and path.stem in KINDS:
-                raise DumpFormatError(f"{where}: kind {dump.kind!r} in {path.name}")
             taken += 1
-            yield dump
+            yield f"{path}:{lineno}", line
+
+
+def parse_line(where: str, line: str) -> QpDump:
+    """Decode and validate one line; a file named mpc.jsonl / wbc.jsonl must hold that kind only."""
+    try:
+        record = json.loads(line)
+    except json.JSONDecodeError as err:
+        raise DumpFormatError(f"{where}: not JSON ({err})") from err
+    dump = parse_record(record, where)
+    stem = Path(where.rsplit(":", 1)[0]).stem
+    if stem in KINDS and dump.kind != stem:
+        raise DumpFormatError(f"{where}: kind {dump.kind!r} in {stem}.jsonl")
+    return dump
+
+
+def iter_dump(path: str | Path, every: int = 1, limit: int | None = None) -> Iterator[QpDump]:
+    """The selected records of one .jsonl file (see iter_lines), decoded and validated."""
+    for where, line in iter_lines(path, every, limit):
+        yield parse_line(where, line)
 
 
 def selected_count(path: str | Path, every: int = 1, limit: int | None = None) -> int:

@@ -51,7 +51,7 @@ def solve(d: QpDump, settings: dict | None = None) -> OsqpResult:
     solver = osqp.OSQP()
     # OSQP takes P as its upper triangle, which is how the dump stores it.
     solver.setup(P=d.P_upper, q=d.q, A=d.A, l=lower, u=upper, **settings)
-    res = solver.solve()
+    res = solver.solve(raise_error=False)
     wall = time.perf_counter() - t0
     info = res.info
     status = str(info.status)

@@ -21,6 +21,7 @@ import numpy as np
 
 from .. import tolerances
 from . import kkt, load, osqp_check
+from .casadi_common import DEFAULT_PLUGINS
 from .casadi_mpc import MpcCasadi, horizon_of
 from .casadi_wbc import STANDARD_GRAVITY, PinocchioDynamics, WbcCasadi
 from .report import Measurement, Row, aggregate, format_table, report_dict, write_json
@@ -76,11 +77,15 @@ class Verifier:
     """Holds what is built once (CasADi solvers per kind, Pinocchio models per robot) and checks
     one QP at a time."""
 
-    def __init__(self, plugin: str = "qpoases", gravity=STANDARD_GRAVITY, stages=STAGES):
+    def __init__(self, plugins: dict | str | None = None, gravity=STANDARD_GRAVITY, stages=STAGES):
+        """plugins: the CasADi conic plugin per kind ({"mpc": ..., "wbc": ...}), one name for both,
+        or None for DEFAULT_PLUGINS."""
         unknown = set(stages) - set(STAGES)
         if unknown:
             raise ValueError(f"unknown stages {sorted(unknown)}; choose from {STAGES}")
-        self.plugin = plugin
+        if isinstance(plugins, str):
+            plugins = {k: plugins for k in load.KINDS}
+        self.plugins = {**DEFAULT_PLUGINS, **(plugins or {})}
         self.stages = tuple(stages)
         self.gravity = np.asarray(gravity, dtype=float)
         self.dynamics = PinocchioDynamics(gravity)
@@ -91,14 +96,14 @@ class Verifier:
     def mpc_solver(self, horizon: int) -> MpcCasadi:
         if horizon not in self._mpc:
             t0 = time.perf_counter()
-            self._mpc[horizon] = MpcCasadi(horizon, self.plugin)
+            self._mpc[horizon] = MpcCasadi(horizon, self.plugins["mpc"])
             self.build_times[f"casadi-mpc-N{horizon}"] = time.perf_counter() - t0
         return self._mpc[horizon]
 
     def wbc_solver(self) -> WbcCasadi:
         if self._wbc is None:
             t0 = time.perf_counter()
-            self._wbc = WbcCasadi(self.plugin)
+            self._wbc = WbcCasadi(self.plugins["wbc"])
             self.build_times["casadi-wbc"] = time.perf_counter() - t0
         return self._wbc
 
@@ -138,24 +143,19 @@ class Verifier:
             add("osqp-status", 0.0 if osqp_res.solved else 1.0,
                 {"status": osqp_res.status, "iterations": osqp_res.iterations, "polish": osqp_res.polish_status})
             if osqp_res.solved:
-                if d.kind == "mpc":
-                    _, osqp_forces = _split_like_rust(d, osqp_res.x)
-                    add("osqp-solution", _max_abs(osqp_forces - rust_forces) / weight,
-                        {"max_abs_N": _max_abs(osqp_forces - rust_forces)})
-                else:
-                    osqp_qdd, osqp_forces = _split_like_rust(d, osqp_res.x)
-                    add("osqp-solution", _max_abs(osqp_forces - rust_forces) / weight,
-                        {"max_abs_N": _max_abs(osqp_forces - rust_forces)})
-                    add("osqp-qdd", qdd_error(osqp_qdd, rust_qdd), {"max_abs_qdd": _max_abs(osqp_qdd - rust_qdd)})
+                # OSQP solved the same standard form: its x has Rust's layout.
+                osqp_first, osqp_forces = _split_like_rust(d, osqp_res.x)
+                add("osqp-solution", _max_abs(osqp_forces - rust_forces) / weight,
+                    {"max_abs_N": _max_abs(osqp_forces - rust_forces)})
+                if d.kind == "wbc":
+                    add("osqp-qdd", qdd_error(osqp_first, rust_qdd), {"max_abs_qdd": _max_abs(osqp_first - rust_qdd)})
                 add("osqp-objective", objective_error(osqp_res.objective, d.objective),
                     {"osqp": osqp_res.objective, "rust": d.objective})
 
         if "casadi" in self.stages:
+            solver = self.mpc_solver(horizon_of(d)) if d.kind == "mpc" else self.wbc_solver()  # built once, not timed
             t0 = time.perf_counter()
-            if d.kind == "mpc":
-                cas = self.mpc_solver(horizon_of(d)).solve(d)
-            else:
-                cas = self.wbc_solver().solve(d, dyn)
+            cas = solver.solve(d) if d.kind == "mpc" else solver.solve(d, dyn)
             out.timings["casadi"] = time.perf_counter() - t0
             out.solver_times["casadi"] = cas.solver_time
             add("casadi-status", 0.0 if cas.solved else 1.0, {"status": cas.status, "iterations": cas.iterations})
@@ -217,6 +217,19 @@ class QpRun:
         return [m for o in self.outcomes for m in o.measurements]
 
 
+_worker_verifier: Verifier | None = None
+
+
+def _init_worker(plugins, gravity, stages):
+    global _worker_verifier
+    _worker_verifier = Verifier(plugins=plugins, gravity=gravity, stages=stages)
+
+
+def _check_line(item: tuple[str, str]) -> QpOutcome:
+    where, line = item
+    return _worker_verifier.check(load.parse_line(where, line))
+
+
 def gravity_from_dumps(directory: Path) -> tuple[np.ndarray, str]:
     """The WBC inputs carry no gravity; take the MPC's (same controller) if there is an MPC dump."""
     path = load.dump_path(directory, "mpc")
@@ -250,45 +263,62 @@ def timing_summary(outcomes: list[QpOutcome]) -> dict:
     return summary
 
 
-def verify_dir(directory, every: int = 1, limit: int | None = None, kinds=load.KINDS, plugin: str = "qpoases",
-               stages=STAGES, progress: bool = True, verifier: Verifier | None = None) -> QpRun:
+def verify_dir(directory, every: int = 1, limit: int | None = None, kinds=load.KINDS, plugins: dict | str | None = None,
+               stages=STAGES, progress: bool = True, verifier: Verifier | None = None, jobs: int = 1) -> QpRun:
     """Check every selected QP of directory/{mpc,wbc}.jsonl. `verifier` lets callers (the tests)
-    reuse the CasADi solvers already built; its plugin, stages and gravity are then used."""
+    reuse the CasADi solvers already built; its plugins, stages and gravity are then used. `jobs` > 1
+    checks QPs in that many worker processes (each builds its own solvers once)."""
     directory = Path(directory)
     present = [k for k in kinds if load.dump_path(directory, k).is_file()]
     if not present:
         raise FileNotFoundError(f"no {' or '.join(f'{k}.jsonl' for k in kinds)} in {directory}")
     gravity, gravity_source = gravity_from_dumps(directory)
     if verifier is None:
-        verifier = Verifier(plugin=plugin, gravity=gravity, stages=stages)
+        verifier = Verifier(plugins=plugins, gravity=gravity, stages=stages)
     elif not np.allclose(verifier.gravity, gravity):
         raise ValueError(f"verifier gravity {verifier.gravity} differs from the dumps' {gravity}")
-    plugin, stages = verifier.plugin, verifier.stages
+    stages = verifier.stages
     outcomes: list[QpOutcome] = []
     t_start = time.perf_counter()
-    for kind in present:
-        path = load.dump_path(directory, kind)
-        total = load.selected_count(path, every, limit)
-        records = load.iter_dump(path, every, limit)
-        bar = None
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=total, desc=f"qp {kind}", unit="QP", leave=True)
-        try:
-            for d in records:
-                outcomes.append(verifier.check(d))
+    pool = None
+    if jobs > 1:
+        import multiprocessing
+        # Each worker builds its own Verifier (CasADi solvers, Pinocchio models) once, after the fork.
+        pool = multiprocessing.get_context("fork").Pool(
+            jobs, initializer=_init_worker, initargs=(verifier.plugins, verifier.gravity.tolist(), verifier.stages))
+    try:
+        for kind in present:
+            path = load.dump_path(directory, kind)
+            total = load.selected_count(path, every, limit)
+            lines = load.iter_lines(path, every, limit)
+            if pool is None:
+                results = (verifier.check(load.parse_line(where, line)) for where, line in lines)
+            else:
+                results = pool.imap(_check_line, lines, chunksize=2)
+            bar = None
+            if progress:
+                from tqdm import tqdm
+                bar = tqdm(total=total, desc=f"qp {kind}", unit="QP", leave=True)
+            try:
+                for outcome in results:
+                    outcomes.append(outcome)
+                    if bar is not None:
+                        bar.update(1)
+            finally:
                 if bar is not None:
-                    bar.update(1)
-        finally:
-            if bar is not None:
-                bar.close()
+                    bar.close()
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
     elapsed = time.perf_counter() - t_start
     rows = aggregate([m for o in outcomes for m in o.measurements])
     meta = {
         "directory": str(directory),
         "selection": {"every": every, "limit_per_kind": limit, "kinds": present},
+        "jobs": jobs,
         "qps": {k: sum(o.kind == k for o in outcomes) for k in present},
-        "casadi_solver": plugin,
+        "casadi_solvers": verifier.plugins,
         "osqp_settings": tolerances.OSQP_SETTINGS,
         "wbc_gravity": gravity.tolist(),
         "wbc_gravity_source": gravity_source,
@@ -314,6 +344,7 @@ def summary_text(run: QpRun) -> str:
         if tot:
             lines.append(f"{kind}: {run.meta['qps'][kind]} QPs, per-QP verification cost p50 {1e3 * tot['p50']:.1f} ms "
                          f"(mean {1e3 * tot['mean']:.1f}, max {1e3 * tot['max']:.1f}); stages p50 ms: " + ", ".join(parts))
-    lines.append(f"elapsed {run.meta['elapsed_s']:.1f} s; CasADi build {json.dumps({k: round(v, 2) for k, v in run.meta['build_s'].items()})}")
+    build = json.dumps({k: round(v, 2) for k, v in run.meta["build_s"].items()}) if run.meta["build_s"] else "(in the worker processes)"
+    lines.append(f"elapsed {run.meta['elapsed_s']:.1f} s with {run.meta['jobs']} process(es); CasADi build {build}")
     lines.append("PASS" if run.passed else "FAIL")
     return "\n".join(lines)

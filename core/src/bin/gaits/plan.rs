@@ -5,6 +5,7 @@
 use animal_gaits::gait::matching::SearchMethod;
 use animal_gaits::gait::motion_matching::{MotionMatching, MotionMatchingSettings};
 use animal_gaits::gait::plan::{GaitSource, PLAN_RATE_HZ};
+use animal_gaits::mocap::features::{ContactRule, Normalization, SwingWhen};
 use animal_gaits::mocap::{DatabaseOptions, MotionDatabase};
 use animal_gaits::robot::config::{RobotConfig, RobotFiles};
 use animal_gaits::Command;
@@ -54,6 +55,14 @@ pub struct PlanArgs {
     /// Also write the motion database (binary) to this file.
     #[arg(long)]
     save_db: Option<PathBuf>,
+    /// Feature normalization: group (Holden's group-wise std, the default) or dimension
+    /// (per-dimension z-scores).
+    #[arg(long, default_value = "group")]
+    normalization: String,
+    /// Contact rule of the extracted footfalls: high-or-fast (swing if the foot is above 0.055 m
+    /// or faster than 0.8 m/s, the default) or high-and-fast (the paper's wording).
+    #[arg(long, default_value = "high-or-fast")]
+    swing_when: String,
 }
 
 enum Profile {
@@ -83,7 +92,10 @@ impl Profile {
             format!("--command {spec}: not 'ramp' or 'const:VX,VY,WZ', and cannot read it as a CSV file: {e}")
         })?;
         let mut rows = Vec::new();
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
         match lines.next() {
             Some((_, h)) if h.split(',').map(str::trim).eq(["t", "vx", "vy", "wz"]) => {}
             _ => return Err(format!("{spec}:1: expected the header t,vx,vy,wz")),
@@ -97,7 +109,12 @@ impl Profile {
                     }
                     rows.push([x[0], x[1], x[2], x[3]]);
                 }
-                _ => return Err(format!("{spec}:{}: expected four numbers t,vx,vy,wz", i + 1)),
+                _ => {
+                    return Err(format!(
+                        "{spec}:{}: expected four numbers t,vx,vy,wz",
+                        i + 1
+                    ))
+                }
             }
         }
         if rows.is_empty() {
@@ -116,7 +133,11 @@ impl Profile {
 
     fn at(&self, t: f64) -> Command {
         let c = match self {
-            Profile::Ramp => [RAMP_END_SPEED * (t / RAMP_DURATION).clamp(0.0, 1.0), 0.0, 0.0],
+            Profile::Ramp => [
+                RAMP_END_SPEED * (t / RAMP_DURATION).clamp(0.0, 1.0),
+                0.0,
+                0.0,
+            ],
             Profile::Const(c) => *c,
             Profile::Table(rows) => {
                 let k = rows.partition_point(|r| r[0] <= t);
@@ -206,7 +227,9 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
     let t_db = Instant::now();
     let (db, source) = if args.mocap.is_file() {
         if args.manifest.is_some() {
-            return Err("--manifest applies to a directory of clips, not to a database file".into());
+            return Err(
+                "--manifest applies to a directory of clips, not to a database file".into(),
+            );
         }
         (
             MotionDatabase::load(&args.mocap).map_err(|e| e.to_string())?,
@@ -226,9 +249,29 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         db.save(p).map_err(|e| e.to_string())?;
     }
     let db = Arc::new(db);
+    let normalization = match args.normalization.as_str() {
+        "group" => Normalization::GroupWise,
+        "dimension" => Normalization::PerDimension,
+        s => return Err(format!("--normalization {s}: expected group or dimension")),
+    };
+    let swing_when = match args.swing_when.as_str() {
+        "high-or-fast" => SwingWhen::HighOrFast,
+        "high-and-fast" => SwingWhen::HighAndFast,
+        s => {
+            return Err(format!(
+                "--swing-when {s}: expected high-or-fast or high-and-fast"
+            ))
+        }
+    };
+    let defaults = MotionMatchingSettings::default();
     let settings = MotionMatchingSettings {
         search,
-        ..Default::default()
+        normalization,
+        contact_rule: ContactRule {
+            swing_when,
+            ..defaults.contact_rule
+        },
+        ..defaults
     };
     let mut mm = MotionMatching::new(db.clone(), &robot, settings).map_err(|e| e.to_string())?;
 
@@ -258,7 +301,9 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
             }
         }
         let p = mm.plan().at(t);
-        let mut row = vec![t, cmd.vx, cmd.vy, cmd.wz, p.speed[0], p.speed[1], p.speed[2]];
+        let mut row = vec![
+            t, cmd.vx, cmd.vy, cmd.wz, p.speed[0], p.speed[1], p.speed[2],
+        ];
         row.extend(p.contact.iter().map(|&c| if c { 1.0 } else { 0.0 }));
         row.push(p.base_height);
         frames.push(row);
