@@ -405,12 +405,17 @@ impl Locomotion {
             Some(w) if w.lift_off > touch_down => w.lift_off - touch_down,
             _ => params::TROT_PERIOD * params::TROT_DUTY_FACTOR,
         };
+        // Eq. (1) uses the hip's velocity: the base's plus the turning term ω × r_hip, which
+        // for turning in place is the whole of it.
+        let r_hip = hip - hip_base;
+        let omega_meas = Vector3::new(0.0, 0.0, sensors.base_angular_velocity_body[2]);
+        let omega_ref = Vector3::new(0.0, 0.0, b0.yaw_rate);
         raibert_foothold(&FootholdInput {
             hip_at_touchdown: hip,
             stance_duration: stance,
-            velocity: vec3(&sensors.base_velocity_world),
-            velocity_ref: self.base_ref[0].velocity,
-            yaw_rate_ref: self.base_ref[0].yaw_rate,
+            velocity: vec3(&sensors.base_velocity_world) + omega_meas.cross(&r_hip),
+            velocity_ref: b0.velocity + omega_ref.cross(&r_hip),
+            yaw_rate_ref: b0.yaw_rate,
             height: self.nominal_height,
             gravity: -self.mpc_inputs.gravity[2],
             ground_height: self.feet[leg].ground_height,
