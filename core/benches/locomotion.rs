@@ -9,9 +9,28 @@ use std::hint::black_box;
 use std::path::Path;
 
 fn controller(robot: &str) -> (Controller, Sensors) {
-    let settings = ControllerSettings { stand: StandSettings { rise_time: 0.2, ..Default::default() }, gait: GaitChoice::Trot, joint_output: JointOutput::Held, qp_dump_dir: None, ..Default::default() };
-    let c = Controller::load_with_settings(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots"), robot, settings).unwrap();
-    let s = Sensors { base_position_world: [0.0, 0.0, c.config().stand.base_height], base_quat_wxyz: [1.0, 0.0, 0.0, 0.0], q: c.config().stand.joint_angles, ..Default::default() };
+    let settings = ControllerSettings {
+        stand: StandSettings {
+            rise_time: 0.2,
+            ..Default::default()
+        },
+        gait: GaitChoice::Trot,
+        joint_output: JointOutput::Held,
+        qp_dump_dir: None,
+        ..Default::default()
+    };
+    let c = Controller::load_with_settings(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots"),
+        robot,
+        settings,
+    )
+    .unwrap();
+    let s = Sensors {
+        base_position_world: [0.0, 0.0, c.config().stand.base_height],
+        base_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
+        q: c.config().stand.joint_angles,
+        ..Default::default()
+    };
     (c, s)
 }
 
@@ -22,7 +41,11 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
 
 fn bench(c: &mut Criterion) {
     let (mut ctl, sensors) = controller("aliengo");
-    let cmd = Command { vx: 0.5, vy: 0.0, wz: 0.0 };
+    let cmd = Command {
+        vx: 0.5,
+        vy: 0.0,
+        wz: 0.0,
+    };
     // Warm up past the rise, then record the solve times of 20 s of control.
     let mut t = 0.0;
     let mut k = 0u64;

@@ -6,23 +6,69 @@ use animal_gaits::qp::SolverSettings;
 
 fn main() {
     let h = 0.40;
-    let feet = [[0.24, -0.14, -h], [0.24, 0.14, -h], [-0.24, -0.14, -h], [-0.24, 0.14, -h]];
+    let feet = [
+        [0.24, -0.14, -h],
+        [0.24, 0.14, -h],
+        [-0.24, -0.14, -h],
+        [-0.24, 0.14, -h],
+    ];
     let mut x0 = [0.0; 12];
     x0[5] = h;
     x0[9] = 0.4;
     let mut x_ref = [x0; HORIZON];
-    for k in 0..HORIZON { x_ref[k][3] = 0.5 * (k + 1) as f64 / 30.0; x_ref[k][9] = 0.5; }
-    let contact: [[bool; 4]; HORIZON] = std::array::from_fn(|k| { let a = (k / 8) % 2 == 0; [a, !a, !a, a] });
-    let inputs = MpcInputs { dt: 1.0 / 30.0, x0, x_ref, contact, foot_from_com: [feet; HORIZON], yaw: [0.0; HORIZON],
-        body: RigidBody { mass: 24.9, inertia_body: [[0.1, 0.0, 0.0], [0.0, 0.35, 0.0], [0.0, 0.0, 0.4]] }, gravity: [0.0, 0.0, -9.81],
-        state_weights: params::MPC_STATE_WEIGHTS, force_weight: params::MPC_FORCE_WEIGHT, friction_coefficient: 0.6, force_min: 0.0, force_max: 650.0, roll_pitch_limit: params::MPC_ROLL_PITCH_LIMIT };
-    for (name, tol, refine) in [("default 1e-7 refine", 1e-7, true), ("1e-7 no refine", 1e-7, false), ("1e-6 refine", 1e-6, true), ("1e-6 no refine", 1e-6, false), ("1e-5 no refine", 1e-5, false)] {
-        let s = SolverSettings { tol_gap_abs: tol, tol_gap_rel: tol, tol_feas: tol, max_iter: 50, iterative_refinement: refine };
+    for (k, x) in x_ref.iter_mut().enumerate() {
+        x[3] = 0.5 * (k + 1) as f64 / 30.0;
+        x[9] = 0.5;
+    }
+    let contact: [[bool; 4]; HORIZON] = std::array::from_fn(|k| {
+        let a = (k / 8) % 2 == 0;
+        [a, !a, !a, a]
+    });
+    let inputs = MpcInputs {
+        dt: 1.0 / 30.0,
+        x0,
+        x_ref,
+        contact,
+        foot_from_com: [feet; HORIZON],
+        yaw: [0.0; HORIZON],
+        body: RigidBody {
+            mass: 24.9,
+            inertia_body: [[0.1, 0.0, 0.0], [0.0, 0.35, 0.0], [0.0, 0.0, 0.4]],
+        },
+        gravity: [0.0, 0.0, -9.81],
+        state_weights: params::MPC_STATE_WEIGHTS,
+        force_weight: params::MPC_FORCE_WEIGHT,
+        friction_coefficient: 0.6,
+        force_min: 0.0,
+        force_max: 650.0,
+        roll_pitch_limit: params::MPC_ROLL_PITCH_LIMIT,
+    };
+    for (name, tol, refine) in [
+        ("default 1e-7 refine", 1e-7, true),
+        ("1e-7 no refine", 1e-7, false),
+        ("1e-6 refine", 1e-6, true),
+        ("1e-6 no refine", 1e-6, false),
+        ("1e-5 no refine", 1e-5, false),
+    ] {
+        let s = SolverSettings {
+            tol_gap_abs: tol,
+            tol_gap_rel: tol,
+            tol_feas: tol,
+            max_iter: 50,
+            iterative_refinement: refine,
+        };
         let mut mpc = Mpc::with_settings(&inputs, s);
         let mut times = Vec::new();
         let mut it = 0;
-        for _ in 0..40 { let r = mpc.solve(0.0, &inputs); times.push(r.solve_time * 1e3); it = r.iterations; }
+        for _ in 0..40 {
+            let r = mpc.solve(0.0, &inputs);
+            times.push(r.solve_time * 1e3);
+            it = r.iterations;
+        }
         times.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        println!("{name:24} iters {it:3} p50 {:.3} ms min {:.3} ms fz0 {:.1}", times[20], times[0], mpc.plan.forces[0][2]);
+        println!(
+            "{name:24} iters {it:3} p50 {:.3} ms min {:.3} ms fz0 {:.1}",
+            times[20], times[0], mpc.plan.forces[0][2]
+        );
     }
 }

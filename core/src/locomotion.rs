@@ -249,7 +249,12 @@ impl Locomotion {
             if self.ticks == 1 {
                 // Locomotion starts from standing: every foot is on the ground where it is.
                 for (f, p) in self.feet.iter_mut().zip(&ws.foot_position) {
-                    *f = FootState { in_contact: true, lift_off_position: *p, ground_height: p.z, foothold: *p };
+                    *f = FootState {
+                        in_contact: true,
+                        lift_off_position: *p,
+                        ground_height: p.z,
+                        foothold: *p,
+                    };
                 }
             }
             self.update_feet(t, ws);
@@ -397,9 +402,12 @@ impl Locomotion {
         let lead = (touch_down - t).max(0.0);
         let b0 = &self.base_ref[0];
         let yaw = b0.yaw + b0.yaw_rate * lead;
-        let mut hip_base = vec3(&sensors.base_position_world) + lead * vec3(&sensors.base_velocity_world);
+        let mut hip_base =
+            vec3(&sensors.base_position_world) + lead * vec3(&sensors.base_velocity_world);
         hip_base.z = b0.position.z;
-        let hip = hip_base + yaw_rotation(yaw) * Vector3::new(self.nominal_feet[leg].x, self.nominal_feet[leg].y, 0.0);
+        let hip = hip_base
+            + yaw_rotation(yaw)
+                * Vector3::new(self.nominal_feet[leg].x, self.nominal_feet[leg].y, 0.0);
         // Stance after touch-down: until the plan's next lift-off, else the last swing's length.
         let stance = match plan.swing_window(leg, touch_down + 1e-6) {
             Some(w) if w.lift_off > touch_down => w.lift_off - touch_down,

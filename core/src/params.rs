@@ -122,7 +122,9 @@ pub const LOCOMOTION_START_DELAY: f64 = 0.5;
 /// MPC state weights Q (diagonal; ½‖x − x_ref‖²_Q per step) for
 /// [roll, pitch, yaw, x, y, z, ωx, ωy, ωz, vx, vy, vz] (world frame). Our tuning, on the pattern of
 /// MIT's Cheetah weights (orientation and height stiff, planar position soft).
-pub const MPC_STATE_WEIGHTS: [f64; 12] = [5.0, 5.0, 10.0, 5.0, 5.0, 50.0, 0.2, 0.2, 5.0, 20.0, 20.0, 2.0];
+pub const MPC_STATE_WEIGHTS: [f64; 12] = [
+    5.0, 5.0, 10.0, 5.0, 5.0, 50.0, 0.2, 0.2, 5.0, 20.0, 20.0, 2.0,
+];
 /// MPC force weight R (diagonal; ½‖f‖²_R per step and foot), N⁻².
 pub const MPC_FORCE_WEIGHT: f64 = 1e-5;
 

@@ -32,7 +32,11 @@ fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
             },
             gait: GaitChoice::Trot,
             joint_output: JointOutput::Held,
-            wbc_solver: if robot == "laikago" { WbcSolver::Clarabel } else { WbcSolver::ActiveSet },
+            wbc_solver: if robot == "laikago" {
+                WbcSolver::Clarabel
+            } else {
+                WbcSolver::ActiveSet
+            },
             qp_dump_dir: if robot == "aliengo" {
                 Some(dump.clone())
             } else {

@@ -10,8 +10,9 @@ timed region). Printed per kind: p50 and p99 of each, Rust's recorded `solve_tim
 and the ratios OSQP/Rust and CasADi/Rust (of the p50s and of the p99s).
 
 What each time includes:
-    Rust    Clarabel's own solve timer as dumped (numeric factorisation + iterations; the solver was
-            built once, so no symbolic analysis), on the machine and load of the run that dumped it
+    Rust    the dumped solve_time, on the machine and load of the run that dumped it: Clarabel's own
+            timer (numeric factorisation + iterations; built once, so no symbolic analysis) for the MPC;
+            for the WBC the wall time of the dense active-set solve (or Clarabel's, if selected)
     OSQP    OSQP's run_time: setup (scaling + factorisation) + ADMM + polish attempt, fresh per QP
     CasADi  the conic solver alone (CasADi's t_wall_solver: DAQP for the MPC, cold start; qpOASES for
             the WBC, hot-started from the previous QP's active set) and, as "CasADi call", the whole

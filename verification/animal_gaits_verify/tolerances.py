@@ -138,12 +138,13 @@ _FORCE_WHY = (
     "1e-4 m|g| (0.013 N for A1 to 0.025 N for Laikago): the project's requirement for the QP solutions "
     "(mpc-wbc-anchors.md section 6; core/src/qp/solver.rs states that its 1e-7 tolerances meet it with three "
     "orders to spare). The two references agree with each other to <= 6e-6 m|g| (casadi-vs-osqp), so the bound "
-    "is spent on Rust's own accuracy. Rust at Clarabel's 1e-7 gap tolerances does NOT meet it everywhere: the "
-    "cost is flat along the forces (MPC R = 1e-5, WBC force weight 1e-3) and the gap stop is loose (WBC: relative "
-    "to |J| = 1e5..1e8, the objective without its constant; MPC: the absolute 1e-7 for the A1's |J| = 34), so "
-    "forces end up to 1.7e-2 m|g| (WBC) and 7e-4 m|g| (A1 MPC) from the optimum. The optimum is unique (P >= 1e-5 I "
-    "on the forces), so the bound is NOT loosened: with tol_gap_rel = 1e-10 and tol_gap_abs = 1e-9 (+1.5 "
-    "iterations) all 1,485 QPs of a three-robot corpus pass, worst 4.2e-5 m|g| (README, 'QP checks')."
+    "is spent on Rust's own accuracy. Clarabel at its 1e-7 gap tolerances does NOT meet it everywhere: the cost is "
+    "flat along the forces (MPC R = 1e-5, WBC force weight 1e-3) and the gap stop is loose (MPC: the absolute 1e-7 "
+    "at |J| = 34-90; WBC: relative to |J| = 1e5..1e8, the objective without its constant), so forces end up to "
+    "6.6e-4 m|g| (MPC) and 1.7e-2 m|g| (WBC on Clarabel) from the optimum; the WBC's active-set solver is exact "
+    "(1e-13). The optimum is unique (P >= 1e-5 I on the forces), so the bound is NOT loosened: with "
+    "tol_gap_abs = 1e-9 and tol_gap_rel = 1e-10 (+1.5 iterations) all 1,485 QPs of a three-robot corpus pass, "
+    "worst 4.2e-5 m|g| (README, 'QP checks')."
 )
 _QDD_WHY = (
     "q̈ mixes m/s^2 and rad/s^2 and light legs make raw joint accelerations 100x more sensitive than the "
@@ -195,7 +196,8 @@ QP_TOLERANCES: dict[str, QpTolerance] = {
         "(the AlmostSolved WBC QP), <= 1e-7 otherwise."), 1.0),
     "kkt-dual-sign": QpTolerance("relative", 1e-12, "max(1,|z_in|)", (
         "an interior-point iterate keeps z strictly inside the cone, so Clarabel's inequality multipliers are "
-        "positive (measured: always); 1e-12 of ‖z_in‖ only admits round-off. A negative one means a sign-convention "
+        "positive (measured: always), and the WBC's active-set solver returns z = 0 on inactive rows and z >= 0 on "
+        "active ones by its termination rule; 1e-12 of ‖z_in‖ only admits round-off. A negative one means a sign-convention "
         "error (z of A x <= b must be >= 0)."), 1.0),
 }
 

@@ -52,7 +52,11 @@ impl GaitSource for TrotGait {
         let dt = self.last_update.map_or(0.0, |last| (t - last).max(0.0));
         self.last_update = Some(t);
         let target = [command.vx, command.vy, command.wz];
-        let limits = [params::COMMAND_ACCELERATION_LIMIT, params::COMMAND_ACCELERATION_LIMIT, params::COMMAND_YAW_ACCELERATION_LIMIT];
+        let limits = [
+            params::COMMAND_ACCELERATION_LIMIT,
+            params::COMMAND_ACCELERATION_LIMIT,
+            params::COMMAND_YAW_ACCELERATION_LIMIT,
+        ];
         for i in 0..3 {
             let step = limits[i] * dt;
             self.speed[i] += (target[i] - self.speed[i]).clamp(-step, step);
@@ -65,7 +69,11 @@ impl GaitSource for TrotGait {
         let frames = ((t + PLAN_HORIZON - first) * PLAN_RATE_HZ).ceil() as usize;
         for k in 0..frames.min(PLAN_CAPACITY) {
             let tk = first + k as f64 * GaitPlan::DT;
-            self.plan.push(PlanFrame { contact: self.contacts_at(tk.max(start), start), speed, base_height: self.base_height });
+            self.plan.push(PlanFrame {
+                contact: self.contacts_at(tk.max(start), start),
+                speed,
+                base_height: self.base_height,
+            });
         }
     }
     fn plan(&self) -> &GaitPlan {

@@ -65,12 +65,7 @@ impl Mpc {
             assemble_a(inputs, s)
         });
         Mpc {
-            qp: QpSolver::new(
-                p,
-                a,
-                N_EQUALITIES,
-                settings,
-            ),
+            qp: QpSolver::new(p, a, N_EQUALITIES, settings),
             plan: MpcPlan::default(),
             last: SolveSummary::default(),
             failures: 0,

@@ -103,7 +103,12 @@ impl Wbc {
             self.qp.x.copy_from_slice(sol.x.as_slice());
             sol.write_standard_z(&mut self.qp.z);
         }
-        self.qp.summary = SolveSummary { status, iterations: sol.iterations, solve_time: start.elapsed().as_secs_f64(), objective: sol.objective };
+        self.qp.summary = SolveSummary {
+            status,
+            iterations: sol.iterations,
+            solve_time: start.elapsed().as_secs_f64(),
+            objective: sol.objective,
+        };
         self.qp.summary
     }
 

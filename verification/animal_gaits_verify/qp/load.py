@@ -15,7 +15,7 @@ DumpFormatError naming the file and line, it is never skipped silently.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import Iterator
@@ -56,7 +56,6 @@ class QpDump:
     iterations: int
     solve_time: float           # s, Clarabel's solve time as measured by Rust
     source: str = ""            # "<file>:<line>"
-    extra: dict = field(default_factory=dict)
 
     @property
     def m(self) -> int:
