@@ -9,7 +9,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 PYTEST_ARGS ?= -q -rA
 
-.PHONY: all setup build lint test cargo-test pytest bench demo clean regen-robots check-robots
+.PHONY: all setup build lint test cargo-test pytest bench demo clean regen-robots check-robots check-motion-data
 
 all: build
 
@@ -37,11 +37,22 @@ pytest: setup build
 check-robots:
 	python3 tools/gen_robots.py --check
 
-test: setup build lint check-robots cargo-test pytest
+check-motion-data:
+	python3 tools/gen_motion_data.py --check
 
-bench: setup build
+test: setup build lint check-robots check-motion-data cargo-test pytest valgrind-fmu
+
+# Criterion benches, then the Python benches that time Pinocchio, OSQP and CasADi on the same
+# problems in the same run (the QP bench reads the QPs the walking test dumped; it runs that
+# test first if they are missing).
+bench: setup build fmu
 	$(CARGO) bench -p animal_gaits --bench dynamics
 	$(PY) -m animal_gaits_verify.bench_dynamics
+	$(CARGO) bench -p animal_gaits --bench locomotion
+	$(CARGO) bench -p animal_gaits --bench active_set
+	$(CARGO) bench -p animal_gaits --bench planner
+	test -d target/verification/qp_walk_dumps/aliengo || $(PY) -m pytest verification/tests/test_walk_mujoco.py -q
+	$(PY) -m animal_gaits_verify.bench_qp target/verification/qp_walk_dumps/aliengo
 
 regen-robots:
 	python3 tools/gen_robots.py

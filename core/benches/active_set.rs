@@ -2,7 +2,7 @@
 //! inequalities): 200 random strictly convex QPs (feasible through a known interior point, about
 //! 20 active inequalities at the optimum) and 40 real WBC QPs of Aliengo (standing pose with
 //! perturbed joints and velocities, five contact patterns). Clarabel runs as the project runs it
-//! (`qp::SolverSettings`: tolerances 1e-7, presolve and iterative refinement off, built once and
+//! (`qp::SolverSettings`: gap tolerances 1e-9 abs, 1e-10 rel, presolve and iterative refinement off, built once and
 //! updated in place; time limit 1 s instead of 2 ms so that every solve runs to completion). Prints per-solve p50/p99/max measured with `Instant`, then runs criterion.
 //!
 //! `cargo bench -p animal_gaits --bench active_set`
@@ -175,8 +175,8 @@ impl Clarabel {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .presolve_enable(false)
-            .tol_gap_abs(1e-7)
-            .tol_gap_rel(1e-7)
+            .tol_gap_abs(1e-9)
+            .tol_gap_rel(1e-10)
             .tol_feas(1e-7)
             .max_iter(50)
             // The project's 2 ms limit would cut the slowest dense random solves short.

@@ -383,7 +383,9 @@ impl Locomotion {
             self.diagnostics.fallbacks += 1;
         }
         self.diagnostics.mpc = summary;
-        if let Some(d) = self.dumper.as_mut() {
+        // A rejected formulation was never assembled, and a failed solve has no solution: only
+        // solved QPs are dumped.
+        if let Some(d) = self.dumper.as_mut().filter(|_| summary.status.is_ok()) {
             let _ = d.write("mpc", t, &self.robot_name, &self.mpc_inputs, self.mpc.qp());
         }
     }
@@ -552,7 +554,7 @@ impl Locomotion {
         self.diagnostics.ref_position = [p_ref.x, p_ref.y, p_ref.z];
         self.diagnostics.ref_velocity = [v_ref.x, v_ref.y, v_ref.z];
         self.diagnostics.planned_speed = frame.speed;
-        if let Some(d) = self.dumper.as_mut() {
+        if let Some(d) = self.dumper.as_mut().filter(|_| summary.status.is_ok()) {
             let _ = d.write("wbc", t, &self.robot_name, &self.wbc_inputs, self.wbc.qp());
         }
     }

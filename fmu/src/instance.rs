@@ -427,26 +427,48 @@ impl Instance {
         };
         let gait_name = self.string_value(vr::GAIT).to_owned();
         let gait = GaitChoice::parse(&gait_name).ok_or_else(|| {
-            Failure::error(format!("gait = \"{gait_name}\": expected one of {}", GaitChoice::NAMES.join(", ")))
+            Failure::error(format!(
+                "gait = \"{gait_name}\": expected one of {}",
+                GaitChoice::NAMES.join(", ")
+            ))
         })?;
         let joint_output = match self.string_value(vr::JOINT_OUTPUT) {
             "held" => JointOutput::Held,
             "pd" => JointOutput::IntegratedPd,
-            other => return Err(Failure::error(format!("joint_output = \"{other}\": expected held or pd"))),
+            other => {
+                return Err(Failure::error(format!(
+                    "joint_output = \"{other}\": expected held or pd"
+                )))
+            }
         };
         let dump = self.string_value(vr::QP_DUMP_DIR);
-        let qp_dump_dir = if dump.is_empty() { None } else { Some(PathBuf::from(dump)) };
+        let qp_dump_dir = if dump.is_empty() {
+            None
+        } else {
+            Some(PathBuf::from(dump))
+        };
         let wbc_solver = match self.string_value(vr::WBC_SOLVER) {
             "active_set" => WbcSolver::ActiveSet,
             "clarabel" => WbcSolver::Clarabel,
-            other => return Err(Failure::error(format!("wbc_solver = \"{other}\": expected active_set or clarabel"))),
+            other => {
+                return Err(Failure::error(format!(
+                    "wbc_solver = \"{other}\": expected active_set or clarabel"
+                )))
+            }
         };
-        let full = ControllerSettings { stand: settings, gait, joint_output, wbc_solver, qp_dump_dir };
-        let controller = Controller::load_with_settings(&robots_dir, &robot, full).map_err(|e| {
-            Failure::error(format!(
-                "cannot build the controller for robot \"{robot}\": {e}"
-            ))
-        })?;
+        let full = ControllerSettings {
+            stand: settings,
+            gait,
+            joint_output,
+            wbc_solver,
+            qp_dump_dir,
+        };
+        let controller =
+            Controller::load_with_settings(&robots_dir, &robot, full).map_err(|e| {
+                Failure::error(format!(
+                    "cannot build the controller for robot \"{robot}\": {e}"
+                ))
+            })?;
         self.log_event(&format!(
             "robot {robot} loaded from {}",
             robots_dir.display()

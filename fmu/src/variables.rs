@@ -206,8 +206,28 @@ const fn sensor(
 const N: u32 = NUM_JOINTS as u32;
 
 /// An output group (diagnostics are discrete: they change at the controller's update instants).
-const fn output(name: &'static str, first_vr: u32, len: u32, variability: Variability, unit: &'static str, description: &'static str, labels: Labels) -> RealGroup {
-    RealGroup { name, first_vr, len, causality: Causality::Output, variability, unit, description, labels, start: Start::Calculated, min: None, max: None }
+const fn output(
+    name: &'static str,
+    first_vr: u32,
+    len: u32,
+    variability: Variability,
+    unit: &'static str,
+    description: &'static str,
+    labels: Labels,
+) -> RealGroup {
+    RealGroup {
+        name,
+        first_vr,
+        len,
+        causality: Causality::Output,
+        variability,
+        unit,
+        description,
+        labels,
+        start: Start::Calculated,
+        min: None,
+        max: None,
+    }
 }
 
 /// The Real variables, in `<ModelVariables>` order.
@@ -472,7 +492,14 @@ pub const WBC_SOLVER: StringVariable = StringVariable {
     start: "active_set",
 };
 
-pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [ROBOT, GAIT, JOINT_OUTPUT, QP_DUMP_DIR, MOCAP_DIR, WBC_SOLVER];
+pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [
+    ROBOT,
+    GAIT,
+    JOINT_OUTPUT,
+    QP_DUMP_DIR,
+    MOCAP_DIR,
+    WBC_SOLVER,
+];
 
 pub fn string(vr: u32) -> Option<&'static StringVariable> {
     STRING_VARIABLES.iter().find(|s| s.vr == vr)

@@ -73,7 +73,8 @@ pub struct DumpRecord<'a, I: Serialize> {
 #[derive(Debug, Clone)]
 pub struct QpDumper {
     dir: PathBuf,
-    counter: u64,
+    mpc_count: u64,
+    wbc_count: u64,
 }
 
 impl QpDumper {
@@ -81,7 +82,8 @@ impl QpDumper {
         std::fs::create_dir_all(dir)?;
         Ok(QpDumper {
             dir: dir.to_path_buf(),
-            counter: 0,
+            mpc_count: 0,
+            wbc_count: 0,
         })
     }
 
@@ -93,12 +95,14 @@ impl QpDumper {
         inputs: &I,
         qp: &QpSolver,
     ) -> std::io::Result<()> {
-        self.counter += 1;
+        let counter = if kind == "mpc" { &mut self.mpc_count } else { &mut self.wbc_count };
+        *counter += 1;
+        let number = *counter;
         let (p, a) = qp.matrices();
         let record = DumpRecord {
             schema: DUMP_SCHEMA,
             kind,
-            id: format!("{kind}-{:06}", self.counter),
+            id: format!("{robot}-{kind}-{number:06}"),
             time,
             robot,
             inputs,

@@ -7,8 +7,11 @@ use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 
-/// Interior-point settings. Defaults: tolerances 1e-7 (absolute and relative gap, feasibility),
-/// tighter than the verification's force tolerance of 1e-4·m·g needs by three orders; at most 30
+/// Interior-point settings. Defaults: duality gap 1e-9 absolute and 1e-10 relative, feasibility
+/// 1e-7. The gap tolerances are tight because the costs are flat along the forces (R = 1e-5 in
+/// the MPC): at 1e-7 Clarabel stopped with MPC forces 0.16 N (6.6e-4·m·g) from the optimum,
+/// which `gaits-verify qp` caught against OSQP and CasADi; at these values every dumped QP is
+/// within 1e-4·m·g, for about 1.5 more iterations on average. At most 30
 /// iterations (our QPs take 8 to 15), so a hard problem costs a bounded amount of work and is then
 /// reported. There is deliberately no wall-clock limit: it would make the result depend on the
 /// machine's load, and the controller must be deterministic (bit-identical reruns after reset). Iterative refinement is
@@ -27,8 +30,8 @@ pub struct SolverSettings {
 impl SolverSettings {
     pub const fn default_for_control() -> Self {
         SolverSettings {
-            tol_gap_abs: 1e-7,
-            tol_gap_rel: 1e-7,
+            tol_gap_abs: 1e-9,
+            tol_gap_rel: 1e-10,
             tol_feas: 1e-7,
             max_iter: 30,
             iterative_refinement: false,

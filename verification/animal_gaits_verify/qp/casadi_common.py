@@ -21,7 +21,10 @@ import numpy as np
 #        MPC: its hot start from a QP one MPC period (or, subsampled, many periods) away needs
 #        500-900 working-set changes, and a run of 300 MPCs would take minutes.
 # Any other conic plugin of the casadi wheel can be chosen with --casadi-solver.
-DEFAULT_PLUGINS = {"mpc": "daqp", "wbc": "qpoases"}
+# WBC: DAQP as well. qpOASES failed its initialisation on every Aliengo WBC QP of the walking
+# dumps ("Initialisation failed"), on the swing feet's degenerate rows (0 <= f_z <= 0 plus the
+# pyramid); DAQP (an independent C implementation) solves them all, to 1e-13 of OSQP.
+DEFAULT_PLUGINS = {"mpc": "daqp", "wbc": "daqp"}
 PLUGIN_OPTIONS = {
     # hessian_type posdef: both QPs are strictly convex (R > 0 on every force; WBC regularization
     # > 0 on every acceleration), which lets qpOASES use its Cholesky path. nWSR: active-set changes

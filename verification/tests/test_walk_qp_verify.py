@@ -1,0 +1,29 @@
+"""Issue #4 acceptance: the QPs dumped by the MuJoCo walking runs (test_walk_mujoco.py, which runs
+first) re-solved by OSQP and CasADi and KKT-checked, 100 % within the tolerances of
+tolerances.py. Every second QP of each robot's 10 s forward trot is checked (about 1,800 QPs:
+A1, Aliengo and Laikago, MPC and WBC), which keeps the CI time near a minute.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from animal_gaits_verify.qp import load, verify
+
+from test_walk_mujoco import DUMP_ROOT, ROBOTS, missing_prerequisite
+
+EVERY = 2
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_walking_qps_pass_every_check(robot):
+    directory = DUMP_ROOT / robot
+    if not all(load.dump_path(directory, k).is_file() for k in load.KINDS):
+        missing_prerequisite(f"no walking QP dumps in {directory}: run verification/tests/test_walk_mujoco.py first")
+    run = verify.verify_dir(directory, every=EVERY, progress=False, jobs=2)
+    print(f"\n{robot}: {len(run.outcomes)} QPs\n{verify.summary_text(run)}")
+    counts = {k: sum(1 for o in run.outcomes if o.kind == k) for k in load.KINDS}
+    assert counts["mpc"] >= 100 and counts["wbc"] >= 400, counts
+    bad = [f"{r.check} [{r.kind}]: {r.passed}/{r.count}, max {r.max_error:.3g} > {r.tolerance} {r.unit}, worst {r.worst_id}"
+           for r in run.rows if not r.ok]
+    assert run.passed, "\n".join(bad)
