@@ -95,7 +95,11 @@ impl QpDumper {
         inputs: &I,
         qp: &QpSolver,
     ) -> std::io::Result<()> {
-        let counter = if kind == "mpc" { &mut self.mpc_count } else { &mut self.wbc_count };
+        let counter = if kind == "mpc" {
+            &mut self.mpc_count
+        } else {
+            &mut self.wbc_count
+        };
         *counter += 1;
         let number = *counter;
         let (p, a) = qp.matrices();
