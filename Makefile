@@ -81,11 +81,13 @@ LEAK_HARNESS := $(FMU_DIR)/fmu_leak_harness
 fmu:
 	$(CARGO) build --release -p animal_gaits_fmu --lib --bin gen_model_description
 	rm -rf $(FMU_STAGE) $(FMU)
-	mkdir -p $(FMU_STAGE)/binaries/linux64 $(FMU_STAGE)/resources/robots
+	mkdir -p $(FMU_STAGE)/binaries/linux64 $(FMU_STAGE)/resources/robots $(FMU_STAGE)/resources/motion
 	target/release/gen_model_description $(FMU_STAGE)/modelDescription.xml
 	@cmp -s $(FMU_STAGE)/modelDescription.xml modelDescription.xml || echo "make fmu: warning: ./modelDescription.xml differs from the generated one (the cargo test fails until it is regenerated): target/release/gen_model_description modelDescription.xml" >&2
 	cp target/release/libanimal_gaits_fmu.so $(FMU_STAGE)/binaries/linux64/AnimalGaits.so
 	cp robots/*.urdf robots/*.toml $(FMU_STAGE)/resources/robots/
+	$(CARGO) build --release -p animal_gaits --bin gaits
+	target/release/gaits database --mocap data --out $(FMU_STAGE)/resources/motion/default.agdb
 	cd $(FMU_STAGE) && if command -v zip >/dev/null 2>&1; then zip -q -X -r ../AnimalGaits.fmu modelDescription.xml binaries resources; else python3 -m zipfile -c ../AnimalGaits.fmu modelDescription.xml binaries resources; fi
 	@echo "make fmu: built $(FMU)"
 

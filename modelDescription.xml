@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{bebef658-82f6-8627-8be7-204c9556e296}"
+  guid="{9d210311-ec57-8c49-9df4-26cf355c62c4}"
   description="Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -396,7 +396,7 @@
       <String start="a1"/>
     </ScalarVariable>
     <!-- index 89 -->
-    <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: stand (hold the standing pose) or trot (fixed-period trot through MPC and WBC)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: trot (fixed-period trot), motion_matching (gaits from dog motion capture; experimental in closed loop) or stand (hold the standing pose)" causality="parameter" variability="fixed" initial="exact">
       <String start="trot"/>
     </ScalarVariable>
     <!-- index 90 -->
@@ -408,12 +408,16 @@
       <String start=""/>
     </ScalarVariable>
     <!-- index 92 -->
-    <ScalarVariable name="mocap_dir" valueReference="4" description="Folder of BVH clips for the motion-matching gait source; empty: the default motion data packed in resources/" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="mocap_dir" valueReference="4" description="BVH clip folder (or a database file saved by gaits database) for the motion-matching gait source; empty: the default synthetic motion packed in resources/motion/" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
     <!-- index 93 -->
     <ScalarVariable name="wbc_solver" valueReference="5" description="QP solver of the whole-body controller: active_set (dense Goldfarb-Idnani, the fast path) or clarabel (the reference path)" causality="parameter" variability="fixed" initial="exact">
       <String start="active_set"/>
+    </ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable name="mocap_manifest" valueReference="6" description="Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: every clip whole" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

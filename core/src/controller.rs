@@ -67,15 +67,43 @@ pub enum GaitChoice {
     Stand,
     /// The fixed-period trot of `gait/trot.rs`.
     Trot,
+    /// Motion matching over dog motion capture (`gait/motion_matching.rs`).
+    MotionMatching,
 }
 
 impl GaitChoice {
-    pub const NAMES: [&'static str; 2] = ["stand", "trot"];
+    pub const NAMES: [&'static str; 3] = ["stand", "trot", "motion_matching"];
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "stand" => Some(GaitChoice::Stand),
             "trot" => Some(GaitChoice::Trot),
+            "motion_matching" => Some(GaitChoice::MotionMatching),
             _ => None,
+        }
+    }
+}
+
+/// Where the motion-matching planner's motion comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MotionData {
+    /// A folder of BVH clips (parsed and built at load), with an optional manifest of usable
+    /// frame ranges (the format of `../shared/mocap/manifest.csv`).
+    Clips {
+        dir: std::path::PathBuf,
+        manifest: Option<std::path::PathBuf>,
+    },
+    /// A database saved by `gaits database` (loaded, not rebuilt).
+    Database(std::path::PathBuf),
+}
+
+impl MotionData {
+    pub fn load(&self) -> Result<crate::mocap::database::MotionDatabase, ControllerError> {
+        use crate::mocap::database::{DatabaseOptions, MotionDatabase};
+        match self {
+            MotionData::Clips { dir, manifest } => {
+                Ok(MotionDatabase::build(dir, manifest.as_deref(), &DatabaseOptions::default())?.0)
+            }
+            MotionData::Database(path) => Ok(MotionDatabase::load(path)?),
         }
     }
 }
@@ -90,6 +118,8 @@ pub struct ControllerSettings {
     pub wbc_solver: crate::wbc::WbcSolver,
     /// Write every MPC and WBC QP to this folder (diagnostic; allocates while writing).
     pub qp_dump_dir: Option<std::path::PathBuf>,
+    /// Motion for the motion-matching gait (required by it, ignored by the others).
+    pub motion: Option<MotionData>,
 }
 
 impl Default for ControllerSettings {
@@ -100,6 +130,7 @@ impl Default for ControllerSettings {
             joint_output: JointOutput::Held,
             wbc_solver: crate::wbc::WbcSolver::ActiveSet,
             qp_dump_dir: None,
+            motion: None,
         }
     }
 }
@@ -121,6 +152,12 @@ pub enum ControllerError {
         value: f64,
         reason: String,
     },
+    #[error("motion data: {0}")]
+    Motion(#[from] crate::mocap::MocapError),
+    #[error(transparent)]
+    MotionMatching(#[from] crate::gait::motion_matching::MotionMatchingError),
+    #[error("gait motion_matching needs motion data (mocap_dir or the packed default)")]
+    NoMotionData,
     #[error("cannot write QP dumps: {0}")]
     Dump(#[from] std::io::Error),
     #[error("time {t} is not after the previous step's time {previous}")]
@@ -225,11 +262,21 @@ impl Controller {
     ) -> Result<Option<Locomotion>, ControllerError> {
         let gait = match full.gait {
             GaitChoice::Stand => return Ok(None),
-            GaitChoice::Trot => Gait::Trot(TrotGait::new(
+            GaitChoice::MotionMatching => {
+                let data = full.motion.as_ref().ok_or(ControllerError::NoMotionData)?;
+                let db = std::sync::Arc::new(data.load()?);
+                let mm = crate::gait::motion_matching::MotionMatching::new(
+                    db,
+                    config,
+                    Default::default(),
+                )?;
+                Gait::MotionMatching(Box::new(mm))
+            }
+            GaitChoice::Trot => Gait::Trot(Box::new(TrotGait::new(
                 params::TROT_PERIOD,
                 params::TROT_DUTY_FACTOR,
                 config.stand.base_height,
-            )),
+            ))),
         };
         Ok(Some(Locomotion::new(
             model,

@@ -42,18 +42,21 @@ pub enum JointOutput {
 /// The selectable gait sources.
 #[derive(Debug, Clone)]
 pub enum Gait {
-    Trot(TrotGait),
+    Trot(Box<TrotGait>),
+    MotionMatching(Box<crate::gait::motion_matching::MotionMatching>),
 }
 
 impl Gait {
     fn source(&mut self) -> &mut dyn GaitSource {
         match self {
-            Gait::Trot(g) => g,
+            Gait::Trot(g) => g.as_mut(),
+            Gait::MotionMatching(g) => g.as_mut(),
         }
     }
     fn plan(&self) -> &GaitPlan {
         match self {
             Gait::Trot(g) => g.plan(),
+            Gait::MotionMatching(g) => g.plan(),
         }
     }
 }
@@ -316,6 +319,7 @@ impl Locomotion {
             k.position[0].x,
             k.position[0].y,
             rpy.z,
+            self.nominal_height,
             &mut self.base_ref,
         );
         // Footholds of each foot's current or next swing.

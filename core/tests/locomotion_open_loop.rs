@@ -37,6 +37,7 @@ fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
             } else {
                 WbcSolver::ActiveSet
             },
+            motion: None,
             qp_dump_dir: if robot == "aliengo" {
                 Some(dump.clone())
             } else {
@@ -84,4 +85,60 @@ fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
     let first: serde_json::Value = serde_json::from_str(mpc.lines().next().unwrap()).unwrap();
     assert_eq!(first["schema"], "animal_gaits.qp_dump.v1");
     assert_eq!(first["solution"]["status"], "Solved");
+}
+
+#[test]
+fn motion_matching_gait_plugs_into_the_controller() {
+    use animal_gaits::controller::MotionData;
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+    let settings = ControllerSettings {
+        stand: StandSettings {
+            rise_time: 0.2,
+            ..Default::default()
+        },
+        gait: GaitChoice::MotionMatching,
+        motion: Some(MotionData::Clips {
+            dir: data,
+            manifest: None,
+        }),
+        ..Default::default()
+    };
+    let mut c = Controller::load_with_settings(&robots_dir(), "aliengo", settings).unwrap();
+    let sensors = standing_sensors(&c);
+    let command = Command {
+        vx: 0.3,
+        vy: 0.0,
+        wz: 0.0,
+    };
+    let mut planned = Vec::new();
+    for k in 0..1440 {
+        let t = k as f64 / 480.0;
+        let tau = *c.step(t, &sensors, &command).unwrap();
+        assert!(tau.iter().all(|x| x.is_finite()));
+        let d = c.diagnostics();
+        if t > 1.0 {
+            assert!(
+                d.mpc.status.is_ok() && d.wbc.status.is_ok(),
+                "t={t}: {:?} {:?}",
+                d.mpc,
+                d.wbc
+            );
+            planned.push(d.planned_speed[0]);
+        }
+    }
+    // The planner's speed follows the command (robot units) on average.
+    let mean = planned.iter().sum::<f64>() / planned.len() as f64;
+    assert!(mean > 0.1 && mean < 0.5, "mean planned speed {mean}");
+
+    // Without motion data the gait cannot be built, and says why.
+    let err = Controller::load_with_settings(
+        &robots_dir(),
+        "aliengo",
+        ControllerSettings {
+            gait: GaitChoice::MotionMatching,
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("motion data"), "{err}");
 }

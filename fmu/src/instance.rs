@@ -11,6 +11,7 @@ use crate::logging::Logger;
 use crate::model_description::CAPABILITIES;
 use crate::resources;
 use crate::variables::{self, vr, Causality, Initial, RealScalar};
+use animal_gaits::controller::MotionData;
 use animal_gaits::locomotion::JointOutput;
 use animal_gaits::wbc::WbcSolver;
 use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
@@ -456,12 +457,18 @@ impl Instance {
                 )))
             }
         };
+        let motion = if gait == GaitChoice::MotionMatching {
+            Some(self.motion_data()?)
+        } else {
+            None
+        };
         let full = ControllerSettings {
             stand: settings,
             gait,
             joint_output,
             wbc_solver,
             qp_dump_dir,
+            motion,
         };
         let controller =
             Controller::load_with_settings(&robots_dir, &robot, full).map_err(|e| {
@@ -627,6 +634,39 @@ impl Instance {
         }
         self.mark_set();
         Ok(())
+    }
+
+    /// The motion-matching planner's motion: `mocap_dir` (a clip folder or a saved database), or
+    /// the default database packed in resources/motion/.
+    fn motion_data(&self) -> CallResult<MotionData> {
+        let dir = self.string_value(vr::MOCAP_DIR);
+        if dir.is_empty() {
+            let Some(resources) = &self.resources else {
+                return Err(Failure::error("gait motion_matching: mocap_dir is empty and there is no resource location for the packed default motion"));
+            };
+            let db = resources::default_motion_database(resources);
+            if !db.is_file() {
+                return Err(Failure::error(format!(
+                    "gait motion_matching: the packed default motion {} is missing",
+                    db.display()
+                )));
+            }
+            return Ok(MotionData::Database(db));
+        }
+        let path = PathBuf::from(dir);
+        if path.is_file() {
+            return Ok(MotionData::Database(path));
+        }
+        if !path.is_dir() {
+            return Err(Failure::error(format!(
+                "mocap_dir = \"{dir}\": no such folder or database file"
+            )));
+        }
+        let manifest = self.string_value(vr::MOCAP_MANIFEST);
+        Ok(MotionData::Clips {
+            dir: path,
+            manifest: (!manifest.is_empty()).then(|| PathBuf::from(manifest)),
+        })
     }
 
     fn string_value(&self, vr: u32) -> &str {

@@ -136,6 +136,11 @@ pub fn robots_dir(resources: &Path) -> PathBuf {
     resources.join(ROBOTS_SUBDIR)
 }
 
+/// The default motion database packed by `make fmu` (built from the repository's data/).
+pub fn default_motion_database(resources: &Path) -> PathBuf {
+    resources.join("motion").join("default.agdb")
+}
+
 /// The robot names shipped in a robots folder (`*.toml`), sorted.
 pub fn available_robots(robots_dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(robots_dir)

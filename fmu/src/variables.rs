@@ -155,7 +155,8 @@ pub mod vr {
     pub const QP_DUMP_DIR: u32 = 3;
     pub const MOCAP_DIR: u32 = 4;
     pub const WBC_SOLVER: u32 = 5;
-    pub const N_STRINGS: usize = 6;
+    pub const MOCAP_MANIFEST: u32 = 6;
+    pub const N_STRINGS: usize = 7;
 }
 
 const fn from_param(
@@ -448,7 +449,7 @@ pub const GAIT: StringVariable = StringVariable {
     vr: vr::GAIT,
     causality: Causality::Parameter,
     variability: Variability::Fixed,
-    description: "Gait source after the rise: stand (hold the standing pose) or trot (fixed-period trot through MPC and WBC)",
+    description: "Gait source after the rise: trot (fixed-period trot), motion_matching (gaits from dog motion capture; experimental in closed loop) or stand (hold the standing pose)",
     start: "trot",
 };
 
@@ -478,7 +479,7 @@ pub const MOCAP_DIR: StringVariable = StringVariable {
     vr: vr::MOCAP_DIR,
     causality: Causality::Parameter,
     variability: Variability::Fixed,
-    description: "Folder of BVH clips for the motion-matching gait source; empty: the default motion data packed in resources/",
+    description: "BVH clip folder (or a database file saved by gaits database) for the motion-matching gait source; empty: the default synthetic motion packed in resources/motion/",
     start: "",
 };
 
@@ -492,6 +493,16 @@ pub const WBC_SOLVER: StringVariable = StringVariable {
     start: "active_set",
 };
 
+/// Optional manifest of usable frame ranges for the clips of `mocap_dir`.
+pub const MOCAP_MANIFEST: StringVariable = StringVariable {
+    name: "mocap_manifest",
+    vr: vr::MOCAP_MANIFEST,
+    causality: Causality::Parameter,
+    variability: Variability::Fixed,
+    description: "Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: every clip whole",
+    start: "",
+};
+
 pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [
     ROBOT,
     GAIT,
@@ -499,6 +510,7 @@ pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [
     QP_DUMP_DIR,
     MOCAP_DIR,
     WBC_SOLVER,
+    MOCAP_MANIFEST,
 ];
 
 pub fn string(vr: u32) -> Option<&'static StringVariable> {

@@ -377,11 +377,13 @@ def build_parser() -> argparse.ArgumentParser:
                         help="'stand' (zero velocity), VX,VY,WZ in m/s, m/s, rad/s, base frame, or ramp[:VMAX] "
                              "(forward speed from 0 when walking starts to VMAX, default 0.9, at the end; default stand)")
     parser.add_argument("--gait", default=None,
-                        help="FMU gait source: stand or trot (default: stand for --command stand, else the FMU's default)")
+                        help="FMU gait source: motion_matching, trot or stand (default: stand for --command stand, "
+                             "else the FMU's default, trot)")
     parser.add_argument("--joint-output", default=None, choices=["held", "pd"],
                         help="FMU joint_output: held WBC torque, or torque + joint PD (default: the FMU's)")
     parser.add_argument("--qp-dump-dir", default=None, help="FMU qp_dump_dir: write every MPC and WBC QP here")
     parser.add_argument("--mocap-dir", default=None, help="FMU mocap_dir: BVH clips for the motion-matching gait")
+    parser.add_argument("--mocap-manifest", default=None, help="FMU mocap_manifest: usable frame ranges of those clips")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="set a Real FMU parameter, e.g. stand.kp=100 (repeatable)")
     parser.add_argument("--out", default=None,
@@ -406,10 +408,12 @@ def main(argv: list[str] | None = None) -> int:
             rise = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
             command = parse_profile(args.command, args.duration, rise, archive)
             strings = {k: v for k, v in (("gait", args.gait), ("joint_output", args.joint_output),
-                                         ("qp_dump_dir", args.qp_dump_dir), ("mocap_dir", args.mocap_dir))
+                                         ("qp_dump_dir", args.qp_dump_dir), ("mocap_dir", args.mocap_dir),
+                                         ("mocap_manifest", args.mocap_manifest))
                        if v is not None}
-            if "qp_dump_dir" in strings:
-                strings["qp_dump_dir"] = str(Path(strings["qp_dump_dir"]).resolve())
+            for key in ("qp_dump_dir", "mocap_dir", "mocap_manifest"):
+                if key in strings:
+                    strings[key] = str(Path(strings[key]).resolve())
             result = run_cosim(robot, args.plant, args.duration, command, parameters, archive=archive,
                                progress=not args.quiet, strings=strings)
         finally:

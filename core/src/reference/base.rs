@@ -19,7 +19,10 @@ pub struct BaseReferencePoint {
 
 /// Fill `out[k]` with the reference at `t0 + k·dt`, integrating from the planar pose
 /// (`x`, `y`, `yaw`) at t0 by the midpoint rule (exact for constant speeds on straight lines,
-/// second order on arcs).
+/// second order on arcs). The height is the plan's, capped at `max_height`: the robot's
+/// standing height is the tallest its legs can hold while they also step (a dog's planned
+/// height, scaled, can exceed it, and the stance legs then overextend).
+#[allow(clippy::too_many_arguments)]
 pub fn integrate_base_reference(
     plan: &GaitPlan,
     t0: f64,
@@ -27,6 +30,7 @@ pub fn integrate_base_reference(
     x: f64,
     y: f64,
     yaw: f64,
+    max_height: f64,
     out: &mut [BaseReferencePoint],
 ) {
     let (mut px, mut py, mut psi) = (x, y, yaw);
@@ -36,7 +40,7 @@ pub fn integrate_base_reference(
         let [vx, vy, wz] = f.speed;
         let (s, c) = psi.sin_cos();
         *point = BaseReferencePoint {
-            position: Vector3::new(px, py, f.base_height),
+            position: Vector3::new(px, py, f.base_height.min(max_height)),
             yaw: psi,
             velocity: Vector3::new(c * vx - s * vy, s * vx + c * vy, 0.0),
             yaw_rate: wz,

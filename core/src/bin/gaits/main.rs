@@ -40,6 +40,43 @@ enum Command {
     /// (per 60 Hz frame: time, command, planned speed, contacts FR FL RR RL, base height) as CSV
     /// and JSON. Plot it with `python -m animal_gaits_verify.plan_plots <out>`.
     Plan(plan::PlanArgs),
+    /// Build a motion database from a folder of BVH clips and save it (binary), so that loading
+    /// skips parsing. `make fmu` packs the one built from data/ as the FMU's default motion.
+    Database {
+        /// Folder of BVH clips.
+        #[arg(long, default_value = "data")]
+        mocap: PathBuf,
+        /// Optional manifest of usable frame ranges (format of ../shared/mocap/manifest.csv).
+        #[arg(long)]
+        manifest: Option<PathBuf>,
+        /// Output file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn build_database(
+    mocap: &std::path::Path,
+    manifest: Option<&std::path::Path>,
+    out: &std::path::Path,
+) -> Result<(), String> {
+    use animal_gaits::mocap::{DatabaseOptions, MotionDatabase};
+    let start = std::time::Instant::now();
+    let (db, _) = MotionDatabase::build(mocap, manifest, &DatabaseOptions::default())
+        .map_err(|e| e.to_string())?;
+    let built = start.elapsed().as_secs_f64();
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    }
+    db.save(out).map_err(|e| e.to_string())?;
+    eprintln!(
+        "gaits database: {} frames from {} built in {built:.2} s -> {}",
+        db.num_frames(),
+        mocap.display(),
+        out.display()
+    );
+    Ok(())
 }
 
 fn main() -> ExitCode {
@@ -52,6 +89,11 @@ fn main() -> ExitCode {
             robots_dir,
         } => dynamics::run(robot, states, out, robots_dir),
         Command::Plan(args) => plan::run(args),
+        Command::Database {
+            mocap,
+            manifest,
+            out,
+        } => build_database(mocap, manifest.as_deref(), out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
