@@ -377,7 +377,11 @@ mod tests {
             .filter(|n| n.has_tag_name("ScalarVariable"))
             .collect();
         assert_eq!(vars.len(), vr::N_REALS + vr::N_STRINGS);
-        let n_tau = REAL_GROUPS.iter().find(|g| g.name == "tau").unwrap().len as usize;
+        let n_outputs: usize = REAL_GROUPS
+            .iter()
+            .filter(|g| g.causality == Causality::Output)
+            .map(|g| g.len as usize)
+            .sum();
         let outputs: Vec<usize> = doc
             .descendants()
             .filter(|n| n.has_tag_name("Outputs"))
@@ -387,12 +391,13 @@ mod tests {
                     .map(|u| u.attribute("index").unwrap().parse().unwrap())
             })
             .collect();
-        assert_eq!(outputs.len(), n_tau);
+        assert_eq!(outputs.len(), n_outputs);
+        assert!(n_outputs > 12, "the torques and the diagnostics");
         for i in outputs {
             let v = vars[i - 1];
             assert_eq!(v.attribute("causality"), Some("output"));
-            assert!(v.attribute("name").unwrap().starts_with("tau["));
         }
+        assert!(vars.iter().any(|v| v.attribute("name") == Some("tau[12]")));
         for v in &vars {
             assert!(v.attribute("description").is_some_and(|d| !d.is_empty()));
             let typed = v.children().find(|n| n.is_element()).unwrap();

@@ -2,10 +2,12 @@
 //! state x = [Θ (roll, pitch, yaw), p (COM, world), ω (world), v (COM velocity, world)],
 //! input u = the four feet's world-frame ground reaction forces.
 //!
-//!     Θ̇ = R_z(ψ)ᵀ ω          (small roll and pitch)
-//!     ṗ = v
-//!     ω̇ = I_W⁻¹ Σ r_i × f_i,  I_W = R_z(ψ) I_B R_z(ψ)ᵀ
-//!     v̇ = Σ f_i / m + g
+//! ```text
+//! Θ̇ = R_z(ψ)ᵀ ω          (small roll and pitch)
+//! ṗ = v
+//! ω̇ = I_W⁻¹ Σ r_i × f_i,  I_W = R_z(ψ) I_B R_z(ψ)ᵀ
+//! v̇ = Σ f_i / m + g
+//! ```
 //!
 //! discretized by forward Euler over one MPC step: x⁺ = (I + A dt) x + B dt u + g dt.
 
