@@ -26,7 +26,7 @@ FEET = ("FR_foot", "FL_foot", "RR_foot", "RL_foot")
 
 
 def criterion_median_us(robot: str) -> float | None:
-    path = REPO_ROOT / "target" / "criterion" / "dynamics_all" / robot / "new" / "estimates.json"
+    path = REPO_ROOT / "target" / "criterion" / f"dynamics_all_{robot}" / "new" / "estimates.json"
     if not path.is_file():
         return None
     return json.loads(path.read_text())["median"]["point_estimate"] / 1000.0

@@ -95,6 +95,11 @@ class CosimResult:
         return self.plant_columns[name]
 
     @property
+    def tau(self) -> np.ndarray:
+        """The joint torques (N, 12): the first outputs."""
+        return self.outputs[:, :N_TAU]
+
+    @property
     def base_height(self) -> np.ndarray:
         return self.column("base.p[3]")
 

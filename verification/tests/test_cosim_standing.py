@@ -82,7 +82,7 @@ def test_the_inputs_are_consistent_and_the_robot_comes_to_rest(standing):
 
 
 def test_torques_stay_within_the_effort_limits(standing):
-    assert np.all(np.abs(standing.outputs) <= standing.effort_limits + 1e-9)
+    assert np.all(np.abs(standing.tau) <= standing.effort_limits + 1e-9)
 
 
 def test_cli_writes_csv_plots_and_summary(archive, tmp_path):

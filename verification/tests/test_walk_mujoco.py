@@ -99,5 +99,5 @@ def test_trot_tracks_the_command(archive, robot, scenario):
     achieved = s["mean_velocity"][axis]
     assert abs(achieved - command[axis]) <= VELOCITY_TOLERANCE * abs(command[axis]), (achieved, command[axis])
     # The torques never left the actuators' range and were never NaN.
-    tau = result.outputs[:, :fmu_mod.N_TAU]
+    tau = result.tau
     assert np.all(np.isfinite(tau))
