@@ -141,8 +141,10 @@ pub const SWING_LANDING_DEPTH: f64 = 0.01;
 pub const WBC_WEIGHT_BASE: f64 = 1.0;
 pub const WBC_WEIGHT_SWING: f64 = 10.0;
 pub const WBC_WEIGHT_STANCE: f64 = 100.0;
-/// Force tracking weight, N⁻²·(m/s²)²: forces of tens of newtons count like accelerations of a few m/s².
-pub const WBC_WEIGHT_FORCE: f64 = 1e-3;
+/// Force tracking weight, (m/s²)²/N²: a newton off the MPC force costs like 1 m/s² of task
+/// error. Measured: at 1e-3 the WBC traded the MPC's tangential forces for its own base task and
+/// A1 turned at 0.30 of 0.5 rad/s; at 1.0 it turns at 0.42 and steps sideways at 0.178 of 0.2 m/s.
+pub const WBC_WEIGHT_FORCE: f64 = 1.0;
 /// Generalized-acceleration regularization.
 pub const WBC_WEIGHT_REGULARIZATION: f64 = 1e-4;
 /// Joint PD around the WBC's integrated accelerations at the 480 Hz output (joint_output = pd).

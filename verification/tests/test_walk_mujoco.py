@@ -34,10 +34,8 @@ SCENARIOS = {
     "sideways": ((0.0, 0.2, 0.0), 1, 6.0),
 }
 ROBOTS = ("a1", "aliengo", "laikago")
-# Measured and not yet met (see the closing note of issue #4): A1 turns at ~0.30 of 0.5 rad/s
-# and steps sideways at ~0.157 of 0.2 m/s (22 % short). strict=True: when they start passing,
-# the marker must go.
-KNOWN_SHORTFALLS = {("a1", "turn"), ("a1", "sideways")}
+# Cases measured to miss the band, marked xfail(strict=True) so that a fix must remove them.
+KNOWN_SHORTFALLS: set[tuple[str, str]] = set()
 
 DUMP_ROOT = paths.REPO_ROOT / "target" / "verification" / "qp_walk_dumps"
 
