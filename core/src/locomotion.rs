@@ -30,6 +30,11 @@ pub const TICKS_PER_WBC: u64 = (params::PLANT_RATE_HZ / params::WBC_RATE_HZ) as 
 pub const TICKS_PER_MPC: u64 = (params::PLANT_RATE_HZ / params::MPC_RATE_HZ) as u64;
 
 /// How the 120 Hz WBC torque becomes the 480 Hz joint command.
+///
+/// Measured (Aliengo, trot 0.5 m/s, 10 s in MuJoCo, window after start-up): forward-velocity RMS
+/// error 0.0208 m/s held vs 0.0203 m/s pd, trunk height RMS error against the reference 0.2 mm
+/// vs 0.3 mm, planar position 1.9 mm both. No difference that matters, so `Held`, which has no
+/// extra gains, is the default.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointOutput {
     /// Hold the WBC torque until the next WBC solve.
