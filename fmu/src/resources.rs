@@ -176,21 +176,21 @@ mod tests {
     #[test]
     fn the_three_file_uri_forms() {
         assert_eq!(
-            ok("file:///tmp/fmu/resources"),
-            Path::new("/tmp/fmu/resources")
+            ok("file:///data/fmu/resources"),
+            Path::new("/data/fmu/resources")
         );
         assert_eq!(
-            ok("file:/tmp/fmu/resources"),
-            Path::new("/tmp/fmu/resources")
+            ok("file:/data/fmu/resources"),
+            Path::new("/data/fmu/resources")
         );
         assert_eq!(
-            ok("file://localhost/tmp/fmu/resources"),
-            Path::new("/tmp/fmu/resources")
+            ok("file://localhost/data/fmu/resources"),
+            Path::new("/data/fmu/resources")
         );
         assert_eq!(ok("FILE://LocalHost/tmp/x"), Path::new("/tmp/x"));
         assert_eq!(
-            ok("file:///tmp/fmu/resources/"),
-            Path::new("/tmp/fmu/resources/")
+            ok("file:///data/fmu/resources/"),
+            Path::new("/data/fmu/resources/")
         );
     }
 
@@ -214,7 +214,7 @@ mod tests {
 
     #[test]
     fn plain_absolute_path_is_accepted() {
-        assert_eq!(ok("/tmp/fmu/resources"), Path::new("/tmp/fmu/resources"));
+        assert_eq!(ok("/data/fmu/resources"), Path::new("/data/fmu/resources"));
     }
 
     #[test]

@@ -11,7 +11,6 @@ Needs target/fmu/AnimalGaits.fmu (`make fmu`). Missing: skipped locally, a failu
 
 from __future__ import annotations
 
-import os
 import shutil
 
 import numpy as np
@@ -19,6 +18,8 @@ import pytest
 
 from animal_gaits_verify import cosim, paths
 from animal_gaits_verify import fmu as fmu_mod
+
+from conftest import missing_prerequisite
 
 # Bands. Height: within 5 cm of the nominal standing height (the trot's reference is the nominal
 # height; 5 cm leaves room for the soft contact and the MPC's height weight without admitting a
@@ -38,12 +39,6 @@ ROBOTS = ("a1", "aliengo", "laikago")
 KNOWN_SHORTFALLS: set[tuple[str, str]] = set()
 
 DUMP_ROOT = paths.REPO_ROOT / "target" / "verification" / "qp_walk_dumps"
-
-
-def missing_prerequisite(message: str):
-    if os.environ.get("CI"):
-        pytest.fail(f"{message} (CI is set, so a missing prerequisite is a failure, not a skip)")
-    pytest.skip(message)
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,8 @@ import pytest
 
 from animal_gaits_verify.qp import load, verify
 
-from test_walk_mujoco import DUMP_ROOT, ROBOTS, missing_prerequisite
+from conftest import missing_prerequisite
+from test_walk_mujoco import DUMP_ROOT, ROBOTS
 
 EVERY = 2
 
