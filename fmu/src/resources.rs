@@ -187,7 +187,7 @@ mod tests {
             ok("file://localhost/data/fmu/resources"),
             Path::new("/data/fmu/resources")
         );
-        assert_eq!(ok("FILE://LocalHost/tmp/x"), Path::new("/tmp/x"));
+        assert_eq!(ok("FILE://LocalHost/data/x"), Path::new("/data/x"));
         assert_eq!(
             ok("file:///data/fmu/resources/"),
             Path::new("/data/fmu/resources/")
@@ -197,19 +197,19 @@ mod tests {
     #[test]
     fn percent_decoding() {
         assert_eq!(
-            ok("file:///tmp/my%20fmu/resources"),
-            Path::new("/tmp/my fmu/resources")
+            ok("file:///data/my%20fmu/resources"),
+            Path::new("/data/my fmu/resources")
         );
-        assert_eq!(ok("file:///tmp/caf%C3%A9/r"), Path::new("/tmp/café/r"));
-        assert_eq!(ok("file:///tmp/a%23b%3Fc/r"), Path::new("/tmp/a#b?c/r"));
-        assert_eq!(ok("file:///tmp/%7Bx%7D"), Path::new("/tmp/{x}"));
-        assert_eq!(ok("file:///tmp/100%25"), Path::new("/tmp/100%"));
+        assert_eq!(ok("file:///data/caf%C3%A9/r"), Path::new("/data/café/r"));
+        assert_eq!(ok("file:///data/a%23b%3Fc/r"), Path::new("/data/a#b?c/r"));
+        assert_eq!(ok("file:///data/%7Bx%7D"), Path::new("/data/{x}"));
+        assert_eq!(ok("file:///data/100%25"), Path::new("/data/100%"));
     }
 
     #[test]
     fn query_and_fragment_end_the_path() {
-        assert_eq!(ok("file:///tmp/r?x=1"), Path::new("/tmp/r"));
-        assert_eq!(ok("file:///tmp/r#frag"), Path::new("/tmp/r"));
+        assert_eq!(ok("file:///data/r?x=1"), Path::new("/data/r"));
+        assert_eq!(ok("file:///data/r#frag"), Path::new("/data/r"));
     }
 
     #[test]
@@ -221,12 +221,12 @@ mod tests {
     fn errors_name_the_problem() {
         let e = |uri: &str| file_uri_to_path(uri).unwrap_err().0;
         assert!(e("http://example.org/r").contains("only file: URIs"));
-        assert!(e("file://otherhost/tmp/r").contains("host \"otherhost\""));
+        assert!(e("file://otherhost/data/r").contains("host \"otherhost\""));
         assert!(e("file:relative/path").contains("not absolute"));
         assert!(e("resources").contains("no scheme"));
-        assert!(e("file:///tmp/bad%2").contains("bad percent-escape"));
-        assert!(e("file:///tmp/bad%zz").contains("bad percent-escape"));
-        assert!(e("file:///tmp/nul%00").contains("NUL"));
+        assert!(e("file:///data/bad%2").contains("bad percent-escape"));
+        assert!(e("file:///data/bad%zz").contains("bad percent-escape"));
+        assert!(e("file:///data/nul%00").contains("NUL"));
     }
 
     #[test]
