@@ -3,29 +3,10 @@
 use animal_gaits::robot::dynamics::DynamicsWorkspace;
 use animal_gaits::robot::kinematics::{ConfigVector, VelocityVector};
 use animal_gaits::{Command, Controller, RobotModel, Sensors, StandSettings};
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct CountingAllocator;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+#[path = "support/counting_allocator.rs"]
+mod counting_allocator;
 
 fn robots_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
@@ -34,9 +15,9 @@ fn robots_dir() -> std::path::PathBuf {
 /// Allocations made by `f` (the test harness runs tests on several threads, so the counted
 /// section is kept inside one test that does all the measuring).
 fn allocations_during(mut f: impl FnMut()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counting_allocator::allocations();
     f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    counting_allocator::allocations() - before
 }
 
 #[test]

@@ -8,28 +8,9 @@ use animal_gaits::gait::matching::SearchMethod;
 use animal_gaits::gait::motion_matching::{MotionMatching, MotionMatchingSettings};
 use animal_gaits::gait::plan::GaitSource;
 use animal_gaits::Command;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct CountingAllocator;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+#[path = "support/counting_allocator.rs"]
+mod counting_allocator;
 
 #[test]
 fn update_does_not_allocate() {
@@ -44,7 +25,7 @@ fn update_does_not_allocate() {
             },
         )
         .unwrap();
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = counting_allocator::allocations();
         for k in 0..(10 * 480) {
             let t = k as f64 / 480.0;
             let cmd = Command {
@@ -56,7 +37,7 @@ fn update_does_not_allocate() {
         }
         mm.reset();
         mm.update(0.0, &Command::default());
-        let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+        let n = counting_allocator::allocations() - before;
         assert_eq!(n, 0, "{method:?}: update allocated {n} times");
     }
 }

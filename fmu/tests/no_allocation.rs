@@ -5,30 +5,11 @@ use animal_gaits_fmu::ffi::types::*;
 use animal_gaits_fmu::ffi::*;
 use animal_gaits_fmu::model_description;
 use animal_gaits_fmu::variables::vr;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::ffi::CString;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct CountingAllocator;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
+#[path = "../../core/tests/support/counting_allocator.rs"]
+mod counting_allocator;
 
 #[test]
 fn the_step_loop_does_not_allocate() {
@@ -70,7 +51,7 @@ fn the_step_loop_does_not_allocate() {
         assert_eq!(fmi2_exit_initialization_mode(c), fmi2OK);
         assert_eq!(fmi2_do_step(c, 0.0, h, 1), fmi2OK);
 
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = counting_allocator::allocations();
         for n in 1..480 {
             assert_eq!(
                 fmi2_set_real(c, q_vrs.as_ptr(), 12, crouch.as_ptr()),
@@ -82,7 +63,7 @@ fn the_step_loop_does_not_allocate() {
                 fmi2OK
             );
         }
-        let allocations = ALLOCATIONS.load(Ordering::SeqCst) - before;
+        let allocations = counting_allocator::allocations() - before;
         assert_eq!(
             allocations, 0,
             "the step loop allocated {allocations} times"

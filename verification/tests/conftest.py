@@ -15,6 +15,7 @@ import os
 import pytest
 
 from animal_gaits_verify import dynamics, paths
+from animal_gaits_verify import fmu as fmu_mod
 
 N_STATES = dynamics.DEFAULT_N_STATES
 SEED = dynamics.DEFAULT_SEED
@@ -28,6 +29,17 @@ def missing_prerequisite(message: str):
     if os.environ.get("CI"):
         pytest.fail(f"{message} (CI is set, so a missing prerequisite is a failure, not a skip)")
     pytest.skip(message)
+
+
+@pytest.fixture(scope="module")
+def archive():
+    """The packed FMU (target/fmu/AnimalGaits.fmu), extracted once per test module."""
+    try:
+        a = fmu_mod.FmuArchive()
+    except fmu_mod.MissingFmuError as err:
+        missing_prerequisite(str(err))
+    yield a
+    a.close()
 
 
 @pytest.fixture(scope="session", params=paths.ROBOT_NAMES)

@@ -10,7 +10,6 @@ Needs target/fmu/AnimalGaits.fmu (`make fmu`). Missing: skipped locally, a failu
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 
@@ -20,24 +19,8 @@ import pytest
 from animal_gaits_verify import cosim, paths
 from animal_gaits_verify import fmu as fmu_mod
 
+
 HOLD = 5.0  # s
-
-
-def missing_prerequisite(message: str):
-    """Skip locally; fail under CI."""
-    if os.environ.get("CI"):
-        pytest.fail(f"{message} (CI is set, so a missing prerequisite is a failure, not a skip)")
-    pytest.skip(message)
-
-
-@pytest.fixture(scope="module")
-def archive():
-    try:
-        a = fmu_mod.FmuArchive()
-    except fmu_mod.MissingFmuError as err:
-        missing_prerequisite(str(err))
-    yield a
-    a.close()
 
 
 _results: dict[str, cosim.CosimResult] = {}

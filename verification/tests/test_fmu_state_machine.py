@@ -10,7 +10,6 @@ Needs target/fmu/AnimalGaits.fmu (`make fmu`). Missing: skipped locally, a failu
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import sys
@@ -22,27 +21,11 @@ import numpy as np
 import pytest
 
 from animal_gaits_verify import fmu as fmu_mod
+
 from animal_gaits_verify import paths
 
 OK, DISCARD, ERROR = 0, 2, 3
 H = 1.0 / 480.0
-
-
-def missing_prerequisite(message: str):
-    """Skip locally; fail under CI."""
-    if os.environ.get("CI"):
-        pytest.fail(f"{message} (CI is set, so a missing prerequisite is a failure, not a skip)")
-    pytest.skip(message)
-
-
-@pytest.fixture(scope="module")
-def archive():
-    try:
-        a = fmu_mod.FmuArchive()
-    except fmu_mod.MissingFmuError as err:
-        missing_prerequisite(str(err))
-    yield a
-    a.close()
 
 
 def crouch(robot: str = "a1") -> list[float]:

@@ -19,7 +19,6 @@ import pytest
 from animal_gaits_verify import cosim, paths
 from animal_gaits_verify import fmu as fmu_mod
 
-from conftest import missing_prerequisite
 
 # Bands. Height: within 5 cm of the nominal standing height (the trot's reference is the nominal
 # height; 5 cm leaves room for the soft contact and the MPC's height weight without admitting a
@@ -39,16 +38,6 @@ ROBOTS = ("a1", "aliengo", "laikago")
 KNOWN_SHORTFALLS: set[tuple[str, str]] = set()
 
 DUMP_ROOT = paths.REPO_ROOT / "target" / "verification" / "qp_walk_dumps"
-
-
-@pytest.fixture(scope="module")
-def archive():
-    try:
-        a = fmu_mod.FmuArchive()
-    except fmu_mod.MissingFmuError as err:
-        missing_prerequisite(str(err))
-    yield a
-    a.close()
 
 
 _results: dict = {}
