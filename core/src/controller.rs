@@ -34,6 +34,25 @@ pub struct Sensors {
     pub qd: [f64; NUM_JOINTS],
 }
 
+impl Sensors {
+    /// (q, v) in the project's convention: q = [p_world, quat wxyz, joints], v = [v_world, w_body, qd].
+    pub fn state_vectors(&self) -> (ConfigVector, VelocityVector) {
+        let mut q = ConfigVector::zeros();
+        let mut v = VelocityVector::zeros();
+        q.fixed_rows_mut::<3>(0)
+            .copy_from_slice(&self.base_position_world);
+        q.fixed_rows_mut::<4>(3)
+            .copy_from_slice(&self.base_quat_wxyz);
+        q.fixed_rows_mut::<12>(7).copy_from_slice(&self.q);
+        v.fixed_rows_mut::<3>(0)
+            .copy_from_slice(&self.base_velocity_world);
+        v.fixed_rows_mut::<3>(3)
+            .copy_from_slice(&self.base_angular_velocity_body);
+        v.fixed_rows_mut::<12>(6).copy_from_slice(&self.qd);
+        (q, v)
+    }
+}
+
 /// The velocity command, base frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Command {
@@ -432,21 +451,16 @@ impl Controller {
         }
         self.last_time = Some(t);
         let (t0, q0) = *self.start.get_or_insert((t, sensors.q));
+        // Once walking, the standing law is not needed: skip its dynamics (hot path).
+        if self.locomotion_started {
+            if let Some(loco) = self.locomotion.as_mut() {
+                self.tau = *loco.step(&self.model, &mut self.workspace, t, sensors, command);
+                return Ok(&self.tau);
+            }
+        }
         let s = quintic_smoothstep((t - t0) / self.settings.rise_time);
         let stand = &self.config.stand.joint_angles;
-
-        let mut q = ConfigVector::zeros();
-        let mut v = VelocityVector::zeros();
-        q.fixed_rows_mut::<3>(0)
-            .copy_from_slice(&sensors.base_position_world);
-        q.fixed_rows_mut::<4>(3)
-            .copy_from_slice(&sensors.base_quat_wxyz);
-        q.fixed_rows_mut::<12>(7).copy_from_slice(&sensors.q);
-        v.fixed_rows_mut::<3>(0)
-            .copy_from_slice(&sensors.base_velocity_world);
-        v.fixed_rows_mut::<3>(3)
-            .copy_from_slice(&sensors.base_angular_velocity_body);
-        v.fixed_rows_mut::<12>(6).copy_from_slice(&sensors.qd);
+        let (q, v) = sensors.state_vectors();
         self.workspace.kinematics.update(&self.model, &q, &v);
         self.workspace.compute_gravity(&self.model);
         self.workspace.compute_feet(&self.model);
@@ -471,10 +485,8 @@ impl Controller {
         self.tau = stand_tau;
         if let Some(loco) = self.locomotion.as_mut() {
             if t - t0 >= self.settings.rise_time + params::LOCOMOTION_START_DELAY {
-                if !self.locomotion_started {
-                    loco.reset(stand_tau);
-                    self.locomotion_started = true;
-                }
+                loco.reset(stand_tau);
+                self.locomotion_started = true;
                 self.tau = *loco.step(&self.model, &mut self.workspace, t, sensors, command);
             }
         }

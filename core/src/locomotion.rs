@@ -11,7 +11,7 @@ use crate::mpc::model::{roll_pitch_yaw, unwrap_angle, yaw_rotation, RigidBody};
 use crate::mpc::{Mpc, MpcInputs, HORIZON};
 use crate::params;
 use crate::qp::dump::QpDumper;
-use crate::qp::{QpStatus, SolveSummary};
+use crate::qp::SolveSummary;
 use crate::reference::base::{integrate_base_reference, BaseReferencePoint};
 use crate::reference::foothold::{raibert_foothold, FootholdInput};
 use crate::reference::swing::swing_point;
@@ -252,7 +252,7 @@ impl Locomotion {
         let mpc_tick = self.ticks.is_multiple_of(TICKS_PER_MPC);
         self.ticks += 1;
         if wbc_tick {
-            let (q, v) = state_vectors(sensors);
+            let (q, v) = sensors.state_vectors();
             ws.update_all(model, &q, &v);
             if self.ticks == 1 {
                 // Locomotion starts from standing: every foot is on the ground where it is.
@@ -567,10 +567,6 @@ impl Locomotion {
             let _ = d.write("wbc", t, &self.robot_name, &self.wbc_inputs, self.wbc.qp());
         }
     }
-
-    pub fn mpc_status(&self) -> QpStatus {
-        self.diagnostics.mpc.status
-    }
 }
 
 fn implicit_pd3_scalar(
@@ -582,20 +578,4 @@ fn implicit_pd3_scalar(
     dt: f64,
 ) -> Vector3<f64> {
     implicit_pd_acceleration3(e, ed, a_ref, &[kp; 3], &[kd; 3], dt)
-}
-
-/// (q, v) in the project's convention from the sensors.
-pub fn state_vectors(s: &Sensors) -> (ConfigVector, VelocityVector) {
-    let mut q = ConfigVector::zeros();
-    let mut v = VelocityVector::zeros();
-    q.fixed_rows_mut::<3>(0)
-        .copy_from_slice(&s.base_position_world);
-    q.fixed_rows_mut::<4>(3).copy_from_slice(&s.base_quat_wxyz);
-    q.fixed_rows_mut::<12>(7).copy_from_slice(&s.q);
-    v.fixed_rows_mut::<3>(0)
-        .copy_from_slice(&s.base_velocity_world);
-    v.fixed_rows_mut::<3>(3)
-        .copy_from_slice(&s.base_angular_velocity_body);
-    v.fixed_rows_mut::<12>(6).copy_from_slice(&s.qd);
-    (q, v)
 }

@@ -112,10 +112,6 @@ impl Wbc {
         self.qp.summary
     }
 
-    pub fn backend(&self) -> WbcSolver {
-        self.backend
-    }
-
     pub fn qp(&self) -> &QpSolver {
         &self.qp
     }
