@@ -142,6 +142,17 @@ class MujocoPlant:
         d.qpos[self._qfree + 2] = -lowest
         mj.mj_forward(m, d)
 
+    def set_pose(self, base_p, base_quat, q) -> None:
+        """Put the robot at a recorded configuration, at rest (to render a run: video.py). Project
+        conventions: base_p world, base_quat (w, x, y, z) base -> world, q FR, FL, RR, RL x hip,
+        thigh, calf."""
+        mj, m, d, qf = self._mj, self.model, self.data, self._qfree
+        d.qpos[qf:qf + 3] = base_p
+        d.qpos[qf + 3:qf + 7] = base_quat
+        d.qpos[self._qj] = q
+        d.qvel[:] = 0.0
+        mj.mj_forward(m, d)
+
     def sensors(self) -> Sensors:
         d, qf, vf = self.data, self._qfree, self._vfree
         return Sensors(
