@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import paths
+from . import paths, viewer
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
 from .plants import PLANTS, UnknownPlantError, make_plant
 
@@ -376,8 +376,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--robot", default="a1", help="robot of robots/: a1, aliengo or laikago (default a1)")
     parser.add_argument("--plant", default="mujoco", help=f"simulator: {', '.join(PLANTS)} (default mujoco)")
-    parser.add_argument("--duration", type=float, default=DEFAULT_DURATION,
-                        help=f"simulated time in seconds (default {DEFAULT_DURATION:g})")
+    parser.add_argument("--duration", type=float, default=None,
+                        help=f"simulated time in seconds (default {DEFAULT_DURATION:g}; with --viewer: until the window is closed)")
     parser.add_argument("--command", default="stand",
                         help="'stand' (zero velocity), VX,VY,WZ in m/s, m/s, rad/s, base frame, or ramp[:VMAX] "
                              "(forward speed from 0 when walking starts to VMAX, default 0.9, at the end; default stand)")
@@ -397,16 +397,19 @@ def build_parser() -> argparse.ArgumentParser:
                         help="the FMU file (default $ANIMAL_GAITS_FMU or target/fmu/AnimalGaits.fmu)")
     parser.add_argument("--no-plots", action="store_true", help="write the CSV and summary only")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    viewer.add_arguments(parser)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.duration is None and not args.viewer:
+        args.duration = DEFAULT_DURATION
     try:
         robot = check_robot(args.robot)
         if args.plant not in PLANTS:
             raise CosimError(f"unknown plant {args.plant!r} (available: {', '.join(PLANTS)})")
-        parse_profile(args.command, args.duration, 0.0)  # syntax, before the FMU is opened
+        parse_profile(args.command, args.duration or DEFAULT_DURATION, 0.0)  # syntax, before the FMU is opened
         archive = FmuArchive(args.fmu)
         try:
             parameters = parse_parameters(args.param, archive)
@@ -419,6 +422,8 @@ def main(argv: list[str] | None = None) -> int:
             for key in ("qp_dump_dir", "mocap_dir", "mocap_manifest"):
                 if key in strings:
                     strings[key] = str(Path(strings[key]).resolve())
+            if args.viewer:
+                return viewer.main(args, archive, parameters, strings)
             result = run_cosim(robot, args.plant, args.duration, command, parameters, archive=archive,
                                progress=not args.quiet, strings=strings)
         finally:
