@@ -414,7 +414,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             parameters = parse_parameters(args.param, archive)
             rise = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
-            command = parse_profile(args.command, args.duration, rise, archive)
+            command = parse_profile(args.command, args.duration or DEFAULT_DURATION, rise, archive)
             strings = {k: v for k, v in (("gait", args.gait), ("joint_output", args.joint_output),
                                          ("qp_dump_dir", args.qp_dump_dir), ("mocap_dir", args.mocap_dir),
                                          ("mocap_manifest", args.mocap_manifest))
@@ -423,12 +423,12 @@ def main(argv: list[str] | None = None) -> int:
                 if key in strings:
                     strings[key] = str(Path(strings[key]).resolve())
             if args.viewer:
-                return viewer.main(args, archive, parameters, strings)
+                return viewer.main(args, archive, command, parameters, strings)
             result = run_cosim(robot, args.plant, args.duration, command, parameters, archive=archive,
                                progress=not args.quiet, strings=strings)
         finally:
             archive.close()
-    except (CosimError, MissingFmuError) as err:
+    except (CosimError, MissingFmuError, viewer.ViewerError) as err:
         print(f"gaits-cosim: error: {err}", file=sys.stderr)
         return 2
     except FmuError as err:

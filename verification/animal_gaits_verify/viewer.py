@@ -316,29 +316,25 @@ def add_arguments(parser) -> None:
                        help="with --viewer: do not slow down to real time")
 
 
-def main(args, archive: FmuArchive, parameters: dict[str, float], strings: dict[str, str]) -> int:
-    """gaits-cosim --viewer, after cosim.main parsed the common arguments and opened the FMU."""
-    from .cosim import CosimError, parse_command
-
+def main(args, archive: FmuArchive, profile, parameters: dict[str, float], strings: dict[str, str]) -> int:
+    """gaits-cosim --viewer, after cosim.main parsed the common arguments (`profile`: the parsed
+    --command) and opened the FMU. Raises ViewerError on bad arguments."""
     if args.plant != "mujoco":
-        raise CosimError(f"--viewer shows the MuJoCo plant; --plant {args.plant} cannot be viewed")
+        raise ViewerError(f"--viewer shows the MuJoCo plant; --plant {args.plant} cannot be viewed")
     if args.screenshot_after is not None and args.screenshot is None:
-        raise CosimError("--screenshot-after needs --screenshot PATH")
+        raise ViewerError("--screenshot-after needs --screenshot PATH")
     after = 0.0 if args.screenshot_after is None else args.screenshot_after
     if not (np.isfinite(after) and after >= 0):
-        raise CosimError(f"bad --screenshot-after {args.screenshot_after}: must be >= 0 s")
-    if args.command.strip().lower().startswith("ramp"):
-        raise CosimError("--viewer takes the command from the keyboard: the initial --command is stand or VX,VY,WZ")
-    initial = parse_command(args.command, archive)
+        raise ViewerError(f"bad --screenshot-after {args.screenshot_after}: must be >= 0 s")
+    if profile.ramp_vmax is not None:
+        raise ViewerError("--viewer takes the command from the keyboard: the initial --command is stand or VX,VY,WZ")
+    initial = profile.constant
     if args.duration is not None and not (np.isfinite(args.duration) and args.duration > 0):
-        raise CosimError(f"bad --duration {args.duration}: must be a positive number of seconds")
-    try:
-        run = run_viewer(args.robot, archive, duration=args.duration, initial=initial, parameters=parameters,
-                         strings=strings, screenshot=Path(args.screenshot) if args.screenshot else None,
-                         screenshot_after=after, record=args.out is not None,
-                         realtime=not args.as_fast_as_possible)
-    except ViewerError as err:
-        raise CosimError(str(err)) from None
+        raise ViewerError(f"bad --duration {args.duration}: must be a positive number of seconds")
+    run = run_viewer(args.robot, archive, duration=args.duration, initial=initial, parameters=parameters,
+                     strings=strings, screenshot=Path(args.screenshot) if args.screenshot else None,
+                     screenshot_after=after, record=args.out is not None,
+                     realtime=not args.as_fast_as_possible)
     print(f"gaits-cosim --viewer: {run.robot}, {run.sim_time:.2f} s simulated in {run.wall_time:.2f} s "
           f"(real-time factor {run.real_time_factor:.2f}{', paced to real time' if not args.as_fast_as_possible else ''}), "
           f"{len(run.presses)} command changes, final command {vars(run.presses[-1][1]) if run.presses else vars(initial)}"

@@ -1,0 +1,148 @@
+"""`gaits-cosim --viewer` in a real X server: Xvfb, MuJoCo's viewer window, keys typed with xdotool.
+
+The keys go through X, GLFW and the viewer's key_callback like a person's; the test checks that
+the command the FMU received changed as they said (cosim.csv, summary.json, the screenshot's
+JSON), and that the screenshot shows the robot (its painted colours: render_scene.py) and the
+command overlay. Needs the Debian packages xvfb and xdotool (`make render-deps`) and the packed
+FMU; missing: skipped locally, a failure when CI is set.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import select
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import missing_prerequisite
+
+from animal_gaits_verify import keymap, render_scene
+
+ROBOT = "a1"
+# The keys, as xdotool names them, and their GLFW codes: three times faster, once left, once
+# turning left.
+KEYS = ("Up", "Up", "Up", "Left", "comma")
+KEY_CODES = (keymap.KEY_UP, keymap.KEY_UP, keymap.KEY_UP, keymap.KEY_LEFT, keymap.KEY_COMMA)
+EXPECTED_COMMAND = {"vx": 3 * keymap.VX_STEP, "vy": keymap.VY_STEP, "wz": keymap.WZ_STEP}
+# The keys are typed KEYS_AFTER after the window appears (the loop starts as it does), 0.1 s
+# apart; the run is paced to real time (or slower), so by SCREENSHOT_AFTER they have all arrived.
+KEYS_AFTER = 1.0  # s
+SCREENSHOT_AFTER = 3.0  # s
+DURATION = 3.5  # s
+SCREEN = (960, 720)
+TIMEOUT = 120  # s, for the whole viewer run on a loaded 2-core machine
+
+
+@pytest.fixture(scope="module")
+def xdisplay():
+    """A private Xvfb server; its display name (":N", a free number chosen by Xvfb)."""
+    for tool in ("Xvfb", "xdotool"):
+        if shutil.which(tool) is None:
+            missing_prerequisite(f"{tool} not found (Debian packages xvfb, xdotool: `make render-deps`)")
+    read_fd, write_fd = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", f"{SCREEN[0]}x{SCREEN[1]}x24",
+                               "-nolisten", "tcp"], pass_fds=(write_fd,), stderr=subprocess.PIPE)
+    os.close(write_fd)
+    # Xvfb writes the number, then a newline, when it accepts clients; closing the pipe before the
+    # newline is written makes it exit ("Cannot write display number").
+    text = b""
+    while not text.endswith(b"\n"):
+        ready, _, _ = select.select([read_fd], [], [], 30)
+        chunk = os.read(read_fd, 16) if ready else b""
+        if not chunk:
+            break
+        text += chunk
+    os.close(read_fd)
+    number = text.decode().strip()
+    if not number:
+        server.kill()
+        pytest.fail(f"Xvfb did not start: {server.stderr.read().decode(errors='replace')[-500:]}")
+    yield f":{number}"
+    server.terminate()
+    server.wait(10)
+
+
+def viewer_env(display: str | None) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    if display:
+        env["DISPLAY"] = display
+    return env
+
+
+def cosim(*args) -> list[str]:
+    return [sys.executable, "-m", "animal_gaits_verify.cosim", "--robot", ROBOT, *args]
+
+
+def test_keys_reach_the_fmu_and_the_screenshot_shows_robot_and_command(archive, xdisplay, tmp_path):
+    shot, out = tmp_path / "viewer.png", tmp_path / "run"
+    env = viewer_env(xdisplay)
+    run = subprocess.Popen(cosim("--viewer", "--duration", str(DURATION), "--screenshot", str(shot),
+                                 "--screenshot-after", str(SCREENSHOT_AFTER), "--out", str(out)),
+                           env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        # Once the window is up, wait KEYS_AFTER so the loop runs with the initial command first.
+        typed = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo", "sleep", str(KEYS_AFTER),
+                                "windowfocus", "--sync", "key", "--delay", "100", *KEYS], env=env, capture_output=True, text=True, timeout=60)
+        stdout, stderr = run.communicate(timeout=TIMEOUT)
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert typed.returncode == 0, typed.stderr
+    assert run.returncode == 0, stderr[-2000:]
+    print(stdout.strip())
+
+    # The command the FMU got: the keys' steps, in order, held to the end.
+    summary = json.loads((out / "summary.json").read_text())
+    assert [p["key"] for p in summary["key_presses"]] == list(KEY_CODES)
+    header = (out / "cosim.csv").read_text().split("\n", 1)[0].split(",")
+    table = np.loadtxt(out / "cosim.csv", delimiter=",", skiprows=1)
+    commands = table[:, [header.index(f"cmd.{f}") for f in ("vx", "vy", "wz")]]
+    changes = np.flatnonzero(np.any(np.diff(commands, axis=0) != 0, axis=1)) + 1
+    visited = [tuple(commands[0])] + [tuple(commands[i]) for i in changes]
+    # Each key's step, in the order typed, from the initial zero command.
+    steps = [(0, 0, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0), (3, 1, 0), (3, 1, 1)]
+    expected = [(a * keymap.VX_STEP, b * keymap.VY_STEP, c * keymap.WZ_STEP) for a, b, c in steps]
+    assert visited == [pytest.approx(e) for e in expected]
+    assert tuple(commands[-1]) == pytest.approx(tuple(EXPECTED_COMMAND.values()))
+    assert not summary["fell"]
+    assert summary["real_time_factor"] <= 1.0 + 1e-3  # paced: never ahead of the wall clock
+
+    # The screenshot: written at the requested time with the command of the keys.
+    info = json.loads(shot.with_suffix(".json").read_text())
+    assert info["time"] == pytest.approx(SCREENSHOT_AFTER, abs=archive.step_size)
+    assert info["command"] == pytest.approx(EXPECTED_COMMAND)
+    from PIL import Image
+
+    image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    assert image.shape[:2] == (SCREEN[1], SCREEN[0])
+    # Robot pixels: the floor, the grid, the background and the text are grey, black or white;
+    # only the robot is painted in saturated colours (orange trunk, blue and red legs).
+    saturation = image.max(axis=2) - image.min(axis=2)
+    robot_fraction = float(np.mean(saturation > 80))
+    _, _, width, height = info["viewport"]
+    assert robot_fraction > 0.01, f"robot covers {robot_fraction:.3%} of the screen"
+    assert np.mean(np.all(np.abs(image - np.array(render_scene.TRUNK_RGBA[:3]) * 255) < 90, axis=2)) > 0.002
+    # The command overlay in the viewport's top-left corner: white text on a dark box. The
+    # window sits at the screen's origin (Xvfb has no window manager to move it).
+    corner = image[:height // 6, :width // 3]
+    assert np.mean(corner.min(axis=2) > 200) > 0.005, "no overlay text in the top-left corner"
+
+
+def test_viewer_misuse_is_a_one_line_error(archive, tmp_path):
+    env = viewer_env(None)
+    cases = [
+        (["--viewer"], "needs a display"),
+        (["--viewer", "--screenshot-after", "1"], "--screenshot-after needs --screenshot"),
+        (["--viewer", "--command", "ramp"], "keyboard"),
+        (["--viewer", "--plant", "mujoco", "--command", "9,0,0"], "outside"),
+    ]
+    for args, message in cases:
+        done = subprocess.run(cosim(*args), env=env, capture_output=True, text=True, timeout=60)
+        assert done.returncode == 2, (args, done.stderr)
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and message in lines[0], (args, done.stderr)
