@@ -9,7 +9,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 PYTEST_ARGS ?= -q -rA
 
-.PHONY: all setup build lint test cargo-test pytest bench demo clean regen-robots check-robots check-motion-data
+.PHONY: all setup build lint test cargo-test pytest bench demo clean regen-robots check-robots check-motion-data render-deps
 
 all: build
 
@@ -40,7 +40,7 @@ check-robots:
 check-motion-data:
 	python3 tools/gen_motion_data.py --check
 
-test: setup build lint check-robots check-motion-data cargo-test pytest valgrind-fmu
+test: render-deps setup build lint check-robots check-motion-data cargo-test pytest valgrind-fmu
 
 # Criterion benches, then the Python benches that time Pinocchio, OSQP and CasADi on the same
 # problems in the same run (the QP bench reads the QPs the walking test dumped; it runs that
@@ -97,3 +97,27 @@ valgrind-fmu: fmu
 
 # The FMU tests (Rust import test, pytest) need the packed FMU.
 cargo-test pytest: fmu
+
+# ---- rendering (issue #6: gaits-cosim --viewer, gaits-video) -----------------------------------
+#   make render-deps - the Debian packages rendering needs, apt-installed if missing (as root, or
+#                      through sudo); `make test` runs it first. What each is for:
+#     libegl1 libegl-mesa0 libgl1-mesa-dri   offscreen frames (video.py): MUJOCO_GL=egl on Mesa's
+#                                            software rasterizer llvmpipe, no X server or GPU
+#     libgl1 libglx-mesa0 libx11-6 libxrandr2 libxinerama1 libxcursor1 libxi6
+#                                            the viewer window: GLX and the X libraries that GLFW
+#                                            (the pip wheel's libglfw) loads
+#     xvfb xdotool                           the viewer's test: an X server without a screen, and
+#                                            key presses typed into it
+RENDER_DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libglx-mesa0 libx11-6 libxrandr2 \
+                          libxinerama1 libxcursor1 libxi6 xvfb xdotool
+
+render-deps:
+	@if ! command -v dpkg >/dev/null 2>&1; then \
+	  echo "make render-deps: not a Debian system; install the equivalents of: $(RENDER_DEBIAN_PACKAGES)" >&2; exit 0; fi; \
+	missing=""; for p in $(RENDER_DEBIAN_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  sudo=""; [ "$$(id -u)" = 0 ] || sudo=sudo; \
+	  echo "make render-deps: installing$$missing"; \
+	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
+	fi

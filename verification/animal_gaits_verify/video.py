@@ -211,6 +211,11 @@ def render_run(robot: str, qpos: np.ndarray, dt: float, out_dir: Path, *, fps: f
 
     qpos = check_inputs(qpos, dt)
     try:
+        import mujoco  # noqa: F401  (with MUJOCO_GL set, this import loads that backend already)
+    except Exception as err:
+        raise RenderUnavailable(f"importing mujoco with MUJOCO_GL={os.environ.get('MUJOCO_GL', '')!r} failed: "
+                                f"{type(err).__name__}: {err}") from None
+    try:
         plant = MujocoPlant(robot, dt)
     except paths.MissingRobotError as err:
         raise RenderInputError(str(err)) from None
