@@ -186,8 +186,10 @@ def run_viewer(robot: str, archive: FmuArchive, *, duration: float | None = None
     try:
         controller.initialize(plant.sensors(), keys.command, start_time=0.0,
                               stop_time=None if duration is None else duration)
+        threads_before = set(threading.enumerate())
         viewer = mujoco.viewer.launch_passive(plant.model, plant.data, key_callback=keys.on_key,
                                               show_left_ui=False, show_right_ui=False)
+        viewer_threads = [t for t in threading.enumerate() if t not in threads_before]
         overlay = None
         try:
             with viewer.lock():
@@ -256,7 +258,10 @@ def run_viewer(robot: str, archive: FmuArchive, *, duration: float | None = None
             if overlay is not None:
                 overlay.close()
             viewer.close()
-            wait_for_viewer_thread()
+            # Let the viewer's thread free its window and GL context before the process goes on
+            # (and, at exit, GLFW's atexit terminate runs): else X reports GLXBadDrawable.
+            for thread in viewer_threads:
+                thread.join(CLOSE_WAIT)
     finally:
         controller.close()
     run.presses = list(keys.presses)
@@ -270,16 +275,6 @@ def sync(viewer, plant, overlay: Overlay, t: float, rtf: float) -> None:
         render_scene.add_floor_grid(viewer.user_scn, plant.data.xpos[plant.trunk_body])
     overlay.update(t, rtf)
     viewer.sync()
-
-
-def wait_for_viewer_thread() -> None:
-    """Join the passive viewer's thread (it frees its window and GL context), so that the process
-    does not exit, and run GLFW's atexit terminate, while that thread still uses them."""
-    for thread in threading.enumerate():
-        if thread is not threading.current_thread() and thread.daemon and thread.is_alive() \
-                and getattr(thread, "_target", None) is not None \
-                and getattr(thread._target, "__module__", "") == "mujoco.viewer":
-            thread.join(CLOSE_WAIT)
 
 
 def result_of(run: ViewerRun, archive: FmuArchive, plant_kind: str, parameters: dict[str, float], gait: str):
