@@ -78,9 +78,15 @@ def tracking_camera(cam, model, trunk_body: int) -> None:
     cam.distance = CAMERA_DISTANCE_PER_EXTENT * float(model.stat.extent)
 
 
+def grid_cell(center_xy) -> tuple[int, int]:
+    """The grid node nearest to `center_xy`, in grid steps: the grid drawn around it is the same
+    for every point that has the same cell."""
+    return tuple(int(round(float(c) / GRID_SPACING)) for c in center_xy[:2])
+
+
 def grid_lines(center_xy) -> list[tuple[np.ndarray, np.ndarray]]:
     """(position, half-size) of each grid line box around `center_xy`."""
-    cx, cy = (round(float(c) / GRID_SPACING) * GRID_SPACING for c in center_xy[:2])
+    cx, cy = (k * GRID_SPACING for k in grid_cell(center_xy))
     n = int(round(GRID_HALF_EXTENT / GRID_SPACING))
     offsets = np.arange(-n, n + 1) * GRID_SPACING
     lines = []

@@ -195,6 +195,7 @@ def run_viewer(robot: str, archive: FmuArchive, *, duration: float | None = None
             with viewer.lock():
                 render_scene.tracking_camera(viewer.cam, plant.model, plant.trunk_body)
             overlay = Overlay(viewer, keys, gait)
+            sync = ViewerSync(viewer, plant, overlay)
             n_steps = None if duration is None else int(round(duration / h))
             n = 0
             start = time.perf_counter()
@@ -206,7 +207,7 @@ def run_viewer(robot: str, archive: FmuArchive, *, duration: float | None = None
                 if not taken and t >= screenshot_after:
                     pause_start = time.perf_counter()
                     rtf = t / max(pause_start - start - paused, 1e-9)
-                    sync(viewer, plant, overlay, t, rtf)
+                    sync(t, rtf)
                     overlay.show_now()
                     time.sleep(SCREENSHOT_DRAW_WAIT)
                     run.screenshot = screen_capture(display, Path(screenshot), {
@@ -239,6 +240,10 @@ def run_viewer(robot: str, archive: FmuArchive, *, duration: float | None = None
                 plant.apply_torques(out[:N_TAU])
                 plant.step()
                 n += 1
+                if n == 1:  # the loop runs: say so (the Xvfb test starts typing on this line)
+                    print(f"gaits-cosim --viewer: running {plant.robot} ({gait}); "
+                          + "; ".join(f"{k}: {a}" for k, a in keymap.KEY_HELP) + "; close the window to stop",
+                          flush=True)
                 now = time.perf_counter()
                 if realtime:
                     ahead = n * h - (now - start - paused)
@@ -246,7 +251,7 @@ def run_viewer(robot: str, archive: FmuArchive, *, duration: float | None = None
                         time.sleep(ahead)
                         now = time.perf_counter()
                 if now >= next_sync:
-                    sync(viewer, plant, overlay, n * h, n * h / max(now - start - paused, 1e-9))
+                    sync(n * h, n * h / max(now - start - paused, 1e-9))
                     next_sync = now + 1.0 / SYNC_RATE
             run.sim_time = n * h
             run.wall_time = time.perf_counter() - start - paused
@@ -268,13 +273,25 @@ def run_viewer(robot: str, archive: FmuArchive, *, duration: float | None = None
     return run
 
 
-def sync(viewer, plant, overlay: Overlay, t: float, rtf: float) -> None:
-    """Hand the current state to the viewer, with the overlay and the floor grid around the trunk."""
-    with viewer.lock():
-        viewer.user_scn.ngeom = 0
-        render_scene.add_floor_grid(viewer.user_scn, plant.data.xpos[plant.trunk_body])
-    overlay.update(t, rtf)
-    viewer.sync()
+class ViewerSync:
+    """Hands the simulation's state to the viewer, with the overlay and the floor grid around
+    the trunk. The grid is redrawn only when the trunk enters another grid cell, as that takes the
+    viewer's lock, which waits for the frame being drawn."""
+
+    def __init__(self, viewer, plant, overlay: Overlay):
+        self.viewer, self.plant, self.overlay = viewer, plant, overlay
+        self._grid_cell = None
+
+    def __call__(self, t: float, rtf: float) -> None:
+        trunk = self.plant.data.xpos[self.plant.trunk_body]
+        cell = render_scene.grid_cell(trunk)
+        if cell != self._grid_cell:
+            with self.viewer.lock():
+                self.viewer.user_scn.ngeom = 0
+                render_scene.add_floor_grid(self.viewer.user_scn, trunk)
+            self._grid_cell = cell
+        self.overlay.update(t, rtf)
+        self.viewer.sync()
 
 
 def result_of(run: ViewerRun, archive: FmuArchive, plant_kind: str, parameters: dict[str, float], gait: str):
@@ -343,7 +360,7 @@ def main(args, archive: FmuArchive, profile, parameters: dict[str, float], strin
         out_dir.mkdir(parents=True, exist_ok=True)
         result = result_of(run, archive, args.plant, parameters, strings.get("gait", str(archive.variables["gait"].start)))
         result.write_csv(out_dir / "cosim.csv")
-        summary = {**result.summary(), "real_time_factor": run.real_time_factor,
+        summary = {**result.summary(), "real_time_factor": run.real_time_factor, "window_closed": run.closed_by_user,
                    "key_presses": [{"key": k, "command": vars(c)} for k, c in run.presses]}
         (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         print(f"wrote {out_dir / 'cosim.csv'}, {out_dir / 'summary.json'}")

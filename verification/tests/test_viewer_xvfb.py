@@ -15,6 +15,7 @@ import select
 import shutil
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -29,11 +30,9 @@ ROBOT = "a1"
 KEYS = ("Up", "Up", "Up", "Left", "comma")
 KEY_CODES = (keymap.KEY_UP, keymap.KEY_UP, keymap.KEY_UP, keymap.KEY_LEFT, keymap.KEY_COMMA)
 EXPECTED_COMMAND = {"vx": 3 * keymap.VX_STEP, "vy": keymap.VY_STEP, "wz": keymap.WZ_STEP}
-# The keys are typed KEYS_AFTER after the window appears (the loop starts as it does), 0.1 s
-# apart; the run is paced to real time (or slower), so by SCREENSHOT_AFTER they have all arrived.
-KEYS_AFTER = 1.0  # s
+# The keys are typed 0.1 s apart once the loop runs; it is paced to real time (or slower), so by
+# SCREENSHOT_AFTER of simulated time they have all arrived.
 SCREENSHOT_AFTER = 3.0  # s
-DURATION = 3.5  # s
 SCREEN = (960, 720)
 TIMEOUT = 120  # s, for the whole viewer run on a loaded 2-core machine
 
@@ -81,19 +80,30 @@ def cosim(*args) -> list[str]:
 def test_keys_reach_the_fmu_and_the_screenshot_shows_robot_and_command(archive, xdisplay, tmp_path):
     shot, out = tmp_path / "viewer.png", tmp_path / "run"
     env = viewer_env(xdisplay)
-    run = subprocess.Popen(cosim("--viewer", "--duration", str(DURATION), "--screenshot", str(shot),
+    # No --duration: the run lasts until the window is closed (Ctrl+Q, the viewer's Quit) after
+    # the screenshot.
+    run = subprocess.Popen(cosim("--viewer", "--screenshot", str(shot),
                                  "--screenshot-after", str(SCREENSHOT_AFTER), "--out", str(out)),
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        # Once the window is up, wait KEYS_AFTER so the loop runs with the initial command first.
-        typed = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo", "sleep", str(KEYS_AFTER),
+        # Type once the loop has run its first step with the initial command (its first line says so).
+        ready, _, _ = select.select([run.stdout], [], [], TIMEOUT)
+        first_line = run.stdout.readline() if ready else ""
+        assert "running" in first_line, f"the viewer did not start: {first_line!r}"
+        typed = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo",
                                 "windowfocus", "--sync", "key", "--delay", "100", *KEYS], env=env, capture_output=True, text=True, timeout=60)
+        deadline = time.monotonic() + TIMEOUT
+        while not shot.with_suffix(".json").exists() and run.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.2)
+        quit_ = subprocess.run(["xdotool", "search", "--name", "MuJoCo", "windowfocus", "--sync", "key", "ctrl+q"],
+                               env=env, capture_output=True, text=True, timeout=60)
         stdout, stderr = run.communicate(timeout=TIMEOUT)
     finally:
         if run.poll() is None:
             run.kill()
     assert typed.returncode == 0, typed.stderr
     assert run.returncode == 0, stderr[-2000:]
+    assert quit_.returncode == 0, quit_.stderr
     print(stdout.strip())
 
     # The command the FMU got: the keys' steps, in order, held to the end.
@@ -107,9 +117,16 @@ def test_keys_reach_the_fmu_and_the_screenshot_shows_robot_and_command(archive, 
     # Each key's step, in the order typed, from the initial zero command.
     steps = [(0, 0, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0), (3, 1, 0), (3, 1, 1)]
     expected = [(a * keymap.VX_STEP, b * keymap.VY_STEP, c * keymap.WZ_STEP) for a, b, c in steps]
-    assert visited == [pytest.approx(e) for e in expected]
+    # The viewer's callback saw every key, in order, and produced each step's command.
+    assert [tuple(p["command"].values()) for p in summary["key_presses"]] == [pytest.approx(e) for e in expected[1:]]
+    # The FMU got them in that order from the initial command to the last (two keys between two
+    # steps of 1/480 s, when the loop waited for the viewer, show as one change).
+    position = [min((k for k, e in enumerate(expected) if c == pytest.approx(e)), default=-1) for c in visited]
+    assert position[0] == 0 and position[-1] == len(expected) - 1 and -1 not in position, visited
+    assert position == sorted(set(position)), visited
     assert tuple(commands[-1]) == pytest.approx(tuple(EXPECTED_COMMAND.values()))
     assert not summary["fell"]
+    assert summary["window_closed"] and summary["duration"] >= SCREENSHOT_AFTER
     assert summary["real_time_factor"] <= 1.0 + 1e-3  # paced: never ahead of the wall clock
 
     # The screenshot: written at the requested time with the command of the keys.
