@@ -74,15 +74,21 @@ def open_gl_context(width: int, height: int):
     candidates = [_backend_in_use] if _backend_in_use else [requested] if requested else list(BACKENDS)
     reasons = []
     for backend in candidates:
+        # MuJoCo's egl and osmesa modules set PYOPENGL_PLATFORM for PyOpenGL, which reads it once,
+        # at its import. Put it back afterwards, so that the next candidate can be tried and child
+        # processes (a viewer, another renderer) do not inherit this process's choice.
         platform_before = os.environ.get("PYOPENGL_PLATFORM")
         try:
             context = _context_class(backend)(width, height)
             context.make_current()
         except Exception as err:  # an ImportError, OSError or GL error: all mean "not here"
             reasons.append(f"{backend}: {type(err).__name__}: {err}".strip())
+            continue
+        finally:
             if platform_before is None:
                 os.environ.pop("PYOPENGL_PLATFORM", None)
-            continue
+            else:
+                os.environ["PYOPENGL_PLATFORM"] = platform_before
         _backend_in_use = backend
         return backend, context
     how = "MUJOCO_GL=" + requested if requested and not _backend_in_use else ", ".join(candidates)
