@@ -406,6 +406,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.duration is None and not args.viewer:
         args.duration = DEFAULT_DURATION
     try:
+        viewer.check_flags_need_viewer(args)
         robot = check_robot(args.robot)
         if args.plant not in PLANTS:
             raise CosimError(f"unknown plant {args.plant!r} (available: {', '.join(PLANTS)})")

@@ -328,6 +328,16 @@ def add_arguments(parser) -> None:
                        help="with --viewer: do not slow down to real time")
 
 
+def check_flags_need_viewer(args) -> None:
+    """Raises ViewerError where a viewer-only flag is given without --viewer."""
+    if not args.viewer:
+        given = [flag for flag, value in (("--screenshot", args.screenshot), ("--screenshot-after", args.screenshot_after),
+                                          ("--as-fast-as-possible", args.as_fast_as_possible or None))
+                 if value is not None]
+        if given:
+            raise ViewerError(f"{', '.join(given)}: only with --viewer")
+
+
 def main(args, archive: FmuArchive, profile, parameters: dict[str, float], strings: dict[str, str]) -> int:
     """gaits-cosim --viewer, after cosim.main parsed the common arguments (`profile`: the parsed
     --command) and opened the FMU. Raises ViewerError on bad arguments."""

@@ -157,6 +157,7 @@ def test_viewer_misuse_is_a_one_line_error(archive, tmp_path):
         (["--viewer", "--screenshot-after", "1"], "--screenshot-after needs --screenshot"),
         (["--viewer", "--command", "ramp"], "keyboard"),
         (["--viewer", "--plant", "mujoco", "--command", "9,0,0"], "outside"),
+        (["--screenshot", "x.png"], "only with --viewer"),
     ]
     for args, message in cases:
         done = subprocess.run(cosim(*args), env=env, capture_output=True, text=True, timeout=60)
