@@ -95,10 +95,23 @@ class ViewerRun:
 
 
 def x_display() -> str:
-    """The X display the viewer opens on; raises ViewerError without one (GLFW needs a window)."""
+    """The X display the viewer opens on; raises ViewerError without a usable one.
+
+    GLFW is initialized here, in this thread, to find out: the viewer's thread initializes it
+    again (a no-op then), and where that fails MuJoCo's error handler would end the process."""
+    import glfw
+
     display = os.environ.get("DISPLAY", "")
     if not display:
         raise ViewerError("--viewer needs a display: DISPLAY is not set (headless: run under `xvfb-run -a`)")
+    reporting, glfw.ERROR_REPORTING = glfw.ERROR_REPORTING, "raise"
+    try:
+        if not glfw.init():
+            raise ViewerError(f"--viewer cannot use the display {display!r}: GLFW could not initialize")
+    except glfw.GLFWError as err:
+        raise ViewerError(f"--viewer cannot use the display {display!r}: {err}") from None
+    finally:
+        glfw.ERROR_REPORTING = reporting
     return display
 
 

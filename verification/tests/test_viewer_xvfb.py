@@ -150,17 +150,22 @@ def test_keys_reach_the_fmu_and_the_screenshot_shows_robot_and_command(archive, 
     assert np.mean(corner.min(axis=2) > 200) > 0.005, "no overlay text in the top-left corner"
 
 
+# (arguments, DISPLAY, the error's text). ":65000" is a display no server serves.
+MISUSE = [
+    (["--viewer"], None, "needs a display"),
+    (["--viewer", "--duration", "1"], ":65000", "cannot use the display"),
+    (["--viewer", "--screenshot-after", "1"], None, "--screenshot-after needs --screenshot"),
+    (["--viewer", "--command", "ramp"], None, "keyboard"),
+    (["--viewer", "--command", "9,0,0"], None, "outside"),
+    (["--screenshot", "x.png"], None, "only with --viewer"),
+]
+
+
 def test_viewer_misuse_is_a_one_line_error(archive, tmp_path):
-    env = viewer_env(None)
-    cases = [
-        (["--viewer"], "needs a display"),
-        (["--viewer", "--screenshot-after", "1"], "--screenshot-after needs --screenshot"),
-        (["--viewer", "--command", "ramp"], "keyboard"),
-        (["--viewer", "--plant", "mujoco", "--command", "9,0,0"], "outside"),
-        (["--screenshot", "x.png"], "only with --viewer"),
-    ]
-    for args, message in cases:
-        done = subprocess.run(cosim(*args), env=env, capture_output=True, text=True, timeout=60)
+    for args, display, message in MISUSE:
+        done = subprocess.run(cosim(*args), env=viewer_env(display), capture_output=True, text=True, timeout=60,
+                              cwd=tmp_path)
         assert done.returncode == 2, (args, done.stderr)
         lines = done.stderr.strip().splitlines()
         assert len(lines) == 1 and message in lines[0], (args, done.stderr)
+    assert list(tmp_path.iterdir()) == []  # nothing written (no MUJOCO_LOG.TXT of MuJoCo's error handler)
