@@ -13,7 +13,7 @@ OpenGL without a display: the first of these that can make a context is used, un
 names one (then only that one is tried):
   egl     Mesa's EGL with its software rasterizer llvmpipe, no X server or GPU needed
           (Debian: libegl1, libegl-mesa0, libgl1-mesa-dri; `make render-deps`)
-  osmesa  Mesa's off-screen Mesa (Debian: libosmesa6)
+  osmesa  Mesa's OSMesa software off-screen library (Debian: libosmesa6; not installed here)
   glfw    a hidden window on $DISPLAY
 Where none can, RenderUnavailable says why for each. One process keeps the first backend that
 worked (PyOpenGL binds one platform per process).
@@ -35,8 +35,8 @@ STRIP_FRAMES = 8            # frames in the image strip, evenly spaced over the 
 STRIP_COLUMNS = 4           # the strip is STRIP_FRAMES / STRIP_COLUMNS rows of this many frames
 FRAME_WIDTH, FRAME_HEIGHT = 640, 480  # pixels (multiples of 16, as H.264 macroblocks want)
 STRIP_SCALE = 0.5           # strip frames are this fraction of the video frame size
-MAX_SCENE_GEOMS = 2000      # the robot (~25 geoms) plus the floor grid (~50 lines)
-MP4_QUALITY = 7             # imageio-ffmpeg's 0..10 scale (libx264 CRF), ~1 MB per 10 s
+MAX_SCENE_GEOMS = 2000      # the robot (<= 22 geoms) plus the floor grid (render_scene: 66 lines), with room
+MP4_QUALITY = 7             # imageio-ffmpeg's 0..10 scale; ~0.4 MB per second of 640x480 walking (measured)
 
 BACKENDS = ("egl", "osmesa", "glfw")
 
@@ -150,7 +150,8 @@ class OffscreenRenderer:
 
 
 def frame_rows(n_rows: int, dt: float, fps: float) -> np.ndarray:
-    """Indices of the rows shown at `fps`: the row nearest to each frame time k / fps."""
+    """Indices of the rows shown at `fps`: the row nearest to each frame time k / fps before the
+    end of the run (n_rows * dt; the 1e-9 keeps a frame time that only rounding puts at the end out)."""
     duration = n_rows * dt
     times = np.arange(int(np.floor(duration * fps - 1e-9)) + 1) / fps
     return np.unique(np.minimum(np.rint(times / dt).astype(int), n_rows - 1))
