@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{9d210311-ec57-8c49-9df4-26cf355c62c4}"
+  guid="{4a7d5c2e-e3a1-8a85-b380-ac714511c81e}"
   description="Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -418,6 +418,10 @@
     <!-- index 94 -->
     <ScalarVariable name="mocap_manifest" valueReference="6" description="Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: every clip whole" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="mpc_solver" valueReference="7" description="QP solver of the MPC: riccati (interior point with a Riccati recursion over the horizon, the fast path) or clarabel (sparse, the reference path)" causality="parameter" variability="fixed" initial="exact">
+      <String start="riccati"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

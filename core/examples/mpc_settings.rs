@@ -1,6 +1,7 @@
-//! Experiment: MPC solve time under solver settings, on a trot contact schedule.
+//! Experiment: MPC solve time of the Riccati and Clarabel paths, and of Clarabel under other
+//! settings, on a trot contact schedule.
 use animal_gaits::mpc::model::RigidBody;
-use animal_gaits::mpc::{Mpc, MpcInputs, HORIZON};
+use animal_gaits::mpc::{Mpc, MpcInputs, MpcSolver, HORIZON};
 use animal_gaits::params;
 use animal_gaits::qp::SolverSettings;
 
@@ -43,6 +44,30 @@ fn main() {
         force_max: 650.0,
         roll_pitch_limit: params::MPC_ROLL_PITCH_LIMIT,
     };
+    // The two solvers of the controller on the same QP: iterations, p50 over 40 solves, and
+    // how far apart their forces are.
+    let mut riccati = Mpc::with_solver(&inputs, MpcSolver::Riccati);
+    let mut clarabel = Mpc::with_solver(&inputs, MpcSolver::Clarabel);
+    for (name, mpc) in [("riccati", &mut riccati), ("clarabel", &mut clarabel)] {
+        let mut times: Vec<f64> = (0..40)
+            .map(|_| mpc.solve(0.0, &inputs).solve_time * 1e3)
+            .collect();
+        times.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        println!(
+            "{name:9} {:?} iters {} p50 {:.3} ms objective {:.9}",
+            mpc.last.status, mpc.last.iterations, times[20], mpc.last.objective
+        );
+    }
+    let d = riccati
+        .plan
+        .forces
+        .iter()
+        .flatten()
+        .zip(clarabel.plan.forces.iter().flatten())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("max force difference {d:.3e} N");
+    // Clarabel under other settings.
     for (name, tol, refine) in [
         ("default 1e-7 refine", 1e-7, true),
         ("1e-7 no refine", 1e-7, false),

@@ -135,6 +135,8 @@ pub struct ControllerSettings {
     pub joint_output: JointOutput,
     /// The WBC's QP solver: the dense active set (default) or Clarabel (the reference path).
     pub wbc_solver: crate::wbc::WbcSolver,
+    /// The MPC's QP solver: the Riccati interior point (default) or Clarabel (the reference path).
+    pub mpc_solver: crate::mpc::MpcSolver,
     /// Write every MPC and WBC QP to this folder (diagnostic; allocates while writing).
     pub qp_dump_dir: Option<std::path::PathBuf>,
     /// Motion for the motion-matching gait (required by it, ignored by the others).
@@ -148,6 +150,7 @@ impl Default for ControllerSettings {
             gait: GaitChoice::Stand,
             joint_output: JointOutput::Held,
             wbc_solver: crate::wbc::WbcSolver::ActiveSet,
+            mpc_solver: crate::mpc::MpcSolver::Riccati,
             qp_dump_dir: None,
             motion: None,
         }
@@ -302,7 +305,10 @@ impl Controller {
             config,
             gait,
             full.joint_output,
-            full.wbc_solver,
+            crate::locomotion::QpSolvers {
+                mpc: full.mpc_solver,
+                wbc: full.wbc_solver,
+            },
             full.qp_dump_dir.as_deref(),
             ws,
         )?))

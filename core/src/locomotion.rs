@@ -8,7 +8,7 @@ use crate::controller::{Command, Sensors};
 use crate::gait::plan::{GaitPlan, GaitSource};
 use crate::gait::trot::TrotGait;
 use crate::mpc::model::{roll_pitch_yaw, unwrap_angle, yaw_rotation, RigidBody};
-use crate::mpc::{Mpc, MpcInputs, HORIZON};
+use crate::mpc::{Mpc, MpcInputs, MpcSolver, HORIZON};
 use crate::params;
 use crate::qp::dump::QpDumper;
 use crate::qp::SolveSummary;
@@ -143,13 +143,20 @@ fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
     Rotation3::from_matrix_unchecked(*r).scaled_axis()
 }
 
+/// The QP solvers of the MPC and the WBC (each: a fast path, default, and Clarabel).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct QpSolvers {
+    pub mpc: MpcSolver,
+    pub wbc: crate::wbc::WbcSolver,
+}
+
 impl Locomotion {
     pub fn new(
         model: &RobotModel,
         config: &RobotConfig,
         gait: Gait,
         joint_output: JointOutput,
-        wbc_solver: crate::wbc::WbcSolver,
+        solvers: QpSolvers,
         dump_dir: Option<&std::path::Path>,
         ws: &mut DynamicsWorkspace,
     ) -> std::io::Result<Self> {
@@ -202,8 +209,8 @@ impl Locomotion {
         let dumper = dump_dir.map(QpDumper::new).transpose()?;
         Ok(Locomotion {
             gait,
-            mpc: Mpc::new(&mpc_inputs),
-            wbc: Wbc::with_solver(&wbc_inputs, ws, wbc_solver),
+            mpc: Mpc::with_solver(&mpc_inputs, solvers.mpc),
+            wbc: Wbc::with_solver(&wbc_inputs, ws, solvers.wbc),
             joint_output,
             lift_height: config.swing.lift_height,
             nominal_height: config.stand.base_height,

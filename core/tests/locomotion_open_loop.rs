@@ -3,6 +3,7 @@
 //! carries the weight, and QP dumps are written when asked.
 
 use animal_gaits::locomotion::JointOutput;
+use animal_gaits::mpc::MpcSolver;
 use animal_gaits::wbc::WbcSolver;
 use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
 use std::path::Path;
@@ -36,6 +37,12 @@ fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
                 WbcSolver::Clarabel
             } else {
                 WbcSolver::ActiveSet
+            },
+            // Laikago runs the two reference (Clarabel) paths, the others the fast ones.
+            mpc_solver: if robot == "laikago" {
+                MpcSolver::Clarabel
+            } else {
+                MpcSolver::Riccati
             },
             motion: None,
             qp_dump_dir: if robot == "aliengo" {

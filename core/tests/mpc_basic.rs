@@ -1,8 +1,10 @@
 //! MPC sanity on hand-checkable cases: a standing robot carries its weight, a schedule with no
-//! stance foot and an infeasible force bound are reported and fall back.
+//! stance foot and an infeasible force bound are reported and fall back. Each on both solvers.
+
+const SOLVERS: [MpcSolver; 2] = [MpcSolver::Riccati, MpcSolver::Clarabel];
 
 use animal_gaits::mpc::model::RigidBody;
-use animal_gaits::mpc::{Mpc, MpcInputs, HORIZON};
+use animal_gaits::mpc::{Mpc, MpcInputs, MpcSolver, HORIZON};
 use animal_gaits::params;
 use animal_gaits::qp::QpStatus;
 
@@ -40,10 +42,16 @@ fn standing_inputs() -> MpcInputs {
 
 #[test]
 fn standing_robot_carries_its_weight() {
+    for solver in SOLVERS {
+        standing_robot_carries_its_weight_on(solver);
+    }
+}
+
+fn standing_robot_carries_its_weight_on(solver: MpcSolver) {
     let inputs = standing_inputs();
-    let mut mpc = Mpc::new(&inputs);
+    let mut mpc = Mpc::with_solver(&inputs, solver);
     let s = mpc.solve(0.0, &inputs);
-    assert_eq!(s.status, QpStatus::Solved, "{s:?}");
+    assert_eq!(s.status, QpStatus::Solved, "{solver:?}: {s:?}");
     let f = mpc.plan.force_at(0.0);
     let fz: f64 = (0..4).map(|i| f[3 * i + 2]).sum();
     let weight = inputs.body.mass * 9.81;
@@ -69,7 +77,7 @@ fn standing_robot_carries_its_weight() {
         "{f:?} vs {f2:?}"
     );
     eprintln!(
-        "standing MPC: {} iterations, {:.3} ms",
+        "standing MPC ({solver:?}): {} iterations, {:.3} ms",
         s.iterations,
         1e3 * s.solve_time
     );
@@ -77,8 +85,14 @@ fn standing_robot_carries_its_weight() {
 
 #[test]
 fn no_stance_foot_is_rejected_and_the_plan_is_kept() {
+    for solver in SOLVERS {
+        no_stance_foot_is_rejected_and_the_plan_is_kept_on(solver);
+    }
+}
+
+fn no_stance_foot_is_rejected_and_the_plan_is_kept_on(solver: MpcSolver) {
     let inputs = standing_inputs();
-    let mut mpc = Mpc::new(&inputs);
+    let mut mpc = Mpc::with_solver(&inputs, solver);
     mpc.solve(0.0, &inputs);
     let before = mpc.plan.clone();
     let flying = MpcInputs {
@@ -94,8 +108,14 @@ fn no_stance_foot_is_rejected_and_the_plan_is_kept() {
 
 #[test]
 fn infeasible_force_bound_is_reported_and_the_plan_is_kept() {
+    for solver in SOLVERS {
+        infeasible_force_bound_is_reported_and_the_plan_is_kept_on(solver);
+    }
+}
+
+fn infeasible_force_bound_is_reported_and_the_plan_is_kept_on(solver: MpcSolver) {
     let inputs = standing_inputs();
-    let mut mpc = Mpc::new(&inputs);
+    let mut mpc = Mpc::with_solver(&inputs, solver);
     mpc.solve(0.0, &inputs);
     let before = mpc.plan.clone();
     let bad = MpcInputs {
@@ -104,7 +124,7 @@ fn infeasible_force_bound_is_reported_and_the_plan_is_kept() {
         ..inputs
     };
     let s = mpc.solve(1.0 / 30.0, &bad);
-    assert!(!s.status.is_ok(), "{s:?}");
+    assert!(!s.status.is_ok(), "{solver:?}: {s:?}");
     assert_eq!(mpc.plan, before);
     assert!(mpc.plan.force_at(0.05).iter().all(|v| v.is_finite()));
 }

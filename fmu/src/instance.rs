@@ -13,6 +13,7 @@ use crate::resources;
 use crate::variables::{self, vr, Causality, Initial, RealScalar};
 use animal_gaits::controller::MotionData;
 use animal_gaits::locomotion::JointOutput;
+use animal_gaits::mpc::MpcSolver;
 use animal_gaits::wbc::WbcSolver;
 use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
 use std::ffi::{c_void, CStr, CString};
@@ -457,6 +458,15 @@ impl Instance {
                 )))
             }
         };
+        let mpc_solver = match self.string_value(vr::MPC_SOLVER) {
+            "riccati" => MpcSolver::Riccati,
+            "clarabel" => MpcSolver::Clarabel,
+            other => {
+                return Err(Failure::error(format!(
+                    "mpc_solver = \"{other}\": expected riccati or clarabel"
+                )))
+            }
+        };
         let motion = if gait == GaitChoice::MotionMatching {
             Some(self.motion_data()?)
         } else {
@@ -467,6 +477,7 @@ impl Instance {
             gait,
             joint_output,
             wbc_solver,
+            mpc_solver,
             qp_dump_dir,
             motion,
         };

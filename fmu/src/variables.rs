@@ -156,7 +156,8 @@ pub mod vr {
     pub const MOCAP_DIR: u32 = 4;
     pub const WBC_SOLVER: u32 = 5;
     pub const MOCAP_MANIFEST: u32 = 6;
-    pub const N_STRINGS: usize = 7;
+    pub const MPC_SOLVER: u32 = 7;
+    pub const N_STRINGS: usize = 8;
 }
 
 const fn from_param(
@@ -493,6 +494,16 @@ pub const WBC_SOLVER: StringVariable = StringVariable {
     start: "active_set",
 };
 
+/// The MPC's QP solver.
+pub const MPC_SOLVER: StringVariable = StringVariable {
+    name: "mpc_solver",
+    vr: vr::MPC_SOLVER,
+    causality: Causality::Parameter,
+    variability: Variability::Fixed,
+    description: "QP solver of the MPC: riccati (interior point with a Riccati recursion over the horizon, the fast path) or clarabel (sparse, the reference path)",
+    start: "riccati",
+};
+
 /// Optional manifest of usable frame ranges for the clips of `mocap_dir`.
 pub const MOCAP_MANIFEST: StringVariable = StringVariable {
     name: "mocap_manifest",
@@ -511,6 +522,7 @@ pub const STRING_VARIABLES: [StringVariable; vr::N_STRINGS] = [
     MOCAP_DIR,
     WBC_SOLVER,
     MOCAP_MANIFEST,
+    MPC_SOLVER,
 ];
 
 pub fn string(vr: u32) -> Option<&'static StringVariable> {

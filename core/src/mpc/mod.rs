@@ -2,11 +2,13 @@
 //!
 //! - `model.rs`: the linearized, discretized single-rigid-body dynamics.
 //! - `qp.rs`: the sparse QP (states and forces as variables) with a fixed sparsity pattern.
-//! - `solve.rs`: the persistent Clarabel solve, the plan it yields, and the fallback.
+//! - `riccati.rs`: the structure-exploiting interior-point solver (Riccati recursion), default.
+//! - `solve.rs`: the persistent solve (Riccati or Clarabel), the plan it yields, and the fallback.
 
 pub mod model;
 pub mod qp;
+pub mod riccati;
 pub mod solve;
 
 pub use qp::{MpcInputs, HORIZON, NU, NX};
-pub use solve::{Mpc, MpcPlan};
+pub use solve::{Mpc, MpcPlan, MpcSolver};

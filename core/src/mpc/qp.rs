@@ -4,9 +4,17 @@
 //! Cost: Σ_{k=1..N} ½‖x_k − x_ref,k‖²_Q + Σ_{k=0..N−1} ½‖u_k‖²_R.
 //! Rows, in order:
 //! 1. dynamics (12N equalities): x_{k+1} − A_k x_k − B_k u_k = g dt (for k = 0, A_0 x_0 moves to b);
-//! 2. per step and foot (6 rows): the friction pyramid ±f_x ≤ μ f_z, ±f_y ≤ μ f_z, and
-//!    f_z ≤ c·f_max, −f_z ≤ −c·f_min with c the contact flag (a swing foot gets f = 0: fixed pattern);
-//! 3. per state x_k (4 rows): ±roll ≤ 30°, ±pitch ≤ 30° (eq. 2e).
+//! 2. swing pins (12N equalities): (1 − c) f = 0 per step, foot and axis, with c the contact flag.
+//!    A stance foot's pin row is all zeros (the entry stays in the pattern with value 0);
+//! 3. per step and foot (6 rows): the friction pyramid ±f_x ≤ μ f_z, ±f_y ≤ μ f_z, and
+//!    f_z ≤ f_max, −f_z ≤ −f_min. For a swing foot these rows get the slack (1 − c)·f_max at
+//!    f = 0, so they are inactive;
+//! 4. per state x_k (4 rows): ±roll ≤ 30°, ±pitch ≤ 30° (eq. 2e).
+//!
+//! Why pins and not zero bounds: a swing foot held at f = 0 by its pyramid and f_z ≤ 0 sits at a
+//! vertex where five inequalities are active for three variables. An interior-point method
+//! approaches such a degenerate vertex slowly (the slacks must all reach zero together); as
+//! equalities the same forces are exact at every iteration and the inequalities keep slack.
 //!
 //! Every entry that can be non-zero for some input is emitted on every assembly, so the pattern,
 //! and Clarabel's symbolic factorisation, never change.
@@ -19,7 +27,9 @@ pub const NX: usize = 12;
 pub const NU: usize = 12;
 pub const HORIZON: usize = crate::params::MPC_HORIZON_STEPS;
 pub const N_VARIABLES: usize = (NX + NU) * HORIZON;
-pub const N_EQUALITIES: usize = NX * HORIZON;
+/// Dynamics rows, then the swing pins.
+pub const N_DYNAMICS_ROWS: usize = NX * HORIZON;
+pub const N_EQUALITIES: usize = N_DYNAMICS_ROWS + NU * HORIZON;
 pub const ROWS_PER_FOOT: usize = 6;
 pub const N_INEQUALITIES: usize = (4 * ROWS_PER_FOOT + 4) * HORIZON;
 
@@ -117,6 +127,18 @@ pub fn assemble_a(inputs: &MpcInputs, s: &mut Sink) {
             }
         }
     }
+    for k in 0..HORIZON {
+        for foot in 0..4 {
+            let pin = if inputs.contact[k][foot] { 0.0 } else { 1.0 };
+            for axis in 0..3 {
+                s.push(
+                    N_DYNAMICS_ROWS + NU * k + 3 * foot + axis,
+                    force_index(k, foot) + axis,
+                    pin,
+                );
+            }
+        }
+    }
     let mu = inputs.friction_coefficient;
     let mut row = N_EQUALITIES;
     for k in 0..HORIZON {
@@ -177,10 +199,22 @@ pub fn fill_b(inputs: &MpcInputs, b: &mut [f64]) {
     let mut row = N_EQUALITIES;
     for k in 0..HORIZON {
         for foot in 0..4 {
-            let c = if inputs.contact[k][foot] { 1.0 } else { 0.0 };
-            row += 4; // pyramid rows: 0
-            b[row] = c * inputs.force_max;
-            b[row + 1] = -c * inputs.force_min;
+            // Stance: the constraints as written. Swing (pinned to f = 0): slack f_max everywhere.
+            let slack = if inputs.contact[k][foot] {
+                0.0
+            } else {
+                inputs.force_max
+            };
+            for r in 0..4 {
+                b[row + r] = slack;
+            }
+            row += 4;
+            b[row] = inputs.force_max;
+            b[row + 1] = if inputs.contact[k][foot] {
+                -inputs.force_min
+            } else {
+                inputs.force_max
+            };
             row += 2;
         }
     }

@@ -4,7 +4,19 @@ use super::qp::{
     assemble_a, assemble_p, fill_b, fill_q, force_index, state_index, MpcInputs, HORIZON, NU, NX,
     N_EQUALITIES, N_INEQUALITIES, N_VARIABLES,
 };
+use super::riccati::RiccatiMpcSolver;
 use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
+
+/// Which solver the MPC uses. Both solve the same QP and are verified by the same suite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MpcSolver {
+    /// Interior point with a Riccati recursion over the horizon ([`super::riccati`]): the
+    /// default, about 10x faster than Clarabel on this QP (`cargo bench --bench locomotion`).
+    #[default]
+    Riccati,
+    /// Clarabel on the sparse standard form: the reference path.
+    Clarabel,
+}
 
 /// The MPC's output: predicted states x_0..x_N at `start_time + k·dt` and forces u_k held over
 /// [t_k, t_{k+1}).
@@ -47,7 +59,10 @@ impl MpcPlan {
 /// The MPC: QP data and solver built once, updated in place each solve.
 #[derive(Debug, Clone)]
 pub struct Mpc {
+    /// The standard form (always assembled, for dumps) and, on the Clarabel path, its solver.
     qp: QpSolver,
+    riccati: Box<RiccatiMpcSolver>,
+    solver: MpcSolver,
     /// The plan in use: the last successful one (a failed solve keeps it, which shifts it in time).
     pub plan: MpcPlan,
     pub last: SolveSummary,
@@ -56,9 +71,17 @@ pub struct Mpc {
 
 impl Mpc {
     pub fn new(inputs: &MpcInputs) -> Self {
-        Self::with_settings(inputs, SolverSettings::default_for_control())
+        Self::with_solver(inputs, MpcSolver::default())
     }
 
+    pub fn with_solver(inputs: &MpcInputs, solver: MpcSolver) -> Self {
+        Mpc {
+            solver,
+            ..Self::with_settings(inputs, SolverSettings::default_for_control())
+        }
+    }
+
+    /// The Clarabel path with the given settings.
     pub fn with_settings(inputs: &MpcInputs, settings: SolverSettings) -> Self {
         let p = SparseMatrix::new(N_VARIABLES, N_VARIABLES, |s| assemble_p(inputs, s));
         let a = SparseMatrix::new(N_EQUALITIES + N_INEQUALITIES, N_VARIABLES, |s| {
@@ -66,6 +89,8 @@ impl Mpc {
         });
         Mpc {
             qp: QpSolver::new(p, a, N_EQUALITIES, settings),
+            riccati: Box::default(),
+            solver: MpcSolver::Clarabel,
             plan: MpcPlan::default(),
             last: SolveSummary::default(),
             failures: 0,
@@ -95,7 +120,14 @@ impl Mpc {
         self.qp.a.update(|s| assemble_a(inputs, s));
         fill_q(inputs, &mut self.qp.q);
         fill_b(inputs, &mut self.qp.b);
-        self.last = self.qp.solve();
+        self.last = match self.solver {
+            MpcSolver::Clarabel => self.qp.solve(),
+            MpcSolver::Riccati => {
+                let summary = self.riccati.solve(inputs, &mut self.qp.x, &mut self.qp.z);
+                self.qp.summary = summary;
+                summary
+            }
+        };
         if self.last.status.is_ok() {
             let x = &self.qp.x;
             let plan = &mut self.plan;
@@ -113,6 +145,10 @@ impl Mpc {
             self.failures += 1;
         }
         self.last
+    }
+
+    pub fn solver(&self) -> MpcSolver {
+        self.solver
     }
 
     pub fn qp(&self) -> &QpSolver {
