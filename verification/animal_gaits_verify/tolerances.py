@@ -188,7 +188,8 @@ QP_TOLERANCES: dict[str, QpTolerance] = {
         "N·m, rad, m, m/s). Measured <= 1e-11."), 1.0),
     "kkt-dual": QpTolerance("relative", 1e-6, "max(1,|Px|,|q|,|A'z|)", (
         "Clarabel stops at ‖Px + q + Aᵀz‖∞ <= 1e-7 max(1, ‖q‖ + ‖x‖ + ‖z‖); ‖z‖ is left out here because on the "
-        "swing-foot rows z drifts to 1e6..1e7 (README), which would make the bound meaningless. Measured <= 3e-9."),
+        "degenerate swing-foot rows (the WBC's zero force bounds on Clarabel; the MPC pins swing forces by equalities) "
+        "an interior point's z drifts to 1e6..1e7, which would make the bound meaningless. Measured <= 3e-9."),
         1.0),
     "kkt-complementarity": QpTolerance("relative", 1e-6, "max(1,|J|)", (
         "Σ s_i z_i over the inequality rows is the duality gap when the dual residual is zero; Clarabel stops at "
@@ -203,6 +204,10 @@ QP_TOLERANCES: dict[str, QpTolerance] = {
 
 # OSQP settings for check (a). eps 1e-10 (abs and rel): at 1e-9 OSQP's WBC forces are good only to 9e-3 N,
 # at 1e-10 to 9e-4 N (measured against qpOASES on the same matrices); the cost is ~10 % more iterations.
-# Polishing is attempted but never succeeds on these QPs (the swing-foot rows are linearly dependent: 6 active
+# Polishing is attempted but rarely succeeds on these QPs (the WBC's swing-foot rows are linearly dependent: 6 active
 # rows on 3 variables), so the ADMM accuracy is what the comparison gets.
-OSQP_SETTINGS = dict(eps_abs=1e-10, eps_rel=1e-10, polishing=True, max_iter=200000, verbose=False)
+# sigma (OSQP's proximal regularization of x, default 1e-6) is 1e-8: it must be small against the smallest
+# curvature of P, the MPC's force weight R = 1e-5 (in OSQP's scaled variables even less); at the default, OSQP
+# reported 'solved' on walking MPC QPs at forces 7.6e-3 m|g| from the optimum with an objective 4e-5 ABOVE Rust's
+# (CasADi/DAQP agreed with Rust), i.e. it stopped early along the flat force directions; at 1e-8 it agrees to 4e-7 m|g|.
+OSQP_SETTINGS = dict(eps_abs=1e-10, eps_rel=1e-10, sigma=1e-8, polishing=True, max_iter=200000, verbose=False)

@@ -169,8 +169,10 @@ def test_perturbed_rust_objective_fails_the_objective_checks(verifier, samples, 
 def test_perturbed_rust_dual_fails_the_kkt_checks(verifier, samples, kind):
     d = copy.deepcopy(_passing_sample(verifier, samples, kind))
     me = d.m_eq
-    j = me + int(np.argmax(d.z[me:]))          # the largest inequality multiplier changes sign
-    d.z[j] = -d.z[j]
+    # The largest inequality multiplier changes sign, with at least unit size: a QP whose rows are all
+    # inactive has multipliers of ~1e-9 (interior point), and a sign flip that small is below any tolerance.
+    j = me + int(np.argmax(d.z[me:]))
+    d.z[j] = -max(abs(d.z[j]), 1.0)
     r = _results(verifier, d)
     assert not r["kkt-dual-sign"] and not r["kkt-dual"], r
     assert r["kkt-primal"], r

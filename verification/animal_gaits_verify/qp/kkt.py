@@ -17,7 +17,7 @@ a relative accuracy, comparable across QPs whose rows are in N, N·m, rad or m/s
     sign     = max(−z_in)₊ / max(1, ‖z_in‖∞)
 
 The normalizations deliberately leave ‖z‖ out of the dual one (Clarabel's own criterion divides by
-‖q‖ + ‖x‖ + ‖z‖): on the swing-foot rows z grows to 1e6–1e7 (see README, "QP checks"), which would
+‖q‖ + ‖x‖ + ‖z‖): on degenerate swing-foot rows (the WBC's zero force bounds) z grows to 1e6–1e7, which would
 make Clarabel's normalization, and any check using it, meaninglessly loose.
 """
 
