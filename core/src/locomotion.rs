@@ -19,11 +19,12 @@ use crate::robot::config::RobotConfig;
 use crate::robot::dynamics::{composite_body, DynamicsWorkspace};
 use crate::robot::kinematics::{ConfigVector, VelocityVector};
 use crate::robot::model::RobotModel;
+use crate::robot::spatial::rotation_log;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::wbc::qp::WbcWeights;
 use crate::wbc::tasks::implicit_pd_acceleration3;
 use crate::wbc::{Wbc, WbcInputs};
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Rotation3, Vector3};
 
 /// Ticks of the plant rate per WBC and per MPC update.
 pub const TICKS_PER_WBC: u64 = (params::PLANT_RATE_HZ / params::WBC_RATE_HZ) as u64;
@@ -136,11 +137,6 @@ impl Clone for Locomotion {
 
 fn vec3(a: &[f64]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
-}
-
-/// log map of a rotation matrix as a rotation vector.
-fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
-    Rotation3::from_matrix_unchecked(*r).scaled_axis()
 }
 
 /// The QP solvers of the MPC and the WBC (each: a fast path, default, and Clarabel).

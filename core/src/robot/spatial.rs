@@ -26,6 +26,41 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
+/// The rotation vector θ·axis of a rotation matrix (the SO(3) logarithm), for θ in [0, π].
+///
+/// Why not nalgebra's `scaled_axis`: it takes θ = acos((tr R − 1)/2), which is NaN when rounding
+/// puts the argument just above 1 (R a product of nearly-equal rotations, as a tracking error is).
+/// Here θ = atan2(‖w‖, (tr R − 1)/2) with w = vee(R − Rᵀ)/2 = sin θ·axis, which is finite for
+/// any R. Near π, where w loses the axis, the axis comes from (R + I)/2 ≈ axis axisᵀ.
+pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let w = 0.5
+        * Vector3::new(
+            r[(2, 1)] - r[(1, 2)],
+            r[(0, 2)] - r[(2, 0)],
+            r[(1, 0)] - r[(0, 1)],
+        );
+    let sin = w.norm();
+    let cos = 0.5 * (r.trace() - 1.0);
+    let theta = sin.atan2(cos);
+    if theta < 1e-6 {
+        // θ/sin θ = 1 + θ²/6 + …
+        return w * (1.0 + theta * theta / 6.0);
+    }
+    if theta < std::f64::consts::PI - 1e-6 {
+        return w * (theta / sin);
+    }
+    // Near π: (R + I)/2 = axis axisᵀ (+ O(π − θ)); take its largest column, signed like w.
+    let s = (r + Matrix3::identity()) * 0.5;
+    let i = (0..3)
+        .max_by(|&a, &b| s[(a, a)].total_cmp(&s[(b, b)]))
+        .unwrap_or(0);
+    let mut axis = s.column(i).into_owned() / s[(i, i)].max(f64::MIN_POSITIVE).sqrt();
+    if axis.dot(&w) < 0.0 {
+        axis = -axis;
+    }
+    axis.normalize() * theta
+}
+
 /// Motion cross product `v x m` (the derivative of a motion vector `m` carried by velocity `v`).
 #[inline]
 pub fn motion_cross(v: &SpatialVector, m: &SpatialVector) -> SpatialVector {
@@ -180,6 +215,28 @@ impl std::ops::Add for SpatialInertia {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn rotation_log_inverts_the_exponential_and_stays_finite() {
+        for v in [
+            Vector3::new(0.3, -0.2, 0.5),
+            Vector3::new(1e-9, 2e-9, -1e-9),
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(0.0, std::f64::consts::PI - 1e-9, 0.0),
+            Vector3::new(2.0, 1.0, -1.5).normalize() * 3.0,
+        ] {
+            let r = Rotation3::from_scaled_axis(v).into_inner();
+            let back = rotation_log(&r);
+            assert!((back - v).norm() < 1e-7, "{v:?} -> {back:?}");
+        }
+        // Rounding that puts (tr R - 1)/2 above 1: a product of nearly equal rotations whose
+        // entries are slightly off orthonormal.
+        let a = Rotation3::from_euler_angles(0.1, -0.2, 1.3).into_inner();
+        let b = a * (1.0 + 1e-15);
+        let e = rotation_log(&(b * a.transpose()));
+        assert!(e.iter().all(|x| x.is_finite()) && e.norm() < 1e-7, "{e:?}");
+    }
+
     use super::*;
     use nalgebra::Rotation3;
 
