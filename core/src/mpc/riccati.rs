@@ -44,10 +44,43 @@ use super::qp::{
     ROWS_PER_FOOT,
 };
 use crate::qp::{QpStatus, SolveSummary};
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{Matrix6, SMatrix, SVector, Vector3};
 
 type M12 = SMatrix<f64, 12, 12>;
 type V12 = SVector<f64, 12>;
+
+// Structure used by the Riccati sweep: Ā = [I X; 0 I] with X = blkdiag(R_z(ψ)ᵀ dt, I dt) (6 × 6),
+// and B̄ is zero in its first six rows (forces act on ω and v only). The products below use the
+// blocks, which halves the work of the dense 12 × 12 ones.
+
+/// M Ā.
+fn mul_a(m: &M12, x: &Matrix6<f64>) -> M12 {
+    let mut out = *m;
+    let left = m.fixed_view::<12, 6>(0, 0) * x;
+    let mut right = out.fixed_view_mut::<12, 6>(0, 6);
+    right += left;
+    out
+}
+
+/// Āᵀ M.
+fn a_tr_mul(x: &Matrix6<f64>, m: &M12) -> M12 {
+    let mut out = *m;
+    let top = x.tr_mul(&m.fixed_view::<6, 12>(0, 0));
+    let mut bottom = out.fixed_view_mut::<6, 12>(6, 0);
+    bottom += top;
+    out
+}
+
+/// M B̄ (B̄'s first six rows are zero).
+fn mul_b(m: &M12, b: &M12) -> M12 {
+    m.fixed_view::<12, 6>(0, 6) * b.fixed_view::<6, 12>(6, 0)
+}
+
+/// B̄ᵀ M.
+fn b_tr_mul(b: &M12, m: &M12) -> M12 {
+    b.fixed_view::<6, 12>(6, 0)
+        .tr_mul(&m.fixed_view::<6, 12>(6, 0))
+}
 
 const FEET: usize = 4;
 const FOOT_ROWS: usize = FEET * ROWS_PER_FOOT;
@@ -119,6 +152,8 @@ pub struct RiccatiMpcSolver {
     pub settings: RiccatiSettings,
     // Problem data of the current solve.
     a: [M12; HORIZON],
+    /// The upper-right block X of Ā_k.
+    a_x: [Matrix6<f64>; HORIZON],
     b: [M12; HORIZON],
     c: V12,
     stance: [[bool; FEET]; HORIZON],
@@ -165,6 +200,7 @@ impl RiccatiMpcSolver {
         RiccatiMpcSolver {
             settings,
             a: [zm; HORIZON],
+            a_x: [Matrix6::zeros(); HORIZON],
             b: [zm; HORIZON],
             c: zv,
             stance: [[false; FEET]; HORIZON],
@@ -277,6 +313,7 @@ impl RiccatiMpcSolver {
                 }
                 a[(3 + r, 9 + r)] = dt;
             }
+            self.a_x[k] = a.fixed_view::<6, 6>(0, 6).into_owned();
             self.stance[k] = inputs.contact[k];
             full_input_matrix(inputs, k, &mut self.b[k]);
             for foot in 0..FEET {
@@ -476,10 +513,10 @@ impl RiccatiMpcSolver {
     fn factor(&mut self, inputs: &MpcInputs) -> bool {
         self.p[HORIZON] = self.state_hessian(inputs, HORIZON);
         for k in (0..HORIZON).rev() {
-            let pb = self.p[k + 1] * self.b[k];
-            let mut huu = self.b[k].tr_mul(&pb);
+            let pb = mul_b(&self.p[k + 1], &self.b[k]);
+            let mut huu = b_tr_mul(&self.b[k], &pb);
             self.add_input_hessian(inputs, k, &mut huu);
-            let hux = pb.tr_mul(&self.a[k]);
+            let hux = mul_a(&pb.transpose(), &self.a_x[k]);
             let Some(chol) = huu.cholesky() else {
                 return false;
             };
@@ -489,8 +526,9 @@ impl RiccatiMpcSolver {
                 if !l.solve_lower_triangular_mut(&mut y) {
                     return false;
                 }
-                let pa = self.p[k + 1] * self.a[k];
-                let mut p = self.state_hessian(inputs, k) + self.a[k].tr_mul(&pa) - y.tr_mul(&y);
+                let pa = mul_a(&self.p[k + 1], &self.a_x[k]);
+                let mut p =
+                    self.state_hessian(inputs, k) + a_tr_mul(&self.a_x[k], &pa) - y.tr_mul(&y);
                 // Keep P exactly symmetric against rounding.
                 p = (p + p.transpose()) * 0.5;
                 self.p[k] = p;
