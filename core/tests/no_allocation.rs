@@ -2,7 +2,9 @@
 
 use animal_gaits::robot::dynamics::DynamicsWorkspace;
 use animal_gaits::robot::kinematics::{ConfigVector, VelocityVector};
-use animal_gaits::{Command, Controller, RobotModel, Sensors, StandSettings};
+use animal_gaits::{
+    Command, Controller, ControllerSettings, GaitChoice, RobotModel, Sensors, StandSettings,
+};
 use std::path::Path;
 
 #[path = "support/counting_allocator.rs"]
@@ -53,4 +55,47 @@ fn hot_paths_do_not_allocate() {
         }
     });
     assert_eq!(n, 0, "Controller::step allocated {n} times");
+
+    // Walking: trot with the default solvers (Riccati MPC, active-set WBC), on a held robot,
+    // counted over the second second (after the rise and the gait's start).
+    let settings = ControllerSettings {
+        stand: StandSettings {
+            rise_time: 0.2,
+            ..Default::default()
+        },
+        gait: GaitChoice::Trot,
+        ..Default::default()
+    };
+    let mut walker = Controller::load_with_settings(&robots_dir(), "aliengo", settings).unwrap();
+    let held = Sensors {
+        base_position_world: [0.0, 0.0, walker.config().stand.base_height],
+        base_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
+        q: walker.config().stand.joint_angles,
+        ..Default::default()
+    };
+    let walk = Command {
+        vx: 0.5,
+        vy: 0.1,
+        wz: 0.3,
+    };
+    for k in 0..480 {
+        walker.step(k as f64 / 480.0, &held, &walk).unwrap();
+    }
+    let mut mpc_solves = 0;
+    let mut last = walker.diagnostics().mpc.solve_time;
+    let n = allocations_during(|| {
+        for k in 480..960 {
+            walker.step(k as f64 / 480.0, &held, &walk).unwrap();
+            let d = walker.diagnostics();
+            if d.mpc.solve_time != last && d.mpc.status.is_ok() {
+                mpc_solves += 1;
+            }
+            last = d.mpc.solve_time;
+        }
+    });
+    assert!(
+        mpc_solves >= 25,
+        "only {mpc_solves} MPC solves in the counted second"
+    );
+    assert_eq!(n, 0, "walking Controller::step allocated {n} times");
 }
