@@ -1,6 +1,7 @@
 """`gaits-cosim`: run the Animal Gaits FMU against a simulated robot and write what happened.
 
     gaits-cosim --robot aliengo --plant mujoco --duration 5 --command stand --out out/run1
+    gaits-cosim --robot aliengo --plant drake --scenario ramp --out out/ramp-drake
 
 Each communication step of h = the FMU's DefaultExperiment stepSize (1/480 s):
 
@@ -28,6 +29,7 @@ import numpy as np
 from . import paths
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
 from .plants import PLANTS, UnknownPlantError, make_plant
+from .scenarios import Scenario, ScenarioError, load_scenario, scenario_names
 
 # Acceptance of issue #3: after the rise the trunk holds its nominal height (the TOML's
 # stand.base_height: trunk level, feet tangent to the floor, rigid contact) within 1 cm. The
@@ -48,23 +50,31 @@ TRACKING_SKIP = 1.0  # s
 
 @dataclass(frozen=True)
 class CommandProfile:
-    """A velocity command as a function of time: constant, or a forward ramp from 0 to `vmax`
-    between `start` and `end` (then held)."""
+    """A velocity command as a function of run time: piecewise linear through knots (times in s
+    from the start of the run, strictly increasing), held before the first and after the last.
+    A constant command is one knot; `--command ramp` and scenarios (scenarios.py) are several."""
 
-    constant: Command = Command()
-    ramp_vmax: float | None = None
-    ramp_start: float = 0.0
-    ramp_end: float = 1.0
+    times: tuple[float, ...] = (0.0,)
+    commands: tuple[Command, ...] = (Command(),)
+
+    @classmethod
+    def constant(cls, command: Command) -> "CommandProfile":
+        return cls((0.0,), (command,))
+
+    @classmethod
+    def from_knots(cls, knots: np.ndarray) -> "CommandProfile":
+        """From (K, 4) rows [t, vx, vy, wz] in run time."""
+        return cls(tuple(float(t) for t in knots[:, 0]), tuple(Command(*map(float, k[1:4])) for k in knots))
 
     def at(self, t: float) -> Command:
-        if self.ramp_vmax is None:
-            return self.constant
-        s = min(max((t - self.ramp_start) / (self.ramp_end - self.ramp_start), 0.0), 1.0)
-        return Command(self.ramp_vmax * s, 0.0, 0.0)
+        if len(self.times) == 1:
+            return self.commands[0]
+        table = np.array([[c.vx, c.vy, c.wz] for c in self.commands])
+        return Command(*(float(np.interp(t, self.times, table[:, k])) for k in range(3)))
 
     @property
     def is_stand(self) -> bool:
-        return self.ramp_vmax is None and self.constant == Command()
+        return all(c == Command() for c in self.commands)
 
 
 class CosimError(Exception):
@@ -238,8 +248,32 @@ def parse_profile(text: str, duration: float, rise_time: float, archive: FmuArch
             raise CosimError(f"bad --command {text!r}: expected ramp or ramp:VMAX (m/s)") from None
         parse_command(f"{vmax},0,0", archive)  # range check
         start = rise_time + LOCOMOTION_START_DELAY
-        return CommandProfile(ramp_vmax=vmax, ramp_start=start, ramp_end=max(duration, start + 1e-3))
-    return CommandProfile(constant=parse_command(text, archive))
+        return CommandProfile((start, max(duration, start + 1e-3)), (Command(), Command(vmax, 0.0, 0.0)))
+    return CommandProfile.constant(parse_command(text, archive))
+
+
+def scenario_profile(scenario: Scenario, rise_time: float, duration: float | None = None,
+                     archive: FmuArchive | None = None) -> CommandProfile:
+    """The command profile of a scenario for a run whose stand-up takes `rise_time` (knots count
+    from the start of walking, rise_time + LOCOMOTION_START_DELAY), time-scaled to a total run
+    `duration` if given; every knot is range-checked against the FMU's cmd.* variables."""
+    try:
+        knots = scenario.absolute_knots(rise_time + LOCOMOTION_START_DELAY, duration)
+    except ScenarioError as err:
+        raise CosimError(str(err)) from None
+    if archive is not None:
+        for row in knots:
+            check_command_range(Command(*row[1:4]), archive, f"scenario {scenario.path}")
+    return CommandProfile.from_knots(knots)
+
+
+def check_command_range(command: Command, archive: FmuArchive, what: str) -> None:
+    """Raise CosimError if a component is outside the FMU's [min, max] for it."""
+    for name, value in (("cmd.vx", command.vx), ("cmd.vy", command.vy), ("cmd.wz", command.wz)):
+        v = archive.variables[name]
+        lo, hi = float(v.min), float(v.max)
+        if not (np.isfinite(value) and lo <= value <= hi):
+            raise CosimError(f"bad {what}: {name} = {value} is outside [{lo}, {hi}] {v.unit}")
 
 
 def parse_command(text: str, archive: FmuArchive | None = None) -> Command:
@@ -255,11 +289,7 @@ def parse_command(text: str, archive: FmuArchive | None = None) -> Command:
         raise CosimError(f"bad --command {text!r}: expected 'stand' or VX,VY,WZ (e.g. 0.3,0,0)") from None
     command = Command(vx, vy, wz)
     if archive is not None:
-        for name, value in (("cmd.vx", vx), ("cmd.vy", vy), ("cmd.wz", wz)):
-            v = archive.variables[name]
-            lo, hi = float(v.min), float(v.max)
-            if not (np.isfinite(value) and lo <= value <= hi):
-                raise CosimError(f"bad --command {text!r}: {name} = {value} is outside [{lo}, {hi}] {v.unit}")
+        check_command_range(command, archive, f"--command {text!r}")
     return command
 
 
@@ -299,7 +329,7 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
 
     `strings` sets String parameters (gait, joint_output, qp_dump_dir, mocap_dir); without a
     `gait`, a zero command runs the `stand` gait and any other command the FMU's default gait."""
-    profile = command if isinstance(command, CommandProfile) else CommandProfile(constant=command)
+    profile = command if isinstance(command, CommandProfile) else CommandProfile.constant(command)
     strings = dict(strings or {})
     if "gait" not in strings and profile.is_stand:
         strings["gait"] = "stand"
@@ -351,12 +381,11 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
         finally:
             controller.close()
         times, inputs, outputs = times[:n_steps], inputs[:n_steps], outputs[:n_steps]
-        efforts = getattr(sim, "model", None)
         return CosimResult(
             robot=robot, plant=plant, step_size=h, nominal_base_height=sim.nominal_base_height,
             rise_time=rise_time, time=times, inputs=inputs, outputs=outputs, gait=strings.get("gait", "default"), failure=failure,
             plant_columns={k: np.asarray(v, dtype=float) for k, v in columns.items()},
-            effort_limits=efforts.actuator_ctrlrange[:, 1].copy() if efforts is not None else None,
+            effort_limits=np.array(sim.effort_limits, dtype=float),
         )
     finally:
         if own_archive:
@@ -372,18 +401,24 @@ def build_parser() -> argparse.ArgumentParser:
                     "FMU stands it up. Writes cosim.csv (time, FMU inputs, FMU outputs, plant state),\n"
                     "base_height.png, torques.png and summary.json to --out. Exit status: 0 done,\n"
                     "1 the FMU failed, 2 bad arguments or missing files.",
-        epilog="example:\n  gaits-cosim --robot aliengo --plant mujoco --duration 5 --command stand --out out/run1",
+        epilog="examples:\n  gaits-cosim --robot aliengo --plant mujoco --duration 5 --command stand --out out/run1\n"
+               "  gaits-cosim --robot aliengo --plant drake --scenario ramp --out out/ramp-drake",
     )
     parser.add_argument("--robot", default="a1", help="robot of robots/: a1, aliengo or laikago (default a1)")
     parser.add_argument("--plant", default="mujoco", help=f"simulator: {', '.join(PLANTS)} (default mujoco)")
-    parser.add_argument("--duration", type=float, default=DEFAULT_DURATION,
-                        help=f"simulated time in seconds (default {DEFAULT_DURATION:g})")
-    parser.add_argument("--command", default="stand",
-                        help="'stand' (zero velocity), VX,VY,WZ in m/s, m/s, rad/s, base frame, or ramp[:VMAX] "
-                             "(forward speed from 0 when walking starts to VMAX, default 0.9, at the end; default stand)")
+    parser.add_argument("--duration", type=float, default=None,
+                        help=f"simulated time in seconds (default {DEFAULT_DURATION:g}; with --scenario: stand-up + "
+                             "the scenario's duration; a different value time-scales the scenario)")
+    what = parser.add_mutually_exclusive_group()
+    what.add_argument("--command", default=None,
+                      help="'stand' (zero velocity), VX,VY,WZ in m/s, m/s, rad/s, base frame, or ramp[:VMAX] "
+                           "(forward speed from 0 when walking starts to VMAX, default 0.9, at the end; default stand)")
+    what.add_argument("--scenario", default=None, metavar="NAME|FILE",
+                      help=f"command profile from verification/scenarios/NAME.toml ({', '.join(scenario_names())}) "
+                           "or a .toml file; knot times count from the start of walking")
     parser.add_argument("--gait", default=None,
-                        help="FMU gait source: motion_matching, trot or stand (default: stand for --command stand, "
-                             "else the FMU's default, trot)")
+                        help="FMU gait source: motion_matching, trot or stand (default: the scenario's gait if it "
+                             "names one, stand for a zero command, else the FMU's default)")
     parser.add_argument("--joint-output", default=None, choices=["held", "pd"],
                         help="FMU joint_output: held WBC torque, or torque + joint PD (default: the FMU's)")
     parser.add_argument("--qp-dump-dir", default=None, help="FMU qp_dump_dir: write every MPC and WBC QP here")
@@ -406,24 +441,35 @@ def main(argv: list[str] | None = None) -> int:
         robot = check_robot(args.robot)
         if args.plant not in PLANTS:
             raise CosimError(f"unknown plant {args.plant!r} (available: {', '.join(PLANTS)})")
-        parse_profile(args.command, args.duration, 0.0)  # syntax, before the FMU is opened
+        if args.duration is not None and not (args.duration > 0 and np.isfinite(args.duration)):
+            raise CosimError(f"bad --duration {args.duration}: must be a positive number of seconds")
+        scenario = load_scenario(args.scenario) if args.scenario else None
+        command_text = args.command or "stand"
+        if scenario is None:
+            parse_profile(command_text, args.duration or DEFAULT_DURATION, 0.0)  # syntax, before the FMU is opened
         archive = FmuArchive(args.fmu)
         try:
             parameters = parse_parameters(args.param, archive)
             rise = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
-            command = parse_profile(args.command, args.duration, rise, archive)
-            strings = {k: v for k, v in (("gait", args.gait), ("joint_output", args.joint_output),
+            if scenario is not None:
+                duration = args.duration or scenario.run_duration(rise + LOCOMOTION_START_DELAY)
+                command = scenario_profile(scenario, rise, duration, archive)
+            else:
+                duration = args.duration or DEFAULT_DURATION
+                command = parse_profile(command_text, duration, rise, archive)
+            gait = args.gait or (scenario.gait if scenario is not None else None)
+            strings = {k: v for k, v in (("gait", gait), ("joint_output", args.joint_output),
                                          ("qp_dump_dir", args.qp_dump_dir), ("mocap_dir", args.mocap_dir),
                                          ("mocap_manifest", args.mocap_manifest))
                        if v is not None}
             for key in ("qp_dump_dir", "mocap_dir", "mocap_manifest"):
                 if key in strings:
                     strings[key] = str(Path(strings[key]).resolve())
-            result = run_cosim(robot, args.plant, args.duration, command, parameters, archive=archive,
+            result = run_cosim(robot, args.plant, duration, command, parameters, archive=archive,
                                progress=not args.quiet, strings=strings)
         finally:
             archive.close()
-    except (CosimError, MissingFmuError) as err:
+    except (CosimError, MissingFmuError, ScenarioError) as err:
         print(f"gaits-cosim: error: {err}", file=sys.stderr)
         return 2
     except FmuError as err:

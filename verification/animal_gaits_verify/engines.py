@@ -157,6 +157,23 @@ if not any(isinstance(f, _KnownDrakeUrdfWarnings) for f in _drake_logger.filters
     _drake_logger.addFilter(_KnownDrakeUrdfWarnings())
 
 
+def drake_layout(plant, urdf: Urdf, engine: str = "drake") -> CoordinateLayout:
+    """Where the project's coordinates sit in a finalized Drake MultibodyPlant of `urdf` (by name).
+    Shared by DrakeEngine and the Drake co-simulation plant (plants/drake.py)."""
+    trunk = plant.GetBodyByName(urdf.root_body)
+    if not trunk.is_floating_base_body():
+        raise ValueError(f"{urdf.path}: Drake did not make {trunk.name()} a floating body")
+    qs, vs = trunk.floating_positions_start(), trunk.floating_velocities_start_in_v()
+    # QuaternionFloatingJoint: q = [qw qx qy qz, x y z], v = [w_W (3), v_W (3)].
+    return CoordinateLayout(
+        engine=engine, nq=plant.num_positions(), nv=plant.num_velocities(),
+        base_position_q=qs + 4, base_quaternion_q=qs, quaternion_order="wxyz",
+        base_linear_v=vs + 3, base_angular_v=vs,
+        joint_q=tuple(plant.GetJointByName(n).position_start() for n in PROJECT_JOINT_NAMES),
+        joint_v=tuple(plant.GetJointByName(n).velocity_start() for n in PROJECT_JOINT_NAMES),
+    )
+
+
 class DrakeEngine:
     """Drake MultibodyPlant (continuous) from the URDF; the floating joint becomes a free body."""
 
@@ -180,18 +197,7 @@ class DrakeEngine:
         self.context = plant.CreateDefaultContext()
         self.world = plant.world_frame()
 
-        trunk = plant.GetBodyByName(self.urdf.root_body)
-        if not trunk.is_floating_base_body():
-            raise ValueError(f"{urdf_path}: Drake did not make {trunk.name()} a floating body")
-        qs, vs = trunk.floating_positions_start(), trunk.floating_velocities_start_in_v()
-        # QuaternionFloatingJoint: q = [qw qx qy qz, x y z], v = [w_W (3), v_W (3)].
-        self.layout = CoordinateLayout(
-            engine=self.name, nq=plant.num_positions(), nv=plant.num_velocities(),
-            base_position_q=qs + 4, base_quaternion_q=qs, quaternion_order="wxyz",
-            base_linear_v=vs + 3, base_angular_v=vs,
-            joint_q=tuple(plant.GetJointByName(n).position_start() for n in PROJECT_JOINT_NAMES),
-            joint_v=tuple(plant.GetJointByName(n).velocity_start() for n in PROJECT_JOINT_NAMES),
-        )
+        self.layout = drake_layout(plant, self.urdf)
         self.total_mass = float(plant.CalcTotalMass(self.context))
         self.body_names = list(body_names) if body_names is not None else default_body_names(self.urdf)
         self._bodies = [plant.GetBodyByName(n) for n in self.body_names]

@@ -165,14 +165,19 @@ def tracking_rmse(path: str | Path, window: int = 60) -> float:
     """RMSE between the commanded forward speed and the centred moving average (``window``
     frames) of the planned forward speed."""
     d = read_plan_csv(path)
-    vx = d["vx"]
-    n = len(vx)
+    avg = moving_average(d["vx"], window)
+    return float(np.sqrt(np.mean((avg - d["cmd_vx"]) ** 2)))
+
+
+def moving_average(x: np.ndarray, window: int) -> np.ndarray:
+    """Centred moving average over ``window`` samples, shrinking at the ends (same length as x)."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
     lo, hi = window // 2, window - window // 2
-    csum = np.concatenate([[0.0], np.cumsum(vx)])
+    csum = np.concatenate([[0.0], np.cumsum(x)])
     a = np.clip(np.arange(n) - lo, 0, n)
     b = np.clip(np.arange(n) + hi, 0, n)
-    avg = (csum[b] - csum[a]) / (b - a)
-    return float(np.sqrt(np.mean((avg - d["cmd_vx"]) ** 2)))
+    return (csum[b] - csum[a]) / (b - a)
 
 
 def format_bands(bands: list[Band]) -> str:

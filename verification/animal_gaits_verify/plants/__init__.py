@@ -9,6 +9,9 @@ A plant is small on purpose, so that another simulator (Drake) can implement it 
     plant.step()                        # advance by dt
     plant.record()                      # extra plant-side columns for the CSV ({name: float})
 
+Plants: "mujoco" (plants/mujoco.py, soft convex contact) and "drake" (plants/drake.py, discrete
+MultibodyPlant with SAP and compliant point contact).
+
 `Sensors` is what the FMU measures, converted by the plant explicitly, joint by joint by NAME:
 base_p (trunk origin, world), base_quat (w, x, y, z; base -> world), base_v (trunk-origin
 linear velocity, WORLD frame), base_w (angular velocity, BODY frame, as a gyro), q and qd.
@@ -45,8 +48,13 @@ class Plant(Protocol):
     def step(self) -> None: ...
     def record(self) -> dict[str, float]: ...
 
+    # Also present on every plant: effort_limits (12,) N.m in FR, FL, RR, RL x hip, thigh, calf
+    # order, and record() columns plant.tilt, plant.load_ratio, plant.trunk_or_leg_contact and,
+    # per leg, plant.foot_{x,y,z}.<LEG> (m; z = lowest point of the foot sphere) and
+    # plant.foot_fz.<LEG> (floor normal force, N).
 
-PLANTS = ("mujoco",)
+
+PLANTS = ("mujoco", "drake")
 
 
 class UnknownPlantError(ValueError):
@@ -59,4 +67,8 @@ def make_plant(kind: str, robot: str, dt: float) -> Plant:
         from .mujoco import MujocoPlant
 
         return MujocoPlant(robot, dt)
+    if kind == "drake":
+        from .drake import DrakePlant
+
+        return DrakePlant(robot, dt)
     raise UnknownPlantError(f"unknown plant {kind!r} (available: {', '.join(PLANTS)})")

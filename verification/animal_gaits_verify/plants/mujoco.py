@@ -123,6 +123,7 @@ class MujocoPlant:
         self._foot_geoms = np.array([model.geom(name).id for name, _ in feet.values()])
         self._foot_radius = np.array([r for _, r in feet.values()])
         self._floor = model.geom("floor").id
+        self.effort_limits = np.array([efforts[j] for j in PROJECT_JOINT_NAMES])
         self.total_mass = float(np.sum(model.body_mass))
         self.weight = self.total_mass * float(np.linalg.norm(model.opt.gravity))
         self.reset()
@@ -130,6 +131,21 @@ class MujocoPlant:
     @property
     def time(self) -> float:
         return float(self.data.time)
+
+    def contact_parameters(self) -> dict[str, float | str | list[float]]:
+        """The contact model as MuJoCo will use it (for the comparison report)."""
+        mj, m = self._mj, self.model
+        foot = int(self._foot_geoms[0])
+        return {
+            "cone": mj.mjtCone(m.opt.cone).name,
+            "solver": mj.mjtSolver(m.opt.solver).name,
+            "integrator": mj.mjtIntegrator(m.opt.integrator).name,
+            "impratio": float(m.opt.impratio),
+            "solref_foot": [float(x) for x in m.geom_solref[foot]],
+            "solimp_foot": [float(x) for x in m.geom_solimp[foot]],
+            "condim_foot": int(m.geom_condim[foot]),
+            "friction_coefficient": self.friction,
+        }
 
     def reset(self) -> None:
         """At rest in the TOML's crouch pose, trunk level, the lowest foot sphere touching z = 0."""
@@ -163,30 +179,36 @@ class MujocoPlant:
         """Lowest point of each foot sphere above the floor (negative: penetration), FR, FL, RR, RL."""
         return self.data.geom_xpos[self._foot_geoms, 2] - self._foot_radius
 
-    def contact_summary(self) -> tuple[float, bool]:
-        """(sum of floor normal forces / robot weight, whether a non-foot geom touches the floor)."""
+    def contact_summary(self) -> tuple[np.ndarray, bool]:
+        """(floor normal force on each foot (4,) in N, whether a non-foot geom touches the floor)."""
         mj, m, d = self._mj, self.model, self.data
-        total, other = 0.0, False
+        forces, other = np.zeros(len(LEGS)), False
         force = np.zeros(6)
-        feet = set(self._foot_geoms.tolist())
+        foot_leg = {int(g): i for i, g in enumerate(self._foot_geoms)}
         for i in range(d.ncon):
             c = d.contact[i]
             pair = {int(c.geom1), int(c.geom2)}
             if self._floor not in pair:
                 continue
-            mj.mj_contactForce(m, d, i, force)
-            total += force[0]
-            if not pair - {self._floor} <= feet:
+            mj.mj_contactForce(m, d, i, force)  # force[0]: normal component in the contact frame
+            (robot_geom,) = pair - {self._floor}
+            if robot_geom in foot_leg:
+                forces[foot_leg[robot_geom]] += force[0]
+            else:
                 other = True
-        return total / self.weight, other
+        return forces, other
 
     def record(self) -> dict[str, float]:
-        load, other = self.contact_summary()
+        forces, other = self.contact_summary()
         R = self.data.xmat[self.trunk_body].reshape(3, 3)
+        centres = self.data.geom_xpos[self._foot_geoms]
         feet = self.foot_heights()
         return {
             "plant.tilt": float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))),  # trunk z axis vs world z
-            "plant.load_ratio": load,
+            "plant.load_ratio": float(np.sum(forces) / self.weight),
             "plant.trunk_or_leg_contact": float(other),
             **{f"plant.foot_z.{leg}": float(z) for leg, z in zip(LEGS, feet)},
+            **{f"plant.foot_x.{leg}": float(p[0]) for leg, p in zip(LEGS, centres)},
+            **{f"plant.foot_y.{leg}": float(p[1]) for leg, p in zip(LEGS, centres)},
+            **{f"plant.foot_fz.{leg}": float(f) for leg, f in zip(LEGS, forces)},
         }

@@ -1,0 +1,238 @@
+"""Figures of one co-simulation run (cosim.CosimResult), the same for every plant: what
+`gaits-compare` tabulates and plots.
+
+Velocities are compared as in Kang et al. 2021, Fig. 6: the trunk's velocity in its heading frame
+is averaged down to 60 Hz and smoothed by a centred moving average of 60 samples (1 s), then
+compared with the command and with the motion-matching planner's speed (FMU output mm.v[1..3]).
+All tracking figures use the tracking window of cosim.py (from one second after walking starts).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import gait_classify
+from .conventions import LEGS
+from .cosim import FALL_TILT, LOCOMOTION_START_DELAY, CosimResult
+
+PAPER_RATE = 60.0          # Hz: the paper's plot rate (its motion data runs at 60 Hz)
+PAPER_WINDOW = 60          # samples at PAPER_RATE: the paper's moving average (1 s)
+# A foot counts as touching the floor in the plant when it carries more than this fraction of the
+# robot's weight: small enough to see a light touchdown (a quarter of the weight per foot is
+# typical in stance), large enough to ignore the soft-contact force of a foot grazing the floor.
+PLANT_CONTACT_FRACTION = 0.02
+# Speed bands of the classified gait: the paper's walk [0, 0.3), pace [0.3, 0.6), trot [0.6, 0.9]
+# m/s (the last band open above, for the ramp's top speed).
+SPEED_BANDS = (0.0, 0.3, 0.6, 1.5)
+
+
+def walk_start(result: CosimResult) -> float:
+    return result.rise_time + LOCOMOTION_START_DELAY
+
+
+def heading_velocity(result: CosimResult) -> np.ndarray:
+    """(N, 3): vx, vy in the trunk's heading frame and the yaw rate, per sample."""
+    return np.column_stack(result.base_frame_velocity())
+
+
+def command(result: CosimResult) -> np.ndarray:
+    return np.column_stack([result.column("cmd.vx"), result.column("cmd.vy"), result.column("cmd.wz")])
+
+
+def planner_velocity(result: CosimResult) -> np.ndarray:
+    """The motion-matching planner's (vx, vy, wz): FMU outputs mm.v[1..3]."""
+    return np.column_stack([result.column(f"mm.v[{k}]") for k in (1, 2, 3)])
+
+
+def decimate(result: CosimResult, x: np.ndarray, time: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(t, x) averaged over blocks of 1 / PAPER_RATE (8 steps at 480 Hz); t = block start.
+    `time` (default: the run's) gives the sample times of x."""
+    time = result.time if time is None else time
+    block = max(1, int(round(1.0 / (PAPER_RATE * result.step_size))))
+    n = len(x) // block * block
+    return time[:n:block], x[:n].reshape(n // block, block, *x.shape[1:]).mean(axis=1)
+
+
+def smoothed_velocity(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, achieved at PAPER_RATE, its PAPER_WINDOW moving average), each velocity (n, 3)."""
+    t, v = decimate(result, heading_velocity(result))
+    smooth = np.column_stack([gait_classify.moving_average(v[:, k], PAPER_WINDOW) for k in range(3)])
+    return t, v, smooth
+
+
+def fall_time(result: CosimResult) -> float | None:
+    """First time the trunk tilted beyond FALL_TILT or a non-foot body touched the floor."""
+    tilt = result.plant_columns["plant.tilt"]
+    other = result.plant_columns["plant.trunk_or_leg_contact"]
+    bad = np.flatnonzero((tilt > FALL_TILT) | (other > 0))
+    return float(result.time[bad[0]]) if len(bad) else None
+
+
+def planned_contacts(result: CosimResult) -> np.ndarray:
+    """(N, 4) bool: the FMU's planned stance (outputs contact[1..4])."""
+    return np.column_stack([result.column(f"contact[{k}]") > 0.5 for k in (1, 2, 3, 4)])
+
+
+def plant_contacts(result: CosimResult, weight: float) -> np.ndarray:
+    """(N, 4) bool: the plant's feet that carry more than PLANT_CONTACT_FRACTION of the weight."""
+    return foot_forces(result) > PLANT_CONTACT_FRACTION * weight
+
+
+def foot_forces(result: CosimResult) -> np.ndarray:
+    return np.column_stack([result.plant_columns[f"plant.foot_fz.{leg}"] for leg in LEGS])
+
+
+def foot_horizontal_speed(result: CosimResult) -> np.ndarray:
+    """(N, 4) m/s: horizontal speed of each foot-sphere centre (central differences)."""
+    out = []
+    for leg in LEGS:
+        x, y = result.plant_columns[f"plant.foot_x.{leg}"], result.plant_columns[f"plant.foot_y.{leg}"]
+        out.append(np.hypot(np.gradient(x, result.step_size), np.gradient(y, result.step_size)))
+    return np.column_stack(out)
+
+
+def yaw_roll_pitch(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    qw, qx, qy, qz = (result.column(f"base.quat[{k}]") for k in range(1, 5))
+    yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+    roll = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
+    pitch = np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1.0, 1.0))
+    return yaw, roll, pitch
+
+
+def lateral_offset(result: CosimResult) -> np.ndarray:
+    """Trunk position minus the FMU's reference position ref.p, across the heading (m)."""
+    yaw, _, _ = yaw_roll_pitch(result)
+    dx = result.column("base.p[1]") - result.column("ref.p[1]")
+    dy = result.column("base.p[2]") - result.column("ref.p[2]")
+    return -np.sin(yaw) * dx + np.cos(yaw) * dy
+
+
+def sway(result: CosimResult) -> np.ndarray:
+    """The oscillating part of the lateral offset: minus its 1 s centred moving average."""
+    e = lateral_offset(result)
+    return e - gait_classify.moving_average(e, int(round(1.0 / result.step_size)))
+
+
+def rms(x) -> float:
+    x = np.asarray(x, dtype=float)
+    return float(np.sqrt(np.mean(x * x))) if x.size else float("nan")
+
+
+def gait_bands(result: CosimResult, contacts: np.ndarray, window: np.ndarray) -> list[dict]:
+    """Classified gait (gait_classify, Hildebrand phases) per commanded-speed band. The contacts are
+    first taken to PAPER_RATE (a foot is down in a 1/60 s block if it is down in most of it): the
+    classifier's chatter filter counts frames of the 60 Hz motion data."""
+    tw = result.time[window]
+    t, down = decimate(result, contacts[window].astype(float), tw)
+    _, speed = decimate(result, np.hypot(result.column("cmd.vx"), result.column("cmd.vy"))[window], tw)
+    _, planned = decimate(result, np.hypot(result.column("mm.v[1]"), result.column("mm.v[2]"))[window], tw)
+    strides = gait_classify.classify_strides(t, {leg: down[:, i] > 0.5 for i, leg in enumerate(LEGS)},
+                                             speed, planned)
+    out = []
+    for band in gait_classify.by_band(strides, list(SPEED_BANDS)):
+        out.append({"band": [band.low, band.high], "strides": band.total, "majority": band.majority,
+                    "counts": dict(band.counts)})
+    return out
+
+
+def run_metrics(result: CosimResult, weight: float) -> dict:
+    """Every figure of the comparison table for one run (SI units; see the module docstring)."""
+    fell_at = fall_time(result)
+    out: dict = {
+        "robot": result.robot, "plant": result.plant, "gait": result.gait,
+        "simulated_s": float(len(result.time) * result.step_size),
+        "fmu_failure": result.failure,
+        "fall_time_s": fell_at,
+        "survived": fell_at is None and result.failure is None,
+    }
+    window = result.tracking_window()
+    if fell_at is not None:
+        window &= result.time < fell_at
+    walking = result.time >= walk_start(result)
+    if not np.any(window):
+        return out
+    t60, _, smooth = smoothed_velocity(result)
+    w60 = (t60 >= result.time[window][0]) & (t60 <= result.time[window][-1])
+    _, cmd60 = decimate(result, command(result))
+    _, mm60 = decimate(result, planner_velocity(result))
+    axes = ("vx", "vy", "wz")
+    out["velocity_rmse_vs_command"] = {a: rms(smooth[w60, k] - cmd60[w60, k]) for k, a in enumerate(axes)}
+    out["velocity_rmse_vs_planner"] = {a: rms(smooth[w60, k] - mm60[w60, k]) for k, a in enumerate(axes)}
+    out["planner_rmse_vs_command"] = {a: rms(mm60[w60, k] - cmd60[w60, k]) for k, a in enumerate(axes)}
+    ref_xy = np.column_stack([result.column("ref.p[1]"), result.column("ref.p[2]")])
+    base_xy = np.column_stack([result.column("base.p[1]"), result.column("base.p[2]")])
+    out["position_rmse_xy_m"] = rms(np.linalg.norm(base_xy - ref_xy, axis=1)[window])
+    out["position_error_final_m"] = float(np.linalg.norm(base_xy - ref_xy, axis=1)[window][-1])
+    z = result.base_height[window]
+    out["base_height_m"] = {"mean": float(np.mean(z)), "min": float(np.min(z)), "max": float(np.max(z)),
+                            "nominal": result.nominal_base_height}
+    _, roll, pitch = yaw_roll_pitch(result)
+    out["sway_rms_m"] = rms(sway(result)[window])
+    out["roll_rms_rad"] = rms(roll[window])
+    out["pitch_rms_rad"] = rms(pitch[window])
+
+    planned = planned_contacts(result)
+    touching = plant_contacts(result, weight)
+    speed = foot_horizontal_speed(result)
+    stance = planned & touching & window[:, None]
+    out["foot_slip_m_per_s"] = {"mean": float(np.mean(speed[stance])) if np.any(stance) else None,
+                                "p95": float(np.percentile(speed[stance], 95)) if np.any(stance) else None}
+    planned_w = planned[window]
+    out["planned_stance_in_contact"] = float(np.mean(touching[window][planned_w])) if np.any(planned_w) else None
+    out["planned_swing_in_contact"] = float(np.mean(touching[window][~planned_w])) if np.any(~planned_w) else None
+
+    tau = result.tau[window]
+    out["mean_abs_tau_Nm"] = float(np.mean(np.abs(tau)))
+    if result.effort_limits is not None:
+        out["peak_tau_over_limit"] = float(np.max(np.abs(tau) / result.effort_limits))
+    forces = foot_forces(result)[window]
+    out["contact_force_peak_N"] = float(np.max(forces))
+    out["contact_force_peak_over_weight"] = float(np.max(forces) / weight)
+    out["contact_force_p99_N"] = float(np.percentile(forces[forces > 0], 99)) if np.any(forces > 0) else 0.0
+    heights = np.column_stack([result.plant_columns[f"plant.foot_z.{leg}"] for leg in LEGS])[window]
+    pressed = touching[window]
+    out["stance_penetration_mm"] = {"mean": float(-np.mean(heights[pressed]) * 1e3) if np.any(pressed) else None,
+                                    "max": float(-np.min(heights[pressed]) * 1e3) if np.any(pressed) else None}
+    gait_window = walking & (result.time < fell_at if fell_at is not None else True)
+    if result.gait != "stand":
+        out["gait_bands_planned"] = gait_bands(result, planned, gait_window)
+        out["gait_bands_plant"] = gait_bands(result, touching, gait_window)
+    return out
+
+
+def engine_differences(a: CosimResult, b: CosimResult, weight: float, metrics_a: dict, metrics_b: dict) -> dict:
+    """How run b differs from run a (same robot, scenario and FMU): b - a of the headline figures,
+    and time-series differences over the samples both ran."""
+    n = min(len(a.time), len(b.time))
+    window = a.tracking_window()[:n]
+    for m in (metrics_a, metrics_b):
+        if m.get("fall_time_s") is not None:
+            window &= a.time[:n] < m["fall_time_s"]
+    out: dict = {"plants": [a.plant, b.plant]}
+
+    def diff(key, sub=None):
+        x, y = metrics_a.get(key), metrics_b.get(key)
+        if sub is not None:
+            x, y = (x or {}).get(sub), (y or {}).get(sub)
+        return None if x is None or y is None else float(y - x)
+
+    out["velocity_rmse_vs_command_vx"] = diff("velocity_rmse_vs_command", "vx")
+    out["velocity_rmse_vs_planner_vx"] = diff("velocity_rmse_vs_planner", "vx")
+    out["position_rmse_xy_m"] = diff("position_rmse_xy_m")
+    out["base_height_mean_m"] = diff("base_height_m", "mean")
+    out["sway_rms_m"] = diff("sway_rms_m")
+    out["foot_slip_mean_m_per_s"] = diff("foot_slip_m_per_s", "mean")
+    out["mean_abs_tau_Nm"] = diff("mean_abs_tau_Nm")
+    out["contact_force_peak_N"] = diff("contact_force_peak_N")
+    out["stance_penetration_mean_mm"] = diff("stance_penetration_mm", "mean")
+    if np.any(window):
+        va, vb = heading_velocity(a)[:n], heading_velocity(b)[:n]
+        out["rms_vx_difference_m_per_s"] = rms((vb[:, 0] - va[:, 0])[window])
+        out["rms_base_height_difference_m"] = rms((b.base_height[:n] - a.base_height[:n])[window])
+        out["final_position_difference_m"] = float(np.linalg.norm(
+            [b.column("base.p[1]")[n - 1] - a.column("base.p[1]")[n - 1],
+             b.column("base.p[2]")[n - 1] - a.column("base.p[2]")[n - 1]]))
+        ca, cb = plant_contacts(a, weight)[:n], plant_contacts(b, weight)[:n]
+        out["plant_contact_agreement"] = float(np.mean(ca[window] == cb[window]))
+        out["rms_tau_difference_Nm"] = rms((b.tau[:n] - a.tau[:n])[window])
+    return out
