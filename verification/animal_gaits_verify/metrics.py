@@ -99,18 +99,34 @@ def yaw_roll_pitch(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.ndar
     return yaw, roll, pitch
 
 
-def lateral_offset(result: CosimResult) -> np.ndarray:
-    """Trunk position minus the FMU's reference position ref.p, across the heading (m)."""
+def commanded_path(result: CosimResult) -> np.ndarray:
+    """(N, 2) world xy of the path the command describes: from the trunk's position and heading
+    when walking starts, the commanded (vx, vy) integrated in the commanded heading (wz integrated)."""
+    t0 = walk_start(result)
+    h = result.step_size
     yaw, _, _ = yaw_roll_pitch(result)
-    dx = result.column("base.p[1]") - result.column("ref.p[1]")
-    dy = result.column("base.p[2]") - result.column("ref.p[2]")
-    return -np.sin(yaw) * dx + np.cos(yaw) * dy
+    cmd = command(result)
+    start = int(np.searchsorted(result.time, t0))
+    start = min(start, len(result.time) - 1)
+    heading = yaw[start] + np.concatenate([[0.0], np.cumsum(cmd[:-1, 2]) * h])
+    heading -= heading[start] - yaw[start]
+    vx_w = np.cos(heading) * cmd[:, 0] - np.sin(heading) * cmd[:, 1]
+    vy_w = np.sin(heading) * cmd[:, 0] + np.cos(heading) * cmd[:, 1]
+    walking = result.time >= t0
+    xy = np.column_stack([np.cumsum(vx_w * walking) * h, np.cumsum(vy_w * walking) * h])
+    xy -= xy[start]
+    p0 = np.array([result.column("base.p[1]")[start], result.column("base.p[2]")[start]])
+    out = xy + p0
+    out[:start] = np.column_stack([result.column("base.p[1]"), result.column("base.p[2]")])[:start]
+    return out
 
 
 def sway(result: CosimResult) -> np.ndarray:
-    """The oscillating part of the lateral offset: minus its 1 s centred moving average."""
-    e = lateral_offset(result)
-    return e - gait_classify.moving_average(e, int(round(1.0 / result.step_size)))
+    """Side-to-side motion of the trunk (m): its displacement across the heading (the integral of
+    the heading-frame vy) minus that displacement's 1 s centred moving average."""
+    _, vy, _ = result.base_frame_velocity()
+    lateral = np.cumsum(vy) * result.step_size
+    return lateral - gait_classify.moving_average(lateral, int(round(1.0 / result.step_size)))
 
 
 def rms(x) -> float:
@@ -163,6 +179,9 @@ def run_metrics(result: CosimResult, weight: float) -> dict:
     base_xy = np.column_stack([result.column("base.p[1]"), result.column("base.p[2]")])
     out["position_rmse_xy_m"] = rms(np.linalg.norm(base_xy - ref_xy, axis=1)[window])
     out["position_error_final_m"] = float(np.linalg.norm(base_xy - ref_xy, axis=1)[window][-1])
+    # ref.p is re-anchored to the measured trunk by the FMU, so it stays close; the drift from the
+    # path the command itself describes is the figure that shows accumulated tracking error.
+    out["drift_from_commanded_path_m"] = float(np.linalg.norm(base_xy - commanded_path(result), axis=1)[window][-1])
     z = result.base_height[window]
     out["base_height_m"] = {"mean": float(np.mean(z)), "min": float(np.min(z)), "max": float(np.max(z)),
                             "nominal": result.nominal_base_height}
@@ -219,6 +238,7 @@ def engine_differences(a: CosimResult, b: CosimResult, weight: float, metrics_a:
     out["velocity_rmse_vs_command_vx"] = diff("velocity_rmse_vs_command", "vx")
     out["velocity_rmse_vs_planner_vx"] = diff("velocity_rmse_vs_planner", "vx")
     out["position_rmse_xy_m"] = diff("position_rmse_xy_m")
+    out["drift_from_commanded_path_m"] = diff("drift_from_commanded_path_m")
     out["base_height_mean_m"] = diff("base_height_m", "mean")
     out["sway_rms_m"] = diff("sway_rms_m")
     out["foot_slip_mean_m_per_s"] = diff("foot_slip_m_per_s", "mean")
