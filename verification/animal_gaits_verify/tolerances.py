@@ -206,3 +206,44 @@ QP_TOLERANCES: dict[str, QpTolerance] = {
 # Polishing is attempted but never succeeds on these QPs (the swing-foot rows are linearly dependent: 6 active
 # rows on 3 variables), so the ADMM accuracy is what the comparison gets.
 OSQP_SETTINGS = dict(eps_abs=1e-10, eps_rel=1e-10, polishing=True, max_iter=200000, verbose=False)
+
+
+# ============================================================================================
+# Drake plant and plant comparison (plants/drake.py, gaits-compare; tests test_drake_plant.py,
+# test_compare.py). Added as a separate section; nothing above is changed.
+# ============================================================================================
+
+# The Drake plant's Sensors against the MuJoCo plant's for the same set state, and foot positions /
+# velocities of the two for that state (kinematics only, no stepping).
+PLANT_SENSORS_AGREE = 1e-12
+PLANT_SENSORS_AGREE_WHY = (
+    "both plants hold the same state in different coordinates (a reordering and one rotation of w): "
+    "the round trip costs a few roundings of O(1) numbers, ~1e-15; 1e-12 admits that and nothing else.")
+PLANT_FOOT_KINEMATICS_AGREE = 1e-12
+PLANT_FOOT_KINEMATICS_AGREE_WHY = (
+    "foot positions (m) and velocities (m/s) from the same state: the rigid-body models agree to ~1e-15 "
+    "(test_dynamics.py), so 1e-12 fails on any joint-mapping or frame error, which is O(0.1).")
+# One step of free flight (no contact) with the same joint torques in both plants.
+PLANT_FREE_FLIGHT_STEP = 1e-6
+PLANT_FREE_FLIGHT_STEP_WHY = (
+    "both take a semi-implicit Euler step of the same dynamics (M, b, g identical to ~1e-15) at h = 1/480 s, "
+    "and differ only in how the quaternion is integrated (MuJoCo: exponential map; Drake: qdot = N(q) v then "
+    "normalization), a difference of O(h^2 |w|^2) = 4e-6 * |w|^2 in the orientation and far less in the rest; "
+    "with |w| <= 0.5 rad/s this is < 1e-6, and a torque applied to the wrong joint changes velocities by "
+    "h tau / I = O(1e-2).")
+# Drake standing: the same acceptance as the MuJoCo plant (cosim.STANDING_HEIGHT_TOLERANCE, 1 cm) and
+# the load carried by the feet.
+DRAKE_STANDING_LOAD = 0.01
+DRAKE_STANDING_LOAD_WHY = (
+    "at rest the feet carry the weight; 1 % admits the residual motion of the PD after the rise (the MuJoCo "
+    "plant's standing test uses the same 1 %).")
+# Short ramp in gaits-compare (test_compare.py): the smoothed forward velocity against the command.
+COMPARE_RAMP_VX_RMSE = 0.1
+COMPARE_RAMP_VX_RMSE_WHY = (
+    "a sanity bound, not a performance claim: 0.1 m/s is 11 % of the ramp's top speed; measured ~0.025 m/s in "
+    "both plants for the 8 s ramp; a robot that stumbles or stands still misses by > 0.2 m/s.")
+COMPARE_ENGINES_VX_RMSE_DIFFERENCE = 0.05
+COMPARE_ENGINES_VX_RMSE_DIFFERENCE_WHY = (
+    "the same controller on the same rigid-body model: the engines' velocity-tracking errors differ by the "
+    "contact models' effect only, measured < 1e-3 m/s; 0.05 m/s (half the sanity bound) fails if one plant "
+    "tracks and the other does not.")

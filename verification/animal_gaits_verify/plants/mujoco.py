@@ -158,6 +158,16 @@ class MujocoPlant:
         d.qpos[self._qfree + 2] = -lowest
         mj.mj_forward(m, d)
 
+    def set_state(self, q_project, v_project) -> None:
+        """Set an arbitrary state in the project's convention (MuJoCo's free joint: the same)."""
+        d = self.data
+        q_project, v_project = np.asarray(q_project, dtype=float), np.asarray(v_project, dtype=float)
+        d.qpos[self._qfree:self._qfree + 7] = q_project[0:7]
+        d.qvel[self._vfree:self._vfree + 6] = v_project[0:6]
+        d.qpos[self._qj] = q_project[7:]
+        d.qvel[self._vj] = v_project[6:]
+        self._mj.mj_forward(self.model, d)
+
     def sensors(self) -> Sensors:
         d, qf, vf = self.data, self._qfree, self._vfree
         return Sensors(

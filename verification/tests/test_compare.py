@@ -1,0 +1,86 @@
+"""`gaits-compare` end to end: Aliengo, the ramp scenario, both plants (issue #6).
+
+The CI run is the ramp time-scaled to a 10 s run: the 2 s stand-up (rise 1.5 s + 0.5 s start
+delay), then 8 s of ramp from 0 to the full 0.9 m/s (the scenario's 30 s knots scaled by 8/30),
+with the FMU's default gait. About 15 s of wall time (MuJoCo ~2 s, Drake ~5 s, plots ~5 s). The
+full 30 s ramp for all three robots is `gaits-compare --robot all --scenario stand,const_0.8,ramp`.
+
+Asserts: neither plant falls, the report and metrics are written and sane (tracking error bounded,
+classified gaits present, both engines' figures and their difference present, every plot exists).
+Needs target/fmu/AnimalGaits.fmu (`make fmu`). Missing: skipped locally, a failure when CI is set.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from animal_gaits_verify import compare, fmu, tolerances
+from conftest import missing_prerequisite
+
+RUN_DURATION = 10.0  # s: 2 s stand-up + 8 s of ramp
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    try:
+        fmu.fmu_path()
+    except fmu.MissingFmuError as err:
+        missing_prerequisite(str(err))
+    out = tmp_path_factory.mktemp("compare")
+    status = compare.main(["--robot", "aliengo", "--scenario", "ramp", "--plants", "mujoco,drake",
+                           "--duration", str(RUN_DURATION), "--out", str(out), "--no-video", "--quiet"])
+    return status, out
+
+
+def test_both_plants_survive_the_ramp(report):
+    status, out = report
+    data = json.loads((out / "metrics.json").read_text())
+    runs = {r["plant"]: r for r in data["runs"]}
+    assert set(runs) == {"mujoco", "drake"}
+    for plant, r in runs.items():
+        assert r["survived"], (plant, r["fall_time_s"], r["fmu_failure"])
+        assert r["simulated_s"] == pytest.approx(RUN_DURATION)
+    assert status == 0
+
+
+def test_metrics_are_sane(report):
+    _, out = report
+    data = json.loads((out / "metrics.json").read_text())
+    for r in data["runs"]:
+        assert 0 < r["velocity_rmse_vs_command"]["vx"] <= tolerances.COMPARE_RAMP_VX_RMSE, r["plant"]
+        assert r["mean_abs_tau_Nm"] > 0 and 0 < r["peak_tau_over_limit"] <= 1.0 + 1e-9
+        assert r["contact_force_peak_N"] > 0
+        low, high = r["base_height_m"]["min"], r["base_height_m"]["max"]
+        assert 0.5 * r["base_height_m"]["nominal"] < low <= high < 1.2 * r["base_height_m"]["nominal"]
+        assert r["foot_slip_m_per_s"]["mean"] is not None and r["foot_slip_m_per_s"]["mean"] >= 0
+        assert r["stance_penetration_mm"]["mean"] > 0  # both contact models are compliant
+        for key in ("gait_bands_planned", "gait_bands_plant"):
+            assert sum(b["strides"] for b in r[key]) > 0, key
+    (diff,) = data["differences"]
+    assert diff["plants"] == ["mujoco", "drake"]
+    assert abs(diff["velocity_rmse_vs_command_vx"]) <= tolerances.COMPARE_ENGINES_VX_RMSE_DIFFERENCE
+    assert 0 <= diff["plant_contact_agreement"] <= 1
+    assert set(data["contact_parameters"]) == {"mujoco", "drake"}
+
+
+def test_report_shows_both_engines_and_the_contact_models(report):
+    _, out = report
+    html = (out / "report.html").read_text()
+    for text in ("aliengo, scenario ramp", "Differences between the engines", "Contact models and what differs",
+                 "drake − mujoco", "velocity RMSE vs command, vx", "classified gait", "SAP", "solref"):
+        assert text in html, text
+    for name in ("velocity", "position", "footfalls", "height_sway"):
+        png = out / "aliengo-ramp" / f"{name}.png"
+        assert png.is_file() and png.stat().st_size > 10_000, png
+        assert f"aliengo-ramp/{name}.png" in html
+
+
+def test_bad_arguments_exit_2(capsys):
+    assert compare.main(["--robot", "nosuch", "--quiet"]) == 2
+    assert compare.main(["--plants", "mujoco,bullet", "--quiet"]) == 2
+    assert compare.main(["--scenario", "nope", "--quiet"]) == 2
+    assert compare.main(["--duration", "-3", "--quiet"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 4 and all(line.startswith("gaits-compare: error: ") for line in lines)
