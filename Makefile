@@ -2,7 +2,7 @@
 #   make test   - creates .venv if absent, installs the verification package, builds the
 #                 workspace, runs fmt check, clippy -D warnings, cargo test and pytest.
 #   make bench  - criterion benchmarks (and the Python comparison benches).
-#   make demo   - arrives with the FMU/co-simulation issue.
+#   make demo   - sets up, builds the FMU, runs the Aliengo ramp in MuJoCo, writes out/demo/report.html.
 
 VENV    := .venv
 PY      := $(VENV)/bin/python
@@ -57,9 +57,12 @@ bench: setup build fmu
 regen-robots:
 	python3 tools/gen_robots.py
 
-demo:
-	@echo "make demo: the default co-simulation arrives with the FMU issue (#3) and the report with #6; not available yet." >&2
-	@exit 2
+# The demo: from a fresh clone, set up the venv, build the FMU, run the Fig. 6 ramp (0 -> 0.9 m/s over
+# 30 s) for Aliengo in MuJoCo and write out/demo/report.html with the plots (~1 min after the build).
+DEMO_OUT := out/demo
+demo: setup fmu
+	$(PY) -m animal_gaits_verify.compare --robot aliengo --scenario ramp --plants mujoco --out $(DEMO_OUT)
+	@echo "make demo: the report is $(abspath $(DEMO_OUT))/report.html"
 
 clean:
 	$(CARGO) clean
