@@ -44,9 +44,9 @@ CONTACT_MODEL_NOTES = [
     ("Normal contact",
      "MuJoCo: soft convex contact, the constraint force is a spring-damper set by solref (time constant, "
      "damping ratio) and solimp (impedance as a function of penetration); a foot sinks until that spring "
-     "carries its load. Drake SAP: compliant point contact whose stiffness Drake derives from its penetration "
-     "allowance and whose dissipation is a relaxation time. Both allow penetration, by different laws: see "
-     "'stance penetration' in the tables."),
+     "carries its load. Drake SAP: compliant point contact, a linear spring with dissipation whose parameters "
+     "Drake estimates from its penetration allowance because the URDF sets none (penalty time scale below). "
+     "Both allow penetration, by different laws: see 'stance penetration' in the tables."),
     ("Impacts",
      "The stiffer or less damped contact gives the higher peak normal force at touchdown ('contact force peak'); "
      "the mean load during stance is the same physics (weight and trunk acceleration) in both."),
@@ -463,6 +463,7 @@ def main(argv: list[str] | None = None) -> int:
                     return 2
                 gait = args.gait or sc.gait
                 strings = {"gait": gait} if gait else {}
+                fmu_default_gait = str(archive.variables["gait"].start)
                 results, run_metrics = [], []
                 for p in plants:
                     i_run += 1
@@ -497,7 +498,8 @@ def main(argv: list[str] | None = None) -> int:
                     difference.update({"robot": robot, "scenario": sc.name})
                 sections.append({
                     "robot": robot, "scenario": sc.name, "description": sc.description,
-                    "gait": results[0].gait, "duration": duration,
+                    "gait": results[0].gait if results[0].gait != "default" else f"the FMU's default ({fmu_default_gait})",
+                    "duration": duration,
                     "images": [str(p.relative_to(out)) for p in images],
                     "metrics": run_metrics, "difference": difference, "videos": videos,
                 })

@@ -14,8 +14,8 @@ What is added to the URDF (which has no floor and no friction of its own):
   friction harmonically (2 mu1 mu2 / (mu1 + mu2)), so equal values give exactly mu, as the MuJoCo
   plant's max rule does;
 - no self-collision (all robot geometries filtered against each other), as in the MuJoCo plant;
-- point-contact stiffness and dissipation: Drake's defaults (from its penetration allowance),
-  reported by `contact_parameters()`.
+- point-contact stiffness and dissipation: not in the URDF, so Drake estimates them from its
+  penetration allowance (default 1 mm); `contact_parameters()` reports what it used.
 
 State <-> FMU inputs, by joint name through engines.drake_layout (the same layout the dynamics
 comparison uses): Drake's q = [qw qx qy qz, x y z, joints], v = [w_WB (WORLD), v_WBo (WORLD),
@@ -145,6 +145,9 @@ class DrakePlant:
             "contact_model": c.contact_model,
             "penetration_allowance_m": float(c.penetration_allowance),
             "stiction_tolerance_m_per_s": float(c.stiction_tolerance),
+            # The URDF sets no point_contact_stiffness or dissipation, so Drake estimates both
+            # from the penetration allowance; this is the time scale of that estimate.
+            "penalty_method_time_scale_s": float(self.plant.get_contact_penalty_method_time_scale()),
             "friction_coefficient": self.friction,
         }
 
