@@ -259,7 +259,8 @@ def render_videos(result: CosimResult, out: Path) -> tuple[list[Path], str | Non
     except ImportError as err:
         return [], f"video unavailable: animal_gaits_verify.video cannot be imported ({err})"
     try:
-        return list(render_run(result.robot, qpos_rows(result), result.step_size, out)), None
+        out.mkdir(parents=True, exist_ok=True)
+        return [Path(f) for f in render_run(result.robot, qpos_rows(result), result.step_size, out)], None
     except RenderUnavailable as err:
         return [], f"video unavailable: {err}"
 

@@ -84,3 +84,41 @@ def test_bad_arguments_exit_2(capsys):
     assert compare.main(["--duration", "-3", "--quiet"]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 4 and all(line.startswith("gaits-compare: error: ") for line in lines)
+
+
+def test_videos_from_the_video_module_are_embedded(tmp_path, monkeypatch):
+    """The report embeds whatever animal_gaits_verify.video.render_run returns, fed with qpos rows
+    [x, y, z, qw, qx, qy, qz, 12 joints] built from the FMU inputs. A recording stand-in for the
+    module checks that contract (the real module comes with the viewer issue); Laikago standing,
+    3 s, one plant (~2 s)."""
+    import sys
+    import types
+
+    import numpy as np
+
+    try:
+        fmu.fmu_path()
+    except fmu.MissingFmuError as err:
+        missing_prerequisite(str(err))
+    calls = []
+    stand_in = types.ModuleType("animal_gaits_verify.video")
+
+    class RenderUnavailable(Exception):
+        pass
+
+    def render_run(robot, qpos, dt, out_dir):
+        calls.append((robot, qpos, dt))
+        path = out_dir / "run.mp4"
+        path.write_bytes(b"not a real video")
+        return [path]
+
+    stand_in.RenderUnavailable, stand_in.render_run = RenderUnavailable, render_run
+    monkeypatch.setitem(sys.modules, "animal_gaits_verify.video", stand_in)
+    assert compare.main(["--robot", "laikago", "--scenario", "stand", "--plants", "mujoco", "--duration", "3",
+                         "--out", str(tmp_path), "--quiet"]) == 0
+    (robot, qpos, dt), = calls
+    assert robot == "laikago" and qpos.shape == (int(round(3 / dt)), 19)
+    assert np.allclose(np.linalg.norm(qpos[:, 3:7], axis=1), 1.0)
+    assert qpos[-1, 2] > 0.3  # stood up: the trunk height column is base.p[3]
+    assert "<video controls" in (tmp_path / "report.html").read_text()
+    assert "laikago-stand/mujoco/run.mp4" in (tmp_path / "report.html").read_text()
