@@ -122,6 +122,22 @@ def read_urdf_xml(path):
     return ET.parse(path).getroot()
 
 
+def test_base_quat_is_the_orientation_drake_uses(plants):
+    """Drake's quaternion coordinates may drift off unit norm; Sensors report q / |q|, the rotation
+    Drake uses for the trunk pose."""
+    drake, _ = plants
+    q, v = random_state(np.random.default_rng(5), drake)
+    drake.set_state(q, v)
+    layout = drake.layout
+    positions = drake.plant.GetPositions(drake.plant_context)
+    positions[layout.base_quaternion_q:layout.base_quaternion_q + 4] *= 1.01
+    drake.plant.SetPositions(drake.plant_context, positions)
+    s = drake.sensors()
+    assert np.linalg.norm(s.base_quat) == pytest.approx(1.0, abs=1e-15)
+    R = drake.plant.EvalBodyPoseInWorld(drake.plant_context, drake.trunk).rotation().matrix()
+    assert np.max(np.abs(quaternion_wxyz_to_rotation(s.base_quat) - R)) <= tolerances.PLANT_SENSORS_AGREE
+
+
 def test_one_free_flight_step_with_torques_matches_mujoco(plants):
     """Torques mapped by joint name: the same step in both engines, in the air. Only for robots
     without joint friction: MuJoCo turns the URDF's <dynamics friction> into frictionloss and

@@ -180,7 +180,11 @@ class DrakePlant:
         lay = self.layout
         q = self.plant.GetPositions(self.plant_context)
         v = self.plant.GetVelocities(self.plant_context)
-        quat = q[lay.base_quaternion_q:lay.base_quaternion_q + 4].copy()
+        # Drake's discrete step does not keep the quaternion coordinates at unit norm (after hard
+        # impacts the norm drifts by ~1e-3); Drake itself uses q / |q| as the orientation, and
+        # that is what the FMU's attitude input is.
+        quat = q[lay.base_quaternion_q:lay.base_quaternion_q + 4]
+        quat = quat / np.linalg.norm(quat)
         v_project = T_drake(quaternion_wxyz_to_rotation(quat), lay).T @ v
         return Sensors(
             base_p=q[lay.base_position_q:lay.base_position_q + 3].copy(),
