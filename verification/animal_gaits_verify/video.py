@@ -232,6 +232,7 @@ def render_run(robot: str, qpos: np.ndarray, dt: float, out_dir: Path, *, fps: f
     strip = set(strip_rows(len(qpos), strip_frames).tolist())
     rows = sorted(set(video_rows.tolist()) | strip)
     in_video = set(video_rows.tolist())
+    at_rest = np.zeros(conventions.NV)  # velocities do not show in a picture
     files, strip_images = [], []
     writer = None
     with OffscreenRenderer(plant.model, plant.trunk_body, width, height) as renderer:
@@ -244,8 +245,7 @@ def render_run(robot: str, qpos: np.ndarray, dt: float, out_dir: Path, *, fps: f
                                                      codec="libx264", quality=MP4_QUALITY, macro_block_size=16)
                 writer.send(None)  # start ffmpeg
             for i in tqdm(rows, desc=f"render {plant.robot}", unit="frame", disable=not progress, leave=False):
-                x = qpos[i]
-                plant.set_pose(x[conventions.Q_POS], x[conventions.Q_QUAT], x[conventions.Q_JOINTS])
+                plant.set_state(qpos[i], at_rest)
                 frame = renderer.render(plant.data)
                 if writer is not None and i in in_video:
                     writer.send(frame)

@@ -361,9 +361,10 @@ def main(args, archive: FmuArchive, profile, parameters: dict[str, float], strin
     after = 0.0 if args.screenshot_after is None else args.screenshot_after
     if not (np.isfinite(after) and after >= 0):
         raise ViewerError(f"bad --screenshot-after {args.screenshot_after}: must be >= 0 s")
-    if profile.ramp_vmax is not None:
-        raise ViewerError("--viewer takes the command from the keyboard: the initial --command is stand or VX,VY,WZ")
-    initial = profile.constant
+    if len(profile.times) != 1:
+        raise ViewerError("--viewer takes the command from the keyboard: the initial --command is stand or VX,VY,WZ "
+                          "(not a ramp or a --scenario)")
+    initial = profile.commands[0]
     if args.duration is not None and not (np.isfinite(args.duration) and args.duration > 0):
         raise ViewerError(f"bad --duration {args.duration}: must be a positive number of seconds")
     run = run_viewer(args.robot, archive, duration=args.duration, initial=initial, parameters=parameters,
