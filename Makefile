@@ -58,7 +58,8 @@ regen-robots:
 	python3 tools/gen_robots.py
 
 # The demo: from a fresh clone, set up the venv, build the FMU, run the Fig. 6 ramp (0 -> 0.9 m/s over
-# 30 s) for Aliengo in MuJoCo and write out/demo/report.html with the plots (~1 min after the build).
+# 30 s) for Aliengo in MuJoCo and write out/demo/report.html with the plots (~1 min after the build)
+# and its video (video.py: 960 frames, 45-100 s on this 2-core machine with EGL/llvmpipe).
 DEMO_OUT := out/demo
 demo: render-deps setup fmu
 	$(PY) -m animal_gaits_verify.compare --robot aliengo --scenario ramp --plants mujoco --out $(DEMO_OUT)
