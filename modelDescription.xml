@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{4a7d5c2e-e3a1-8a85-b380-ac714511c81e}"
+  guid="{12a24d48-25cf-85c2-a3c4-2c57fd132126}"
   description="Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -392,34 +392,38 @@
       <Real unit="1"/>
     </ScalarVariable>
     <!-- index 88 -->
+    <ScalarVariable name="locomotion.start_delay" valueReference="87" description="Time after the rise (stand.rise_time) before the gait source starts walking" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="10" start="0.5"/>
+    </ScalarVariable>
+    <!-- index 89 -->
     <ScalarVariable name="robot" valueReference="0" description="Robot to control: a1, aliengo or laikago (its files are packed in resources/robots/&lt;robot&gt;.toml and .urdf)" causality="parameter" variability="fixed" initial="exact">
       <String start="a1"/>
     </ScalarVariable>
-    <!-- index 89 -->
+    <!-- index 90 -->
     <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: trot (fixed-period trot), motion_matching (gaits from dog motion capture; experimental in closed loop) or stand (hold the standing pose)" causality="parameter" variability="fixed" initial="exact">
       <String start="trot"/>
     </ScalarVariable>
-    <!-- index 90 -->
+    <!-- index 91 -->
     <ScalarVariable name="joint_output" valueReference="2" description="Joint command between WBC solves: held (the WBC torque) or pd (WBC torque plus a joint PD on the WBC's integrated accelerations)" causality="parameter" variability="fixed" initial="exact">
       <String start="held"/>
     </ScalarVariable>
-    <!-- index 91 -->
+    <!-- index 92 -->
     <ScalarVariable name="qp_dump_dir" valueReference="3" description="Folder to write every MPC and WBC QP to (mpc.jsonl, wbc.jsonl; schema animal_gaits.qp_dump.v1); empty: no dumps" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 92 -->
+    <!-- index 93 -->
     <ScalarVariable name="mocap_dir" valueReference="4" description="BVH clip folder (or a database file saved by gaits database) for the motion-matching gait source; empty: the default synthetic motion packed in resources/motion/" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 93 -->
+    <!-- index 94 -->
     <ScalarVariable name="wbc_solver" valueReference="5" description="QP solver of the whole-body controller: active_set (dense Goldfarb-Idnani, the fast path) or clarabel (the reference path)" causality="parameter" variability="fixed" initial="exact">
       <String start="active_set"/>
     </ScalarVariable>
-    <!-- index 94 -->
+    <!-- index 95 -->
     <ScalarVariable name="mocap_manifest" valueReference="6" description="Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: every clip whole" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 95 -->
+    <!-- index 96 -->
     <ScalarVariable name="mpc_solver" valueReference="7" description="QP solver of the MPC: riccati (interior point with a Riccati recursion over the horizon, the fast path) or clarabel (sparse, the reference path)" causality="parameter" variability="fixed" initial="exact">
       <String start="riccati"/>
     </ScalarVariable>

@@ -67,6 +67,8 @@ pub struct StandSettings {
     pub kp: f64,
     pub kd: f64,
     pub rise_time: f64,
+    /// Locomotion starts this long after the rise ends.
+    pub start_delay: f64,
 }
 
 impl Default for StandSettings {
@@ -75,6 +77,7 @@ impl Default for StandSettings {
             kp: params::STAND_KP.default,
             kd: params::STAND_KD.default,
             rise_time: params::STAND_RISE_TIME.default,
+            start_delay: params::LOCOMOTION_START_DELAY.default,
         }
     }
 }
@@ -490,7 +493,7 @@ impl Controller {
         }
         self.tau = stand_tau;
         if let Some(loco) = self.locomotion.as_mut() {
-            if t - t0 >= self.settings.rise_time + params::LOCOMOTION_START_DELAY {
+            if t - t0 >= self.settings.rise_time + self.settings.start_delay {
                 loco.reset(stand_tau);
                 self.locomotion_started = true;
                 self.tau = *loco.step(&self.model, &mut self.workspace, t, sensors, command);

@@ -116,8 +116,15 @@ pub const TROT_DUTY_FACTOR: f64 = 0.5;
 /// the robots from rest to 0.5 m/s in half a second, well inside what the MPC's forces can give.
 pub const COMMAND_ACCELERATION_LIMIT: f64 = 1.0;
 pub const COMMAND_YAW_ACCELERATION_LIMIT: f64 = 2.0;
-/// Time after the rise before locomotion starts (s): the stand settles first.
-pub const LOCOMOTION_START_DELAY: f64 = 0.5;
+/// Time after the rise before locomotion starts: the stand settles first.
+pub const LOCOMOTION_START_DELAY: RealParam = RealParam {
+    name: "locomotion.start_delay",
+    unit: "s",
+    description: "Time after the rise (stand.rise_time) before the gait source starts walking",
+    default: 0.5,
+    min: 0.0,
+    max: 10.0,
+};
 
 /// MPC state weights Q (diagonal; ½‖x − x_ref‖²_Q per step) for
 /// [roll, pitch, yaw, x, y, z, ωx, ωy, ωz, vx, vy, vz] (world frame). Our tuning, on the pattern of

@@ -426,6 +426,7 @@ impl Instance {
             kp: self.sim.reals[vr::STAND_KP as usize],
             kd: self.sim.reals[vr::STAND_KD as usize],
             rise_time: self.sim.reals[vr::STAND_RISE_TIME as usize],
+            start_delay: self.sim.reals[vr::LOCOMOTION_START_DELAY as usize],
         };
         let gait_name = self.string_value(vr::GAIT).to_owned();
         let gait = GaitChoice::parse(&gait_name).ok_or_else(|| {

@@ -145,8 +145,9 @@ pub mod vr {
     pub const WBC_SOLVE_TIME: u32 = 82;
     pub const FALLBACKS: u32 = 83;
     pub const MM_V: u32 = 84;
+    pub const LOCOMOTION_START_DELAY: u32 = 87;
     /// Number of Real value references (0 .. N_REALS - 1).
-    pub const N_REALS: usize = 87;
+    pub const N_REALS: usize = 88;
 
     /// String value references.
     pub const ROBOT: u32 = 0;
@@ -233,7 +234,7 @@ const fn output(
 }
 
 /// The Real variables, in `<ModelVariables>` order.
-pub const REAL_GROUPS: [RealGroup; 25] = [
+pub const REAL_GROUPS: [RealGroup; 26] = [
     from_param(&params::COMMAND_VX, vr::CMD_VX, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_VY, vr::CMD_VY, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_WZ, vr::CMD_WZ, Causality::Input, Variability::Continuous),
@@ -288,6 +289,7 @@ pub const REAL_GROUPS: [RealGroup; 25] = [
     output("wbc.solve_time", vr::WBC_SOLVE_TIME, 1, Variability::Discrete, "s", "Wall-clock time of the last WBC solve", Labels::Scalar),
     output("fallbacks", vr::FALLBACKS, 1, Variability::Discrete, "1", "MPC and WBC solves that failed and used the fallback (previous plan or torques), since initialization", Labels::Scalar),
     output("mm.v", vr::MM_V, 3, Variability::Discrete, "1", "Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame", Labels::Twist),
+    from_param(&params::LOCOMOTION_START_DELAY, vr::LOCOMOTION_START_DELAY, Causality::Parameter, Variability::Fixed),
 ];
 
 /// For each Real value reference, the index of its group in [`REAL_GROUPS`]. Building it proves

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import metrics, paths
 from .conventions import LEGS
-from .cosim import CosimError, CosimResult, check_robot, parse_parameters, run_cosim, scenario_profile
+from .cosim import CosimError, CosimResult, check_robot, parse_parameters, run_cosim, scenario_profile, walking_start
 from .fmu import FmuArchive, FmuError, MissingFmuError
 from .plants import PLANTS, make_plant
 from .scenarios import ScenarioError, load_scenario, scenario_names
@@ -448,7 +448,7 @@ def main(argv: list[str] | None = None) -> int:
         except CosimError as err:
             print(f"gaits-compare: error: {err}", file=sys.stderr)
             return 2
-        rise = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
+        start = walking_start(archive, parameters)
         for robot in robots:
             weights = {}
             for p in plants:
@@ -457,8 +457,8 @@ def main(argv: list[str] | None = None) -> int:
                 parameters_of_plants.setdefault(p, plant.contact_parameters())
             for sc in scenarios:
                 try:
-                    duration = args.duration or sc.run_duration(rise + metrics.LOCOMOTION_START_DELAY)
-                    profile = scenario_profile(sc, rise, duration, archive)
+                    duration = args.duration or sc.run_duration(start)
+                    profile = scenario_profile(sc, start, duration, archive)
                 except CosimError as err:
                     print(f"gaits-compare: error: {err}", file=sys.stderr)
                     return 2

@@ -42,10 +42,17 @@ SETTLE_TIME = 0.5  # s
 FALL_TILT = 0.5  # rad (~29 degrees)
 
 DEFAULT_DURATION = 5.0
-# Locomotion starts this long after the rise ends (core params LOCOMOTION_START_DELAY); the
-# tracking metrics skip a further second of gait start-up.
-LOCOMOTION_START_DELAY = 0.5  # s, mirrors animal_gaits::params::LOCOMOTION_START_DELAY
+# The tracking metrics skip this much gait start-up after walking starts (walking_start()).
 TRACKING_SKIP = 1.0  # s
+
+
+def walking_start(archive: FmuArchive, parameters: dict[str, float] | None = None) -> float:
+    """When the FMU starts walking: stand.rise_time + locomotion.start_delay, each the run's value in
+    `parameters` or else the FMU's default from its model description (one source of truth: the
+    FMU's parameter table, core/src/params.rs)."""
+    parameters = parameters or {}
+    return sum(parameters.get(name, float(archive.variables[name].start))
+               for name in ("stand.rise_time", "locomotion.start_delay"))
 
 
 @dataclass(frozen=True)
@@ -88,6 +95,7 @@ class CosimResult:
     step_size: float
     nominal_base_height: float
     rise_time: float
+    walking_start: float                  # s, rise_time + the FMU's locomotion.start_delay
     time: np.ndarray                      # (N,)
     inputs: np.ndarray                    # (N, len(INPUT_NAMES))
     outputs: np.ndarray                   # (N, len(OUTPUT_NAMES))
@@ -145,7 +153,7 @@ class CosimResult:
 
     def tracking_window(self) -> np.ndarray:
         """Samples where locomotion has run for TRACKING_SKIP seconds."""
-        return self.time >= self.rise_time + LOCOMOTION_START_DELAY + TRACKING_SKIP
+        return self.time >= self.walking_start + TRACKING_SKIP
 
     def base_frame_velocity(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(vx, vy) of the trunk in its heading frame and the yaw rate, per sample."""
@@ -236,7 +244,7 @@ class CosimResult:
         return files
 
 
-def parse_profile(text: str, duration: float, rise_time: float, archive: FmuArchive | None = None) -> CommandProfile:
+def parse_profile(text: str, duration: float, walking_start: float, archive: FmuArchive | None = None) -> CommandProfile:
     """`stand`, `VX,VY,WZ`, or `ramp[:VMAX]` (forward speed from 0 when locomotion starts to VMAX,
     default 0.9 m/s, at the end of the run)."""
     t = text.strip().lower()
@@ -247,18 +255,18 @@ def parse_profile(text: str, duration: float, rise_time: float, archive: FmuArch
         except ValueError:
             raise CosimError(f"bad --command {text!r}: expected ramp or ramp:VMAX (m/s)") from None
         parse_command(f"{vmax},0,0", archive)  # range check
-        start = rise_time + LOCOMOTION_START_DELAY
+        start = walking_start
         return CommandProfile((start, max(duration, start + 1e-3)), (Command(), Command(vmax, 0.0, 0.0)))
     return CommandProfile.constant(parse_command(text, archive))
 
 
-def scenario_profile(scenario: Scenario, rise_time: float, duration: float | None = None,
+def scenario_profile(scenario: Scenario, walking_start: float, duration: float | None = None,
                      archive: FmuArchive | None = None) -> CommandProfile:
-    """The command profile of a scenario for a run whose stand-up takes `rise_time` (knots count
-    from the start of walking, rise_time + LOCOMOTION_START_DELAY), time-scaled to a total run
+    """The command profile of a scenario for a run that starts walking at `walking_start` (knots count
+    from there; see walking_start()), time-scaled to a total run
     `duration` if given; every knot is range-checked against the FMU's cmd.* variables."""
     try:
-        knots = scenario.absolute_knots(rise_time + LOCOMOTION_START_DELAY, duration)
+        knots = scenario.absolute_knots(walking_start, duration)
     except ScenarioError as err:
         raise CosimError(str(err)) from None
     if archive is not None:
@@ -346,6 +354,7 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
             raise CosimError(str(err)) from None
         parameters = dict(parameters or {})
         rise_time = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
+        start = walking_start(archive, parameters)
         n_steps = int(round(duration / h))
         times = np.arange(n_steps) * h
         inputs = np.empty((n_steps, len(INPUT_NAMES)))
@@ -383,7 +392,7 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
         times, inputs, outputs = times[:n_steps], inputs[:n_steps], outputs[:n_steps]
         return CosimResult(
             robot=robot, plant=plant, step_size=h, nominal_base_height=sim.nominal_base_height,
-            rise_time=rise_time, time=times, inputs=inputs, outputs=outputs, gait=strings.get("gait", "default"), failure=failure,
+            rise_time=rise_time, walking_start=start, time=times, inputs=inputs, outputs=outputs, gait=strings.get("gait", "default"), failure=failure,
             plant_columns={k: np.asarray(v, dtype=float) for k, v in columns.items()},
             effort_limits=np.array(sim.effort_limits, dtype=float),
         )
@@ -453,13 +462,13 @@ def main(argv: list[str] | None = None) -> int:
         archive = FmuArchive(args.fmu)
         try:
             parameters = parse_parameters(args.param, archive)
-            rise = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
+            start = walking_start(archive, parameters)
             if scenario is not None:
-                duration = args.duration or scenario.run_duration(rise + LOCOMOTION_START_DELAY)
-                command = scenario_profile(scenario, rise, duration, archive)
+                duration = args.duration or scenario.run_duration(start)
+                command = scenario_profile(scenario, start, duration, archive)
             else:
                 duration = args.duration or DEFAULT_DURATION
-                command = parse_profile(command_text, duration, rise, archive)
+                command = parse_profile(command_text, duration, start, archive)
             gait = args.gait or (scenario.gait if scenario is not None else None)
             strings = {k: v for k, v in (("gait", gait), ("joint_output", args.joint_output),
                                          ("qp_dump_dir", args.qp_dump_dir), ("mocap_dir", args.mocap_dir),

@@ -13,7 +13,7 @@ import numpy as np
 
 from . import gait_classify
 from .conventions import LEGS
-from .cosim import FALL_TILT, LOCOMOTION_START_DELAY, CosimResult
+from .cosim import FALL_TILT, CosimResult
 
 PAPER_RATE = 60.0          # Hz: the paper's plot rate (its motion data runs at 60 Hz)
 PAPER_WINDOW = 60          # samples at PAPER_RATE: the paper's moving average (1 s)
@@ -27,7 +27,7 @@ SPEED_BANDS = (0.0, 0.3, 0.6, 1.5)
 
 
 def walk_start(result: CosimResult) -> float:
-    return result.rise_time + LOCOMOTION_START_DELAY
+    return result.walking_start
 
 
 def heading_velocity(result: CosimResult) -> np.ndarray:

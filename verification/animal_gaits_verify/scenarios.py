@@ -13,7 +13,7 @@ given by knots, plus how long it lasts and, optionally, a gait:
     ]
 
 Knot times are relative to the START OF WALKING, not to the start of the run: the FMU first
-stands the robot up (stand.rise_time) and starts the gait LOCOMOTION_START_DELAY later, so a
+stands the robot up (stand.rise_time) and starts the gait locomotion.start_delay later (FMU parameters), so a
 scenario means the same thing whatever the rise time. Before the first knot the command is the
 first knot's; between knots it is interpolated linearly; after the last knot it is held. Knot
 times must start at 0, increase strictly and not exceed `duration`.

@@ -312,12 +312,14 @@ def result_of(run: ViewerRun, archive: FmuArchive, plant_kind: str, parameters: 
     from .cosim import CosimResult
     from .plants.mujoco import MujocoPlant
 
+    from .cosim import walking_start
+
     rise = (parameters or {}).get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
     plant = MujocoPlant(run.robot, run.step_size)
     n = len(run.outputs)
     return CosimResult(
         robot=run.robot, plant=plant_kind, step_size=run.step_size, nominal_base_height=plant.nominal_base_height,
-        rise_time=rise, time=np.asarray(run.time[:n], dtype=float),
+        rise_time=rise, walking_start=walking_start(archive, parameters), time=np.asarray(run.time[:n], dtype=float),
         inputs=np.asarray(run.inputs[:n], dtype=float).reshape(n, len(INPUT_NAMES)),
         outputs=np.asarray(run.outputs, dtype=float).reshape(n, len(OUTPUT_NAMES)),
         plant_columns={k: np.asarray(v[:n], dtype=float) for k, v in run.plant_columns.items()},

@@ -25,9 +25,8 @@ def test_every_shipped_scenario_parses():
 
 def test_ramp_is_the_papers_fig6_profile_relative_to_the_start_of_walking():
     sc = scenarios.load_scenario("ramp")
-    rise = 1.5
-    start = rise + cosim.LOCOMOTION_START_DELAY
-    profile = cosim.scenario_profile(sc, rise)
+    start = 2.0  # rise 1.5 s + start delay 0.5 s
+    profile = cosim.scenario_profile(sc, start)
     assert sc.run_duration(start) == pytest.approx(start + 30.0)
     assert profile.at(0.0) == Command()
     assert profile.at(start) == Command()
@@ -36,7 +35,7 @@ def test_ramp_is_the_papers_fig6_profile_relative_to_the_start_of_walking():
     assert profile.at(start + 100.0).vx == pytest.approx(0.9)  # held after the last knot
     assert not profile.is_stand
     # A shorter run scales the knot times: the ramp still ends at 0.9 m/s.
-    short = cosim.scenario_profile(sc, rise, duration=start + 10.0)
+    short = cosim.scenario_profile(sc, start, duration=start + 10.0)
     assert short.at(start + 5.0).vx == pytest.approx(0.45)
     assert short.at(start + 10.0).vx == pytest.approx(0.9)
 
@@ -48,8 +47,8 @@ def test_stand_scenario_runs_the_stand_gait():
 
 def test_mixed_scenario_interpolates_between_knots():
     sc = scenarios.load_scenario("mixed_60s")
-    profile = cosim.scenario_profile(sc, 1.0)
-    start = 1.0 + cosim.LOCOMOTION_START_DELAY
+    start = 1.5
+    profile = cosim.scenario_profile(sc, start)
     k = sc.knots
     for (t0, *c0), (t1, *c1) in zip(k[:-1], k[1:]):
         mid = profile.at(start + 0.5 * (t0 + t1))
@@ -57,7 +56,7 @@ def test_mixed_scenario_interpolates_between_knots():
 
 
 def test_the_command_syntax_still_works():
-    ramp = cosim.parse_profile("ramp:0.6", duration=10.0, rise_time=1.5)
+    ramp = cosim.parse_profile("ramp:0.6", duration=10.0, walking_start=2.0)
     assert ramp.at(2.0) == Command() and ramp.at(10.0).vx == pytest.approx(0.6)
     assert cosim.parse_profile("0.3,0,0.1", 5.0, 1.5).at(3.0) == Command(0.3, 0.0, 0.1)
     assert cosim.parse_profile("stand", 5.0, 1.5).is_stand
@@ -112,3 +111,23 @@ def test_scenario_speeds_are_checked_against_the_fmu(archive, tmp_path: Path):
         cosim.scenario_profile(scenarios.load_scenario(str(path)), 1.5, archive=archive)
     for name in scenarios.scenario_names():
         cosim.scenario_profile(scenarios.load_scenario(name), 1.5, archive=archive)
+
+
+def test_walking_starts_when_the_fmu_parameters_say(archive):
+    """Knot times count from cosim.walking_start(), read from the FMU's parameters; the FMU's own
+    first swing (some but not all of the contact outputs at 1; they are all 0 while standing)
+    must come after that moment and within one trot
+    half-period (0.25 s) of it, for the default and for a changed locomotion.start_delay."""
+    default = cosim.walking_start(archive)
+    assert default == pytest.approx(float(archive.variables["stand.rise_time"].start)
+                                    + float(archive.variables["locomotion.start_delay"].start))
+    for delay in (None, 0.1):
+        parameters = {"stand.rise_time": 0.5} | ({} if delay is None else {"locomotion.start_delay": delay})
+        start = cosim.walking_start(archive, parameters)
+        run = cosim.run_cosim("aliengo", "mujoco", start + 0.6, Command(0.2, 0.0, 0.0), parameters,
+                              archive=archive, progress=False, strings={"gait": "trot"})
+        assert run.failure is None, run.failure
+        contact = np.stack([run.column(f"contact[{i}]") for i in range(1, 5)], axis=1)
+        stance = np.sum(contact > 0.5, axis=1)
+        first_swing = run.time[np.argmax((stance > 0) & (stance < 4))]
+        assert start <= first_swing <= start + 0.25, (delay, start, first_swing)
