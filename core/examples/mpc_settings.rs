@@ -1,48 +1,26 @@
 //! Experiment: MPC solve time of the Riccati and Clarabel paths, and of Clarabel under other
 //! settings, on a trot contact schedule.
-use animal_gaits::mpc::model::RigidBody;
 use animal_gaits::mpc::{Mpc, MpcInputs, MpcSolver, HORIZON};
-use animal_gaits::params;
 use animal_gaits::qp::SolverSettings;
 
+#[path = "../tests/support/mpc_inputs.rs"]
+mod mpc_inputs;
+use mpc_inputs::{standing_inputs, trot_contact};
+
 fn main() {
-    let h = 0.40;
-    let feet = [
-        [0.24, -0.14, -h],
-        [0.24, 0.14, -h],
-        [-0.24, -0.14, -h],
-        [-0.24, 0.14, -h],
-    ];
-    let mut x0 = [0.0; 12];
-    x0[5] = h;
+    let standing = standing_inputs();
+    let mut x0 = standing.x0;
     x0[9] = 0.4;
     let mut x_ref = [x0; HORIZON];
     for (k, x) in x_ref.iter_mut().enumerate() {
         x[3] = 0.5 * (k + 1) as f64 / 30.0;
         x[9] = 0.5;
     }
-    let contact: [[bool; 4]; HORIZON] = std::array::from_fn(|k| {
-        let a = (k / 8) % 2 == 0;
-        [a, !a, !a, a]
-    });
     let inputs = MpcInputs {
-        dt: 1.0 / 30.0,
         x0,
         x_ref,
-        contact,
-        foot_from_com: [feet; HORIZON],
-        yaw: [0.0; HORIZON],
-        body: RigidBody {
-            mass: 24.9,
-            inertia_body: [[0.1, 0.0, 0.0], [0.0, 0.35, 0.0], [0.0, 0.0, 0.4]],
-        },
-        gravity: [0.0, 0.0, -9.81],
-        state_weights: params::MPC_STATE_WEIGHTS,
-        force_weight: params::MPC_FORCE_WEIGHT,
-        friction_coefficient: 0.6,
-        force_min: 0.0,
-        force_max: 650.0,
-        roll_pitch_limit: params::MPC_ROLL_PITCH_LIMIT,
+        contact: trot_contact(0),
+        ..standing
     };
     // The two solvers of the controller on the same QP: iterations, p50 over 40 solves, and
     // how far apart their forces are.

@@ -3,42 +3,12 @@
 
 const SOLVERS: [MpcSolver; 2] = [MpcSolver::Riccati, MpcSolver::Clarabel];
 
-use animal_gaits::mpc::model::RigidBody;
 use animal_gaits::mpc::{Mpc, MpcInputs, MpcSolver, HORIZON};
-use animal_gaits::params;
 use animal_gaits::qp::QpStatus;
 
-fn standing_inputs() -> MpcInputs {
-    let m = 24.937;
-    let h = 0.40;
-    let feet = [
-        [0.24, -0.14, -h],
-        [0.24, 0.14, -h],
-        [-0.24, -0.14, -h],
-        [-0.24, 0.14, -h],
-    ];
-    let mut x0 = [0.0; 12];
-    x0[5] = h;
-    MpcInputs {
-        dt: 1.0 / 30.0,
-        x0,
-        x_ref: [x0; HORIZON],
-        contact: [[true; 4]; HORIZON],
-        foot_from_com: [feet; HORIZON],
-        yaw: [0.0; HORIZON],
-        body: RigidBody {
-            mass: m,
-            inertia_body: [[0.1, 0.0, 0.0], [0.0, 0.35, 0.0], [0.0, 0.0, 0.4]],
-        },
-        gravity: [0.0, 0.0, -9.81],
-        state_weights: params::MPC_STATE_WEIGHTS,
-        force_weight: params::MPC_FORCE_WEIGHT,
-        friction_coefficient: 0.6,
-        force_min: 0.0,
-        force_max: 650.0,
-        roll_pitch_limit: params::MPC_ROLL_PITCH_LIMIT,
-    }
-}
+#[path = "support/mpc_inputs.rs"]
+mod mpc_inputs;
+use mpc_inputs::standing_inputs;
 
 #[test]
 fn standing_robot_carries_its_weight() {

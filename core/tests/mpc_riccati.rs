@@ -3,20 +3,18 @@
 //! conditions. (The independent checks, OSQP and CasADi on the dumped QPs, are `gaits-verify qp`
 //! in `make test`; this is the fast in-crate guard.)
 
-use animal_gaits::mpc::model::RigidBody;
 use animal_gaits::mpc::{Mpc, MpcInputs, MpcSolver, HORIZON};
-use animal_gaits::params;
 use clarabel::algebra::CscMatrix;
 
-const MASS: f64 = 24.937;
+#[path = "support/mpc_inputs.rs"]
+mod mpc_inputs;
+use mpc_inputs::{standing_inputs, trot_contact, HEIGHT, MASS};
 
 fn trot_inputs(phase: usize) -> MpcInputs {
-    let h = 0.40;
     let dt = 1.0 / 30.0;
-    let mut x0 = [0.0; 12];
+    let mut x0 = standing_inputs().x0;
     x0[0] = 0.02;
     x0[1] = -0.03;
-    x0[5] = h;
     x0[9] = 0.4;
     x0[8] = 0.1;
     let x_ref: [[f64; 12]; HORIZON] = std::array::from_fn(|k| {
@@ -30,38 +28,27 @@ fn trot_inputs(phase: usize) -> MpcInputs {
         x[9] = 0.5;
         x
     });
-    let contact = std::array::from_fn(|k| {
-        let a = ((k + phase) / 8).is_multiple_of(2);
-        [a, !a, !a, a]
-    });
     let foot_from_com = std::array::from_fn(|k| {
         let d = 0.01 * k as f64;
         [
-            [0.24 - d, -0.14, -h],
-            [0.25 - d, 0.15, -h],
-            [-0.23 - d, -0.13, -h],
-            [-0.24 - d, 0.14, -h],
+            [0.24 - d, -0.14, -HEIGHT],
+            [0.25 - d, 0.15, -HEIGHT],
+            [-0.23 - d, -0.13, -HEIGHT],
+            [-0.24 - d, 0.14, -HEIGHT],
         ]
     });
-    MpcInputs {
+    let mut inputs = MpcInputs {
         dt,
         x0,
         x_ref,
-        contact,
+        contact: trot_contact(phase),
         foot_from_com,
         yaw: std::array::from_fn(|k| 0.3 * k as f64 * dt),
-        body: RigidBody {
-            mass: MASS,
-            inertia_body: [[0.1, 0.001, 0.0], [0.001, 0.35, 0.0], [0.0, 0.0, 0.4]],
-        },
-        gravity: [0.0, 0.0, -9.81],
-        state_weights: params::MPC_STATE_WEIGHTS,
-        force_weight: params::MPC_FORCE_WEIGHT,
-        friction_coefficient: 0.6,
-        force_min: 0.0,
-        force_max: 650.0,
-        roll_pitch_limit: params::MPC_ROLL_PITCH_LIMIT,
-    }
+        ..standing_inputs()
+    };
+    inputs.body.inertia_body[0][1] = 0.001;
+    inputs.body.inertia_body[1][0] = 0.001;
+    inputs
 }
 
 /// y = A x for a CSC matrix.
