@@ -67,6 +67,8 @@ FRICTION = 0.6
 FORCE_MIN = 0.0
 FORCE_MAX = 650.0
 LIFT_HEIGHT = {"a1": 0.06, "aliengo": 0.08, "laikago": 0.08}
+# Period of the fixed-period trot gait source (s); our choice, see the [trot] comment written below.
+TROT_PERIOD = {"a1": 0.4, "aliengo": 0.5, "laikago": 0.5}
 
 # Aliengo's thigh joints are `continuous` in the source URDF; its const.xacro defines
 # thigh_position_min/max = -120/240 deg (unused there). We use that range for a revolute joint.
@@ -541,6 +543,12 @@ def build_toml(rb: Robot, facts: dict, facts_rel: str):
         "[swing]",
         f"# Swing-foot apex height above the lift-off height (m): our choice ({'0.06 for the smaller A1' if name == 'a1' else '0.08; A1 uses 0.06'}).",
         f"lift_height = {f(LIFT_HEIGHT[name])}",
+        "",
+        "[trot]",
+        "# Period of the fixed-period trot gait source (s; duty factor 0.5): our choice. 0.5 s for Aliengo and",
+        "# Laikago; 0.4 s for the A1, whose 0.2 m links at 0.8 m/s and 0.5 s sagged the trunk 6 cm until the",
+        "# calf scraped the floor in MuJoCo (measured: 0.45 s sags 4.4 cm, 0.4 s 3.1 cm, no scrape).",
+        f"period = {f(TROT_PERIOD[name])}",
     ]
     return "\n".join(L) + "\n", h, h_crouch, changes
 

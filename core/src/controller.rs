@@ -298,7 +298,7 @@ impl Controller {
                 Gait::MotionMatching(Box::new(mm))
             }
             GaitChoice::Trot => Gait::Trot(Box::new(TrotGait::new(
-                params::TROT_PERIOD,
+                config.trot.period,
                 params::TROT_DUTY_FACTOR,
                 config.stand.base_height,
             ))),

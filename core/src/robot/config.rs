@@ -15,6 +15,7 @@ pub struct RobotConfig {
     pub gait_transfer: GaitTransferConfig,
     pub contact: ContactConfig,
     pub swing: SwingConfig,
+    pub trot: TrotConfig,
 }
 
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -51,6 +52,13 @@ pub struct SwingConfig {
     pub lift_height: f64,
 }
 
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrotConfig {
+    /// Period of the fixed-period trot gait source (s).
+    pub period: f64,
+}
+
 impl RobotConfig {
     pub fn from_file(path: &Path) -> Result<Self, RobotError> {
         let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
@@ -80,9 +88,10 @@ impl RobotConfig {
         }
         if !(self.stand.base_height > 0.0
             && self.swing.lift_height > 0.0
-            && self.gait_transfer.speed_scale > 0.0)
+            && self.gait_transfer.speed_scale > 0.0
+            && self.trot.period > 0.0)
         {
-            return bad("expected positive stand.base_height, swing.lift_height and gait_transfer.speed_scale".into());
+            return bad("expected positive stand.base_height, swing.lift_height, gait_transfer.speed_scale and trot.period".into());
         }
         if self
             .stand
