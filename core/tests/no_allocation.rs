@@ -14,8 +14,7 @@ fn robots_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
 }
 
-/// Allocations made by `f` (the test harness runs tests on several threads, so the counted
-/// section is kept inside one test that does all the measuring).
+/// Allocations made by `f` on this thread (the counter is per thread).
 fn allocations_during(mut f: impl FnMut()) -> usize {
     let before = counting_allocator::allocations();
     f();
