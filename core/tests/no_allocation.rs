@@ -23,6 +23,11 @@ fn allocations_during(mut f: impl FnMut()) -> usize {
 
 #[test]
 fn hot_paths_do_not_allocate() {
+    // The counter itself sees an allocation.
+    let seen = allocations_during(|| {
+        std::hint::black_box(vec![1u8; 16]);
+    });
+    assert!(seen >= 1, "the counting allocator missed an allocation");
     let model = RobotModel::from_urdf_file(&robots_dir().join("aliengo.urdf")).unwrap();
     let mut ws = DynamicsWorkspace::new();
     let mut q = ConfigVector::zeros();
