@@ -6,5 +6,6 @@ pub mod inertialization;
 pub mod matching;
 pub mod motion_matching;
 pub mod plan;
+pub mod support;
 pub mod transfer;
 pub mod trot;

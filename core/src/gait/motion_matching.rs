@@ -28,6 +28,7 @@ use super::extract::{ExtractionSettings, Extractor};
 use super::inertialization::{RotationOffset, VectorOffset};
 use super::matching::{Match, Row, SearchIndex, SearchMethod, PADDED_DIM};
 use super::plan::{GaitPlan, GaitSource, PlanFrame, PLAN_CAPACITY, PLAN_RATE_HZ};
+use super::support::{ensure_support, MIN_FLOWN_SWING_TIME, MIN_SUPPORT_FEET, MIN_SWING_TIME};
 use super::transfer::GaitTransfer;
 use crate::controller::Command;
 use crate::mocap::features::{
@@ -38,6 +39,7 @@ use crate::mocap::features::{
 use crate::mocap::skeleton::{FkScratch, KeyPoints};
 use crate::mocap::MotionDatabase;
 use crate::robot::config::RobotConfig;
+use crate::robot::NUM_LEGS;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::sync::Arc;
 
@@ -71,6 +73,12 @@ pub struct MotionMatchingSettings {
     pub turn_median: usize,
     /// Gaussian σ (frames) on the yaw rate after the median: 7 frames, as for the speeds.
     pub turn_sigma: f64,
+    /// Fewest feet on the ground in the published plan, the shortest swing (s) that may be
+    /// ended early to get there, and the shortest swing (s) flown at all (see `support.rs`).
+    /// 0 feet and 0 s publish the dog's footfalls as they are.
+    pub min_support_feet: usize,
+    pub min_swing_time: f64,
+    pub min_flown_swing_time: f64,
 }
 
 impl Default for MotionMatchingSettings {
@@ -89,6 +97,9 @@ impl Default for MotionMatchingSettings {
             speed_sigma: 7.0,
             turn_median: 5,
             turn_sigma: 7.0,
+            min_support_feet: MIN_SUPPORT_FEET,
+            min_swing_time: MIN_SWING_TIME,
+            min_flown_swing_time: MIN_FLOWN_SWING_TIME,
         }
     }
 }
@@ -106,6 +117,15 @@ pub enum MotionMatchingError {
 }
 
 impl MotionMatchingSettings {
+    /// `min_swing_time` in plan frames (rounded up).
+    pub fn min_swing_frames(&self) -> usize {
+        (self.min_swing_time * PLAN_RATE_HZ - 1e-9).ceil() as usize
+    }
+    /// `min_flown_swing_time` in plan frames (rounded up).
+    pub fn min_flown_swing_frames(&self) -> usize {
+        (self.min_flown_swing_time * PLAN_RATE_HZ - 1e-9).ceil() as usize
+    }
+
     pub fn validate(&self) -> Result<(), MotionMatchingError> {
         let bad = |name: &'static str, value: String, reason: &str| {
             Err(MotionMatchingError::Setting {
@@ -183,6 +203,21 @@ impl MotionMatchingSettings {
                 self.min_run.to_string(),
                 "expected 1..=30 frames",
             );
+        }
+        if self.min_support_feet > NUM_LEGS {
+            return bad(
+                "min_support_feet",
+                self.min_support_feet.to_string(),
+                "expected 0..=4 feet",
+            );
+        }
+        for (name, v) in [
+            ("min_swing_time", self.min_swing_time),
+            ("min_flown_swing_time", self.min_flown_swing_time),
+        ] {
+            if !(0.0..=2.0).contains(&v) {
+                return bad(name, v.to_string(), "expected [0, 2] s");
+            }
         }
         if !(self.speed_sigma >= 0.0 && self.speed_sigma <= 30.0) {
             return bad(
@@ -485,6 +520,13 @@ impl MotionMatching {
             &self.transfer,
             &mut self.segment[..h],
         );
+        ensure_support(
+            &[],
+            &mut self.segment[..h],
+            self.settings.min_support_feet,
+            self.settings.min_swing_frames(),
+            self.settings.min_flown_swing_frames(),
+        );
     }
 
     /// The query from the character state and the (robot-unit) command; returns the dog-unit command.
@@ -584,6 +626,14 @@ impl MotionMatching {
             c,
             &self.transfer,
             &mut self.new_segment[..n_h],
+        );
+        // The frames before the new segment: the previous segment's, up to the replan time.
+        ensure_support(
+            &self.segment[..n_int],
+            &mut self.new_segment[..n_h],
+            s.min_support_feet,
+            s.min_swing_frames(),
+            s.min_flown_swing_frames(),
         );
 
         let t_n = self.t0 + (self.replans * n_int) as f64 / PLAN_RATE_HZ;

@@ -127,6 +127,47 @@ impl GaitPlan {
     }
 }
 
+impl GaitPlan {
+    /// How long `leg` stays on the ground after touching down at `touch_down`, read from the
+    /// plan's contact schedule: until its next lift-off. When the plan ends before that lift-off,
+    /// the leg's previous complete stance in the plan (the same gait, one stride earlier) is the
+    /// estimate, and the part to the plan's end only without one: the tail of a plan is the
+    /// least settled part (the next replan redoes it, and a clip that ends inside the horizon
+    /// holds its last frame there). `None` if the leg is not in stance at `touch_down`.
+    pub fn stance_duration(&self, leg: usize, touch_down: f64) -> Option<f64> {
+        let frames = self.frames();
+        let time = |i: usize| self.start_time + i as f64 * Self::DT;
+        let i_td = self.index_at(touch_down + 1e-9);
+        if !frames.get(i_td)?.contact[leg] {
+            return None;
+        }
+        if let Some(i_lo) = (i_td..frames.len()).find(|&i| !frames[i].contact[leg]) {
+            return Some(time(i_lo) - touch_down);
+        }
+        let known = self.end_time() - touch_down;
+        let previous = self.complete_stance_before(leg, i_td);
+        Some(previous.unwrap_or(known))
+    }
+
+    /// The duration of the last complete stance (swing, stance run, swing) of `leg` in the plan.
+    pub fn last_stance_duration(&self, leg: usize) -> Option<f64> {
+        self.complete_stance_before(leg, self.len)
+    }
+
+    /// The last stance run of `leg` that ends (lifts off) before frame `end`, if the plan also
+    /// holds the swing before it.
+    fn complete_stance_before(&self, leg: usize, end: usize) -> Option<f64> {
+        let before = &self.frames()[..end];
+        let lift_off = before.iter().rposition(|f| !f.contact[leg])?;
+        let last_stance = before[..lift_off].iter().rposition(|f| f.contact[leg])?;
+        let first = before[..=last_stance]
+            .iter()
+            .rposition(|f| !f.contact[leg])?
+            + 1;
+        Some((last_stance + 1 - first) as f64 * Self::DT)
+    }
+}
+
 /// A source of gait plans. It is told the time and the command at every control tick and may
 /// replan when it chooses (the motion-matching source every 0.5 s); `plan()` must always cover
 /// at least from the last `update` time to 0.7 s beyond it (the reference horizon).
@@ -165,6 +206,27 @@ mod tests {
         let w_now = p.swing_window(0, 1.0 + 3.5 * dt).unwrap();
         assert_eq!(w, w_now);
         assert!(p.swing_window(1, 1.0).is_none());
+    }
+
+    #[test]
+    fn stance_duration_reads_the_schedule() {
+        let dt = GaitPlan::DT;
+        // stance 2, swing 3, stance 2, swing 1, stance to the end (4 frames).
+        let p = plan_with(&[
+            true, true, false, false, false, true, true, false, true, true, true, true,
+        ]);
+        let td = 1.0 + 5.0 * dt;
+        assert!((p.stance_duration(0, td).unwrap() - 2.0 * dt).abs() < 1e-12);
+        // The last stance runs past the plan: the previous complete stance (2 frames) is the
+        // estimate, not the 4 frames of the plan's tail.
+        let last = 1.0 + 8.0 * dt;
+        assert!((p.stance_duration(0, last).unwrap() - 2.0 * dt).abs() < 1e-12);
+        // A touch-down in a swing frame has no stance.
+        assert!(p.stance_duration(0, 1.0 + 2.0 * dt).is_none());
+        // Without a previous complete stance, the tail it is.
+        let q = plan_with(&[true, true, false, true, true, true]);
+        let td = 1.0 + 3.0 * dt;
+        assert!((q.stance_duration(0, td).unwrap() - 3.0 * dt).abs() < 1e-12);
     }
 
     #[test]
