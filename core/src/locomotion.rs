@@ -64,6 +64,12 @@ impl Gait {
             Gait::MotionMatching(g) => g.plan(),
         }
     }
+    fn stance_half_width(&self) -> Option<f64> {
+        match self {
+            Gait::Trot(g) => g.stance_half_width(),
+            Gait::MotionMatching(g) => g.stance_half_width(),
+        }
+    }
 }
 
 /// Diagnostics of the locomotion pipeline (FMU outputs).
@@ -88,6 +94,10 @@ pub struct Diagnostics {
 struct FootState {
     in_contact: bool,
     lift_off_position: Vector3<f64>,
+    /// When the current swing began (s). The plan cannot tell once the swing is under way: a
+    /// motion-matching replan publishes a plan that starts at the replan time, so a swing
+    /// that began before it seems to begin then, and its curve would restart from the top.
+    lift_off_time: f64,
     ground_height: f64,
     foothold: Vector3<f64>,
 }
@@ -260,6 +270,7 @@ impl Locomotion {
                     *f = FootState {
                         in_contact: true,
                         lift_off_position: *p,
+                        lift_off_time: t,
                         ground_height: p.z,
                         foothold: *p,
                     };
@@ -289,7 +300,8 @@ impl Locomotion {
     }
 
     fn update_feet(&mut self, t: f64, ws: &DynamicsWorkspace) {
-        let frame = self.gait.plan().at(t);
+        let plan = self.gait.plan();
+        let frame = plan.at(t);
         for leg in 0..NUM_LEGS {
             let f = &mut self.feet[leg];
             let p = ws.foot_position[leg];
@@ -302,6 +314,8 @@ impl Locomotion {
             } else if f.in_contact {
                 f.in_contact = false;
                 f.lift_off_position = p;
+                // The plan's lift-off frame (at most one WBC tick ago).
+                f.lift_off_time = plan.swing_window(leg, t).map_or(t, |w| w.lift_off);
             }
         }
     }
@@ -380,8 +394,15 @@ impl Locomotion {
             let com_k = self.base_ref[step].position + yaw_rotation(self.base_ref[step].yaw) * c_b;
             let tk = t + step as f64 * dt;
             for leg in 0..NUM_LEGS {
+                // Landed: in stance at this step, after the swing's lift-off. (Comparing tk with
+                // the touch-down time instead misses the step that falls on the touch-down frame
+                // whenever rounding puts tk a hair before it: the MPC then saw that first stance
+                // step on the old foot position, a stride behind.)
+                let landed = |w: crate::gait::plan::SwingWindow| {
+                    inputs.contact[step][leg] && tk > w.lift_off
+                };
                 let p = match windows[leg] {
-                    Some(w) if tk >= w.touch_down => self.feet[leg].foothold,
+                    Some(w) if landed(w) => self.feet[leg].foothold,
                     _ => ws.foot_position[leg],
                 };
                 inputs.foot_from_com[step][leg] = [p.x - com_k.x, p.y - com_k.y, p.z - com_k.z];
@@ -407,23 +428,36 @@ impl Locomotion {
         t: f64,
         sensors: &Sensors,
     ) -> Vector3<f64> {
-        // The hip at touch-down, predicted with the MEASURED velocity (and the reference yaw
-        // rate): predicting it with the reference velocity would place the foot ahead of where
-        // the body will really be whenever the body lags the command, and that brakes it.
+        // The hip at touch-down, predicted with the MEASURED forward velocity (and the
+        // reference yaw rate): predicting it with the reference would place the foot ahead of
+        // where the body will really be whenever the body lags the command, and that brakes it.
+        // Sideways, the reference: with lateral pairs in stance (walk, pace) the trunk sways
+        // from side to side once per stride, and extrapolating the sway's instant velocity over
+        // the lead (up to a stance) throws the foot outwards, which feeds the sway.
         let lead = (touch_down - t).max(0.0);
         let b0 = &self.base_ref[0];
         let yaw = b0.yaw + b0.yaw_rate * lead;
-        let mut hip_base =
-            vec3(&sensors.base_position_world) + lead * vec3(&sensors.base_velocity_world);
+        let heading = yaw_rotation(b0.yaw);
+        let v_meas_heading = heading.transpose() * vec3(&sensors.base_velocity_world);
+        let v_ref_heading = heading.transpose() * b0.velocity;
+        let v_predict = heading * Vector3::new(v_meas_heading.x, v_ref_heading.y, 0.0);
+        let mut hip_base = vec3(&sensors.base_position_world) + lead * v_predict;
         hip_base.z = b0.position.z;
-        let hip = hip_base
-            + yaw_rotation(yaw)
-                * Vector3::new(self.nominal_feet[leg].x, self.nominal_feet[leg].y, 0.0);
-        // Stance after touch-down: until the plan's next lift-off, else the last swing's length.
-        let stance = match plan.swing_window(leg, touch_down + 1e-6) {
-            Some(w) if w.lift_off > touch_down => w.lift_off - touch_down,
-            _ => params::TROT_PERIOD * params::TROT_DUTY_FACTOR,
-        };
+        // The foot's place under the hip: the standing pose's, or as far out to the side as the
+        // gait source asks.
+        let nominal = self.nominal_feet[leg];
+        let lateral = self
+            .gait
+            .stance_half_width()
+            .map_or(nominal.y, |w| w.copysign(nominal.y));
+        let hip = hip_base + yaw_rotation(yaw) * Vector3::new(nominal.x, lateral, 0.0);
+        // Stance after touch-down, from the plan's contact schedule (whatever the gait source).
+        // A swing that ends at the plan's end has no stance in the plan yet: then the stance
+        // of the swing just before (the plan's last complete one) is the estimate.
+        let stance = plan
+            .stance_duration(leg, touch_down)
+            .or_else(|| plan.last_stance_duration(leg))
+            .unwrap_or(0.0);
         // Eq. (1) uses the hip's velocity: the base's plus the turning term ω × r_hip, which
         // for turning in place is the whole of it.
         let r_hip = hip - hip_base;
@@ -518,7 +552,7 @@ impl Locomotion {
                 let sp = swing_point(
                     &fs.lift_off_position,
                     &landing,
-                    w.lift_off,
+                    fs.lift_off_time,
                     w.touch_down,
                     self.lift_height,
                     t + dt,

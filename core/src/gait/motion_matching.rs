@@ -373,6 +373,12 @@ impl MotionMatching {
                 db.reference_base_height
             )));
         }
+        let stance_half_width = db.stance_half_width();
+        if !(stance_half_width.is_finite() && stance_half_width < db.reference_base_height) {
+            return Err(MotionMatchingError::Database(format!(
+                "half stance width {stance_half_width} m is not plausible"
+            )));
+        }
         let margin = Extractor::margin(&settings.extraction());
         let context = margin.max(2);
         let len = context + settings.horizon + margin;
@@ -395,7 +401,7 @@ impl MotionMatching {
         let mut mm = MotionMatching {
             index,
             settings,
-            transfer: GaitTransfer::new(robot, db.reference_base_height),
+            transfer: GaitTransfer::new(robot, db.reference_base_height, stance_half_width),
             extractor: Extractor::new(len, settings.extraction()),
             dt: db.frame_time,
             context,
@@ -677,6 +683,10 @@ impl GaitSource for MotionMatching {
 
     fn plan(&self) -> &GaitPlan {
         &self.plan
+    }
+
+    fn stance_half_width(&self) -> Option<f64> {
+        Some(self.transfer.stance_half_width)
     }
 
     fn reset(&mut self) {

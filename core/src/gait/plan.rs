@@ -174,6 +174,11 @@ impl GaitPlan {
 pub trait GaitSource {
     fn update(&mut self, t: f64, command: &Command);
     fn plan(&self) -> &GaitPlan;
+    /// How far out to the side the feet go (m, from the trunk's midline), if the source sets it
+    /// (motion matching: the dog's stance width); `None`: the robot's standing pose.
+    fn stance_half_width(&self) -> Option<f64> {
+        None
+    }
     /// Back to the state after construction.
     fn reset(&mut self);
 }

@@ -10,6 +10,13 @@
 //!   clips, 0.367 m on the synthetic set). The nominal dog height maps exactly to the robot's
 //!   standing height; the dog's bobbing (0.5 to 1.4 cm, growing with speed) is scaled by the same
 //!   factor (1.16 for Aliengo on the MANN clips).
+//! - **Stance width**: the dog's half stance width (the database's median lateral distance of a
+//!   standing foot from the midline: 0.057 m on the MANN clips) times the same height factor
+//!   is where the robot's footholds go sideways (0.066 m for Aliengo, whose standing pose puts
+//!   its feet 0.135 m out). A dog walks and paces on feet almost under its midline; on the
+//!   robot's wide standing track, the lateral pairs of a walk or a pace hold the trunk 0.135 m
+//!   beside their support line, and the MPC, which then cannot push without rolling the trunk,
+//!   lets it drop (measured: Aliengo fell at 13.6 s of the MANN ramp, in a pace).
 
 use crate::controller::Command;
 use crate::robot::config::RobotConfig;
@@ -20,14 +27,19 @@ pub struct GaitTransfer {
     pub speed_scale: f64,
     /// Robot base height per dog trunk-centre height.
     pub height_scale: f64,
+    /// The robot's half stance width (m): the dog's, times `height_scale`.
+    pub stance_half_width: f64,
 }
 
 impl GaitTransfer {
-    /// From the robot's configuration and the dog's nominal trunk-centre height (m).
-    pub fn new(robot: &RobotConfig, dog_reference_height: f64) -> Self {
+    /// From the robot's configuration, the dog's nominal trunk-centre height (m) and its half
+    /// stance width (m).
+    pub fn new(robot: &RobotConfig, dog_reference_height: f64, dog_stance_half_width: f64) -> Self {
+        let height_scale = robot.stand.base_height / dog_reference_height;
         GaitTransfer {
             speed_scale: robot.gait_transfer.speed_scale,
-            height_scale: robot.stand.base_height / dog_reference_height,
+            height_scale,
+            stance_half_width: dog_stance_half_width * height_scale,
         }
     }
 

@@ -29,12 +29,13 @@
 
 use super::bvh::{read_bvh, Channel};
 use super::features::{
-    character_state, state_features, trajectory_features, CharacterFrame, ContactRule, SwingWhen,
-    FEATURE_DIM, FEATURE_LOOKAHEAD, TRAJECTORY_FRAMES,
+    character_state, state_features, trajectory_features, CharacterFrame, ContactRule,
+    FeatureGroup, SwingWhen, FEATURE_DIM, FEATURE_LOOKAHEAD, TRAJECTORY_FRAMES,
 };
 use super::finite_difference;
 use super::skeleton::{FkScratch, KeyPoints, Skeleton, SkeletonJoint};
 use super::MocapError;
+use crate::robot::NUM_LEGS;
 use nalgebra::{Quaternion, UnitQuaternion, Vector2, Vector3};
 use std::path::{Path, PathBuf};
 
@@ -571,6 +572,28 @@ impl MotionDatabase {
         let mid = trunk_heights.len() / 2;
         let (_, m, _) = trunk_heights.select_nth_unstable_by(mid, f64::total_cmp);
         self.reference_base_height = *m;
+    }
+
+    /// The dog's half stance width (m): the median lateral distance of a foot on the ground
+    /// from the character frame's origin (the root's ground projection, on the midline), over
+    /// every feature row and foot in contact. NaN without any.
+    pub fn stance_half_width(&self) -> f64 {
+        let feet = FeatureGroup::FeetPosition.range().start;
+        let contacts = FeatureGroup::Contacts.range().start;
+        let mut widths: Vec<f64> = self
+            .features
+            .iter()
+            .flat_map(|f| {
+                (0..NUM_LEGS)
+                    .filter(move |&leg| f[contacts + leg] > 0.5)
+                    .map(move |leg| (f[feet + 3 * leg + 1] as f64).abs())
+            })
+            .collect();
+        if widths.is_empty() {
+            return f64::NAN;
+        }
+        let mid = widths.len() / 2;
+        *widths.select_nth_unstable_by(mid, f64::total_cmp).1
     }
 
     pub fn num_frames(&self) -> usize {
