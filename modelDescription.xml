@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{9d210311-ec57-8c49-9df4-26cf355c62c4}"
+  guid="{6337b3dd-834a-8399-8ba6-63173068661b}"
   description="Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -396,8 +396,8 @@
       <String start="a1"/>
     </ScalarVariable>
     <!-- index 89 -->
-    <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: trot (fixed-period trot), motion_matching (gaits from dog motion capture; experimental in closed loop) or stand (hold the standing pose)" causality="parameter" variability="fixed" initial="exact">
-      <String start="trot"/>
+    <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: motion_matching (gaits from dog motion capture, the default), trot (fixed-period trot) or stand (hold the standing pose)" causality="parameter" variability="fixed" initial="exact">
+      <String start="motion_matching"/>
     </ScalarVariable>
     <!-- index 90 -->
     <ScalarVariable name="joint_output" valueReference="2" description="Joint command between WBC solves: held (the WBC torque) or pd (WBC torque plus a joint PD on the WBC's integrated accelerations)" causality="parameter" variability="fixed" initial="exact">

@@ -449,8 +449,8 @@ pub const GAIT: StringVariable = StringVariable {
     vr: vr::GAIT,
     causality: Causality::Parameter,
     variability: Variability::Fixed,
-    description: "Gait source after the rise: trot (fixed-period trot), motion_matching (gaits from dog motion capture; experimental in closed loop) or stand (hold the standing pose)",
-    start: "trot",
+    description: "Gait source after the rise: motion_matching (gaits from dog motion capture, the default), trot (fixed-period trot) or stand (hold the standing pose)",
+    start: "motion_matching",
 };
 
 /// How the 120 Hz WBC torque becomes the 480 Hz joint command.

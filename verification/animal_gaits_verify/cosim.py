@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from . import paths
+from .gait_classify import centred_moving_average
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
 from .plants import PLANTS, UnknownPlantError, make_plant
 
@@ -44,6 +45,11 @@ DEFAULT_DURATION = 5.0
 # tracking metrics skip a further second of gait start-up.
 LOCOMOTION_START_DELAY = 0.5  # s, mirrors animal_gaits::params::LOCOMOTION_START_DELAY
 TRACKING_SKIP = 1.0  # s
+# Planner-speed tracking (the paper's metric): robot and planner speed sampled at the plan rate
+# (60 Hz, the motion-capture frame rate; core gait::plan::PLAN_RATE_HZ), each smoothed by a
+# centred moving average of 60 frames (1 s, one or two strides) before the RMSE.
+PLAN_RATE_HZ = 60.0
+TRACKING_AVERAGE_FRAMES = 60
 
 
 @dataclass(frozen=True)
@@ -145,6 +151,21 @@ class CosimResult:
         c, s = np.cos(yaw), np.sin(yaw)
         return c * vxw + s * vyw, -s * vxw + c * vyw, self.column("base.w[3]")
 
+    def planner_speed_rmse(self) -> list[float]:
+        """RMSE of the robot's (vx, vy, wz), heading frame, against the planner's speed in force
+        (FMU output mm.v), both sampled at the plan rate and moving-averaged over
+        TRACKING_AVERAGE_FRAMES frames, over the tracking window."""
+        stride = int(round(1.0 / (PLAN_RATE_HZ * self.step_size)))
+        frames = slice(0, None, stride)
+        w = self.tracking_window()[frames]
+        robot = self.base_frame_velocity()
+        rmse = []
+        for axis in range(3):
+            achieved = centred_moving_average(robot[axis][frames], TRACKING_AVERAGE_FRAMES)
+            planned = centred_moving_average(self.column(f"mm.v[{axis + 1}]")[frames], TRACKING_AVERAGE_FRAMES)
+            rmse.append(float(np.sqrt(np.mean((achieved[w] - planned[w]) ** 2))))
+        return rmse
+
     def locomotion_summary(self) -> dict:
         """Velocity tracking, bands and solver figures over the tracking window."""
         w = self.tracking_window()
@@ -161,6 +182,7 @@ class CosimResult:
             "tracking_window": [float(self.time[w][0]), float(self.time[-1] + self.step_size)],
             "mean_command": [float(x) for x in cmd.mean(axis=0)],
             "mean_velocity": [float(np.mean(vx[w])), float(np.mean(vy[w])), float(np.mean(wz[w]))],
+            "planner_speed_rmse_ma60": self.planner_speed_rmse(),
             "base_height_range": [float(np.min(z)), float(np.max(z))],
             "max_tilt_walking": float(np.max(tilt)),
             "fallbacks": int(self.column("fallbacks")[-1]),
@@ -383,7 +405,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "(forward speed from 0 when walking starts to VMAX, default 0.9, at the end; default stand)")
     parser.add_argument("--gait", default=None,
                         help="FMU gait source: motion_matching, trot or stand (default: stand for --command stand, "
-                             "else the FMU's default, trot)")
+                             "else the FMU's default, motion_matching)")
     parser.add_argument("--joint-output", default=None, choices=["held", "pd"],
                         help="FMU joint_output: held WBC torque, or torque + joint PD (default: the FMU's)")
     parser.add_argument("--qp-dump-dir", default=None, help="FMU qp_dump_dir: write every MPC and WBC QP here")

@@ -161,17 +161,22 @@ def classify_plan(path: str | Path) -> list[Stride]:
     return classify_strides(d["t"], contacts, d["cmd_vx"], d.get("vx"))
 
 
+def centred_moving_average(x: np.ndarray, window: int) -> np.ndarray:
+    """Mean of the ``window`` samples around each sample (fewer at the ends)."""
+    x = np.asarray(x, dtype=float)
+    n = len(x)
+    lo, hi = window // 2, window - window // 2
+    csum = np.concatenate([[0.0], np.cumsum(x)])
+    a = np.clip(np.arange(n) - lo, 0, n)
+    b = np.clip(np.arange(n) + hi, 0, n)
+    return (csum[b] - csum[a]) / (b - a)
+
+
 def tracking_rmse(path: str | Path, window: int = 60) -> float:
     """RMSE between the commanded forward speed and the centred moving average (``window``
     frames) of the planned forward speed."""
     d = read_plan_csv(path)
-    vx = d["vx"]
-    n = len(vx)
-    lo, hi = window // 2, window - window // 2
-    csum = np.concatenate([[0.0], np.cumsum(vx)])
-    a = np.clip(np.arange(n) - lo, 0, n)
-    b = np.clip(np.arange(n) + hi, 0, n)
-    avg = (csum[b] - csum[a]) / (b - a)
+    avg = centred_moving_average(d["vx"], window)
     return float(np.sqrt(np.mean((avg - d["cmd_vx"]) ** 2)))
 
 

@@ -203,6 +203,17 @@ QP_TOLERANCES: dict[str, QpTolerance] = {
 
 # OSQP settings for check (a). eps 1e-10 (abs and rel): at 1e-9 OSQP's WBC forces are good only to 9e-3 N,
 # at 1e-10 to 9e-4 N (measured against qpOASES on the same matrices); the cost is ~10 % more iterations.
-# Polishing is attempted but never succeeds on these QPs (the swing-foot rows are linearly dependent: 6 active
-# rows on 3 variables), so the ADMM accuracy is what the comparison gets.
-OSQP_SETTINGS = dict(eps_abs=1e-10, eps_rel=1e-10, polishing=True, max_iter=200000, verbose=False)
+# Polishing is off. On the trot QPs it never succeeded (the swing-foot rows are linearly dependent: 6 active
+# rows on 3 variables), so the ADMM accuracy was what the comparison got anyway. On the motion-matching MPC QPs
+# of the standing start (all four feet down over the horizon) it "succeeds" on a wrong active-set guess: 11 of
+# 210 sampled QPs of the MANN ramp came out 2.7e-4 m|g| from both Rust and CasADi (which agree to 6e-5), while
+# the unpolished ADMM solution of the same QPs is within 2.7e-6 m|g| of Rust (measured on every 40th QP and on
+# the worst one).
+OSQP_SETTINGS = dict(eps_abs=1e-10, eps_rel=1e-10, polishing=False, max_iter=200000, verbose=False)
+
+# Closed-loop motion matching (issue #5): RMSE (m/s) of the robot's forward speed against the
+# planner's (FMU output mm.v[1]), both averaged over 60 frames, on Aliengo's 30 s MANN ramp in MuJoCo.
+# The paper reports 0.0656 m/s for this metric and the issue asks to stay below it; measured
+# 0.0057 m/s. 0.02 m/s is 3.5x the measurement, room for the MPC rewrite under way, yet a
+# robot that lags its plan by a steady 0.02 m/s (a third of the paper's figure) fails.
+MOTION_MATCHING_SPEED_RMSE = 0.02
