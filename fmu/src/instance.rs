@@ -1010,6 +1010,20 @@ mod tests {
             )),
             Status::Ok
         );
+        // The default gait (motion matching) needs motion: the repository's synthetic clips
+        // (the packed default database is built from them by `make fmu`, not in the repo).
+        let data = std::ffi::CString::new(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../data")
+                .to_str()
+                .unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            run(&mut i, Call::SetString, |i| i
+                .set_string(&[vr::MOCAP_DIR], &[data.as_c_str()])),
+            Status::Ok
+        );
         assert_eq!(
             run(&mut i, Call::EnterInitializationMode, |i| i
                 .enter_initialization_mode()),

@@ -23,6 +23,10 @@ fn the_step_loop_does_not_allocate() {
         .crouch_joint_angles;
     let robot = CString::new("laikago").unwrap();
     let robot_vr = [vr::ROBOT];
+    // The default gait (motion matching) needs motion: the repository's synthetic clips (the
+    // packed default database is built from them by `make fmu`, not in the repository).
+    let data = CString::new(repo.join("data").to_str().unwrap()).unwrap();
+    let mocap_vr = [vr::MOCAP_DIR];
     let q_vrs: Vec<u32> = (vr::Q..vr::Q + 12).collect();
     let tau_vrs: Vec<u32> = (vr::TAU..vr::TAU + 12).collect();
     let mut tau = [0.0; 12];
@@ -41,6 +45,10 @@ fn the_step_loop_does_not_allocate() {
         assert_eq!(fmi2_setup_experiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
         assert_eq!(
             fmi2_set_string(c, robot_vr.as_ptr(), 1, &robot.as_ptr()),
+            fmi2OK
+        );
+        assert_eq!(
+            fmi2_set_string(c, mocap_vr.as_ptr(), 1, &data.as_ptr()),
             fmi2OK
         );
         assert_eq!(fmi2_enter_initialization_mode(c), fmi2OK);

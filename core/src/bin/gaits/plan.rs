@@ -178,6 +178,8 @@ struct PlanOut {
     command: String,
     speed_scale: f64,
     height_scale: f64,
+    /// The robot's half stance width (m) transferred from the dog's.
+    stance_half_width: f64,
     frame_rate: f64,
     database: DbOut,
     tracking_rmse_vx: f64,
@@ -349,6 +351,7 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         command: args.command.clone(),
         speed_scale: mm.transfer().speed_scale,
         height_scale: mm.transfer().height_scale,
+        stance_half_width: mm.transfer().stance_half_width,
         frame_rate: PLAN_RATE_HZ,
         database: DbOut {
             clips: db.clip_names.len(),
