@@ -11,9 +11,9 @@
 //!   standing height; the dog's bobbing (0.5 to 1.4 cm, growing with speed) is scaled by the same
 //!   factor (1.16 for Aliengo on the MANN clips).
 //! - **Stance width**: the dog's half stance width (the database's median lateral distance of a
-//!   standing foot from the midline: 0.057 m on the MANN clips) times the same height factor
-//!   is where the robot's footholds go sideways (0.066 m for Aliengo, whose standing pose puts
-//!   its feet 0.135 m out). A dog walks and paces on feet almost under its midline; on the
+//!   standing foot from the midline: 0.045 m on the MANN clips) times the same height factor
+//!   is where the robot's footholds go sideways (0.052 m for Aliengo, whose standing pose puts
+//!   its feet 0.135 m out; 0.062 m on the synthetic set). A dog walks and paces on feet almost under its midline; on the
 //!   robot's wide standing track, the lateral pairs of a walk or a pace hold the trunk 0.135 m
 //!   beside their support line, and the MPC, which then cannot push without rolling the trunk,
 //!   lets it drop (measured: Aliengo fell at 13.6 s of the MANN ramp, in a pace).
