@@ -123,6 +123,8 @@ pub struct Locomotion {
     qd_des: [f64; NUM_JOINTS],
     qdd_des: [f64; NUM_JOINTS],
     com_offset_body: Vector3<f64>,
+    /// The measured base velocity (world) averaged over about a stride (see `foothold`).
+    stride_velocity: Vector3<f64>,
     pub diagnostics: Diagnostics,
     dumper: Option<QpDumper>,
     robot_name: String,
@@ -230,6 +232,7 @@ impl Locomotion {
             qd_des: [0.0; NUM_JOINTS],
             qdd_des: [0.0; NUM_JOINTS],
             com_offset_body: body.com_world - ws.kinematics.position[0],
+            stride_velocity: Vector3::zeros(),
             diagnostics: Diagnostics::default(),
             dumper,
             robot_name: model.name.clone(),
@@ -246,6 +249,7 @@ impl Locomotion {
         self.tau = fallback_tau;
         self.mpc.plan.valid = false;
         self.wbc.has_solution = false;
+        self.stride_velocity = Vector3::zeros();
         self.diagnostics = Diagnostics::default();
     }
 
@@ -262,6 +266,9 @@ impl Locomotion {
         let mpc_tick = self.ticks.is_multiple_of(TICKS_PER_MPC);
         self.ticks += 1;
         if wbc_tick {
+            let alpha = (1.0 / params::WBC_RATE_HZ) / params::STRIDE_VELOCITY_TIME_CONSTANT;
+            self.stride_velocity +=
+                alpha.min(1.0) * (vec3(&sensors.base_velocity_world) - self.stride_velocity);
             let (q, v) = sensors.state_vectors();
             ws.update_all(model, &q, &v);
             if self.ticks == 1 {
@@ -431,16 +438,18 @@ impl Locomotion {
         // The hip at touch-down, predicted with the MEASURED forward velocity (and the
         // reference yaw rate): predicting it with the reference would place the foot ahead of
         // where the body will really be whenever the body lags the command, and that brakes it.
-        // Sideways, the reference: with lateral pairs in stance (walk, pace) the trunk sways
-        // from side to side once per stride, and extrapolating the sway's instant velocity over
-        // the lead (up to a stance) throws the foot outwards, which feeds the sway.
+        // Sideways, the measured velocity averaged over about a stride: with lateral pairs in
+        // stance (walk, pace) the trunk sways from side to side once per stride, and
+        // extrapolating the sway's instant velocity over the lead (up to a stance) throws the
+        // foot outwards, which feeds the sway; the reference alone misses a drift that builds
+        // over strides (measured on the synthetic pace: 0.3 -> 0.64 m/s sideways in 0.7 s).
         let lead = (touch_down - t).max(0.0);
         let b0 = &self.base_ref[0];
         let yaw = b0.yaw + b0.yaw_rate * lead;
         let heading = yaw_rotation(b0.yaw);
         let v_meas_heading = heading.transpose() * vec3(&sensors.base_velocity_world);
-        let v_ref_heading = heading.transpose() * b0.velocity;
-        let v_predict = heading * Vector3::new(v_meas_heading.x, v_ref_heading.y, 0.0);
+        let v_stride_heading = heading.transpose() * self.stride_velocity;
+        let v_predict = heading * Vector3::new(v_meas_heading.x, v_stride_heading.y, 0.0);
         let mut hip_base = vec3(&sensors.base_position_world) + lead * v_predict;
         hip_base.z = b0.position.z;
         // The foot's place under the hip: the standing pose's, or as far out to the side as the
