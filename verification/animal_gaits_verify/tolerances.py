@@ -214,6 +214,6 @@ OSQP_SETTINGS = dict(eps_abs=1e-10, eps_rel=1e-10, polishing=False, max_iter=200
 # Closed-loop motion matching (issue #5): RMSE (m/s) of the robot's forward speed against the
 # planner's (FMU output mm.v[1]), both averaged over 60 frames, on Aliengo's 30 s MANN ramp in MuJoCo.
 # The paper reports 0.0656 m/s for this metric and the issue asks to stay below it; measured
-# 0.0057 m/s. 0.02 m/s is 3.5x the measurement, room for the MPC rewrite under way, yet a
+# 0.0070 m/s. 0.02 m/s is about 3x the measurement, room for the MPC rewrite under way, yet a
 # robot that lags its plan by a steady 0.02 m/s (a third of the paper's figure) fails.
 MOTION_MATCHING_SPEED_RMSE = 0.02
