@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{12a24d48-25cf-85c2-a3c4-2c57fd132126}"
+  guid="{a25d3bda-ae8b-8822-b381-d3c2ce774ac7}"
   description="Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -400,8 +400,8 @@
       <String start="a1"/>
     </ScalarVariable>
     <!-- index 90 -->
-    <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: trot (fixed-period trot), motion_matching (gaits from dog motion capture; experimental in closed loop) or stand (hold the standing pose)" causality="parameter" variability="fixed" initial="exact">
-      <String start="trot"/>
+    <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: motion_matching (gaits from dog motion capture, the default), trot (fixed-period trot) or stand (hold the standing pose)" causality="parameter" variability="fixed" initial="exact">
+      <String start="motion_matching"/>
     </ScalarVariable>
     <!-- index 91 -->
     <ScalarVariable name="joint_output" valueReference="2" description="Joint command between WBC solves: held (the WBC torque) or pd (WBC torque plus a joint PD on the WBC's integrated accelerations)" causality="parameter" variability="fixed" initial="exact">

@@ -65,6 +65,12 @@ impl Gait {
             Gait::MotionMatching(g) => g.plan(),
         }
     }
+    fn stance_half_width(&self) -> Option<f64> {
+        match self {
+            Gait::Trot(g) => g.stance_half_width(),
+            Gait::MotionMatching(g) => g.stance_half_width(),
+        }
+    }
 }
 
 /// Diagnostics of the locomotion pipeline (FMU outputs).
@@ -89,6 +95,10 @@ pub struct Diagnostics {
 struct FootState {
     in_contact: bool,
     lift_off_position: Vector3<f64>,
+    /// When the current swing began (s). The plan cannot tell once the swing is under way: a
+    /// motion-matching replan publishes a plan that starts at the replan time, so a swing
+    /// that began before it seems to begin then, and its curve would restart from the top.
+    lift_off_time: f64,
     ground_height: f64,
     foothold: Vector3<f64>,
 }
@@ -114,6 +124,8 @@ pub struct Locomotion {
     qd_des: [f64; NUM_JOINTS],
     qdd_des: [f64; NUM_JOINTS],
     com_offset_body: Vector3<f64>,
+    /// The measured base velocity (world) averaged over about a stride (see `foothold`).
+    stride_velocity: Vector3<f64>,
     pub diagnostics: Diagnostics,
     dumper: Option<QpDumper>,
     robot_name: String,
@@ -223,6 +235,7 @@ impl Locomotion {
             qd_des: [0.0; NUM_JOINTS],
             qdd_des: [0.0; NUM_JOINTS],
             com_offset_body: body.com_world - ws.kinematics.position[0],
+            stride_velocity: Vector3::zeros(),
             diagnostics: Diagnostics::default(),
             dumper,
             robot_name: model.name.clone(),
@@ -239,6 +252,7 @@ impl Locomotion {
         self.tau = fallback_tau;
         self.mpc.plan.valid = false;
         self.wbc.has_solution = false;
+        self.stride_velocity = Vector3::zeros();
         self.diagnostics = Diagnostics::default();
     }
 
@@ -255,6 +269,9 @@ impl Locomotion {
         let mpc_tick = self.ticks.is_multiple_of(TICKS_PER_MPC);
         self.ticks += 1;
         if wbc_tick {
+            let alpha = (1.0 / params::WBC_RATE_HZ) / params::STRIDE_VELOCITY_TIME_CONSTANT;
+            self.stride_velocity +=
+                alpha.min(1.0) * (vec3(&sensors.base_velocity_world) - self.stride_velocity);
             let (q, v) = sensors.state_vectors();
             ws.update_all(model, &q, &v);
             if self.ticks == 1 {
@@ -263,6 +280,7 @@ impl Locomotion {
                     *f = FootState {
                         in_contact: true,
                         lift_off_position: *p,
+                        lift_off_time: t,
                         ground_height: p.z,
                         foothold: *p,
                     };
@@ -292,7 +310,8 @@ impl Locomotion {
     }
 
     fn update_feet(&mut self, t: f64, ws: &DynamicsWorkspace) {
-        let frame = self.gait.plan().at(t);
+        let plan = self.gait.plan();
+        let frame = plan.at(t);
         for leg in 0..NUM_LEGS {
             let f = &mut self.feet[leg];
             let p = ws.foot_position[leg];
@@ -305,6 +324,8 @@ impl Locomotion {
             } else if f.in_contact {
                 f.in_contact = false;
                 f.lift_off_position = p;
+                // The plan's lift-off frame (at most one WBC tick ago).
+                f.lift_off_time = plan.swing_window(leg, t).map_or(t, |w| w.lift_off);
             }
         }
     }
@@ -383,8 +404,15 @@ impl Locomotion {
             let com_k = self.base_ref[step].position + yaw_rotation(self.base_ref[step].yaw) * c_b;
             let tk = t + step as f64 * dt;
             for leg in 0..NUM_LEGS {
+                // Landed: in stance at this step, after the swing's lift-off. (Comparing tk with
+                // the touch-down time instead misses the step that falls on the touch-down frame
+                // whenever rounding puts tk a hair before it: the MPC then saw that first stance
+                // step on the old foot position, a stride behind.)
+                let landed = |w: crate::gait::plan::SwingWindow| {
+                    inputs.contact[step][leg] && tk > w.lift_off
+                };
                 let p = match windows[leg] {
-                    Some(w) if tk >= w.touch_down => self.feet[leg].foothold,
+                    Some(w) if landed(w) => self.feet[leg].foothold,
                     _ => ws.foot_position[leg],
                 };
                 inputs.foot_from_com[step][leg] = [p.x - com_k.x, p.y - com_k.y, p.z - com_k.z];
@@ -410,23 +438,38 @@ impl Locomotion {
         t: f64,
         sensors: &Sensors,
     ) -> Vector3<f64> {
-        // The hip at touch-down, predicted with the MEASURED velocity (and the reference yaw
-        // rate): predicting it with the reference velocity would place the foot ahead of where
-        // the body will really be whenever the body lags the command, and that brakes it.
+        // The hip at touch-down, predicted with the MEASURED forward velocity (and the
+        // reference yaw rate): predicting it with the reference would place the foot ahead of
+        // where the body will really be whenever the body lags the command, and that brakes it.
+        // Sideways, the measured velocity averaged over about a stride: with lateral pairs in
+        // stance (walk, pace) the trunk sways from side to side once per stride, and
+        // extrapolating the sway's instant velocity over the lead (up to a stance) throws the
+        // foot outwards, which feeds the sway; the reference alone misses a drift that builds
+        // over strides (measured on the synthetic pace: 0.3 -> 0.64 m/s sideways in 0.7 s).
         let lead = (touch_down - t).max(0.0);
         let b0 = &self.base_ref[0];
         let yaw = b0.yaw + b0.yaw_rate * lead;
-        let mut hip_base =
-            vec3(&sensors.base_position_world) + lead * vec3(&sensors.base_velocity_world);
+        let heading = yaw_rotation(b0.yaw);
+        let v_meas_heading = heading.transpose() * vec3(&sensors.base_velocity_world);
+        let v_stride_heading = heading.transpose() * self.stride_velocity;
+        let v_predict = heading * Vector3::new(v_meas_heading.x, v_stride_heading.y, 0.0);
+        let mut hip_base = vec3(&sensors.base_position_world) + lead * v_predict;
         hip_base.z = b0.position.z;
-        let hip = hip_base
-            + yaw_rotation(yaw)
-                * Vector3::new(self.nominal_feet[leg].x, self.nominal_feet[leg].y, 0.0);
-        // Stance after touch-down: until the plan's next lift-off, else the last swing's length.
-        let stance = match plan.swing_window(leg, touch_down + 1e-6) {
-            Some(w) if w.lift_off > touch_down => w.lift_off - touch_down,
-            _ => params::TROT_PERIOD * params::TROT_DUTY_FACTOR,
-        };
+        // The foot's place under the hip: the standing pose's, or as far out to the side as the
+        // gait source asks.
+        let nominal = self.nominal_feet[leg];
+        let lateral = self
+            .gait
+            .stance_half_width()
+            .map_or(nominal.y, |w| w.copysign(nominal.y));
+        let hip = hip_base + yaw_rotation(yaw) * Vector3::new(nominal.x, lateral, 0.0);
+        // Stance after touch-down, from the plan's contact schedule (whatever the gait source).
+        // A swing that ends at the plan's end has no stance in the plan yet: then the stance
+        // of the swing just before (the plan's last complete one) is the estimate.
+        let stance = plan
+            .stance_duration(leg, touch_down)
+            .or_else(|| plan.last_stance_duration(leg))
+            .unwrap_or(0.0);
         // Eq. (1) uses the hip's velocity: the base's plus the turning term ω × r_hip, which
         // for turning in place is the whole of it.
         let r_hip = hip - hip_base;
@@ -521,7 +564,7 @@ impl Locomotion {
                 let sp = swing_point(
                     &fs.lift_off_position,
                     &landing,
-                    w.lift_off,
+                    fs.lift_off_time,
                     w.touch_down,
                     self.lift_height,
                     t + dt,

@@ -109,13 +109,17 @@ pub const MPC_ROLL_PITCH_LIMIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
 pub const RAIBERT_FEEDBACK_FACTOR: f64 = 1.0;
 /// Centrifugal term factor: k_centrifugal = RAIBERT_CENTRIFUGAL_FACTOR · sqrt(h/g), paper eq. (1).
 pub const RAIBERT_CENTRIFUGAL_FACTOR: f64 = 0.5;
-/// Trot gait (the fixed-period source of the locomotion issue): period (s) and duty factor.
-pub const TROT_PERIOD: f64 = 0.5;
+/// Duty factor of the fixed-period trot source (its period is per robot: `[trot] period` in
+/// robots/<name>.toml).
 pub const TROT_DUTY_FACTOR: f64 = 0.5;
 /// Rate limits of the trot source's speed profile: linear (m/s²) and yaw (rad/s²). 1 m/s² takes
 /// the robots from rest to 0.5 m/s in half a second, well inside what the MPC's forces can give.
 pub const COMMAND_ACCELERATION_LIMIT: f64 = 1.0;
 pub const COMMAND_YAW_ACCELERATION_LIMIT: f64 = 2.0;
+/// Time constant (s) of the stride-averaged base velocity that predicts the hips sideways at
+/// touch-down (locomotion.rs): about one stride of the MANN dog's pace (two 0.28 s lateral-pair
+/// stances with their short transitions, 0.6 s), so the side-to-side sway averages out.
+pub const STRIDE_VELOCITY_TIME_CONSTANT: f64 = 0.6;
 /// Time after the rise before locomotion starts: the stand settles first.
 pub const LOCOMOTION_START_DELAY: RealParam = RealParam {
     name: "locomotion.start_delay",

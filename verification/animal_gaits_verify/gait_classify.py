@@ -161,16 +161,8 @@ def classify_plan(path: str | Path) -> list[Stride]:
     return classify_strides(d["t"], contacts, d["cmd_vx"], d.get("vx"))
 
 
-def tracking_rmse(path: str | Path, window: int = 60) -> float:
-    """RMSE between the commanded forward speed and the centred moving average (``window``
-    frames) of the planned forward speed."""
-    d = read_plan_csv(path)
-    avg = moving_average(d["vx"], window)
-    return float(np.sqrt(np.mean((avg - d["cmd_vx"]) ** 2)))
-
-
-def moving_average(x: np.ndarray, window: int) -> np.ndarray:
-    """Centred moving average over ``window`` samples, shrinking at the ends (same length as x)."""
+def centred_moving_average(x: np.ndarray, window: int) -> np.ndarray:
+    """Mean of the ``window`` samples around each sample (fewer at the ends)."""
     x = np.asarray(x, dtype=float)
     n = len(x)
     lo, hi = window // 2, window - window // 2
@@ -178,6 +170,14 @@ def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     a = np.clip(np.arange(n) - lo, 0, n)
     b = np.clip(np.arange(n) + hi, 0, n)
     return (csum[b] - csum[a]) / (b - a)
+
+
+def tracking_rmse(path: str | Path, window: int = 60) -> float:
+    """RMSE between the commanded forward speed and the centred moving average (``window``
+    frames) of the planned forward speed."""
+    d = read_plan_csv(path)
+    avg = centred_moving_average(d["vx"], window)
+    return float(np.sqrt(np.mean((avg - d["cmd_vx"]) ** 2)))
 
 
 def format_bands(bands: list[Band]) -> str:

@@ -56,7 +56,7 @@ def decimate(result: CosimResult, x: np.ndarray, time: np.ndarray | None = None)
 def smoothed_velocity(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, achieved at PAPER_RATE, its PAPER_WINDOW moving average), each velocity (n, 3)."""
     t, v = decimate(result, heading_velocity(result))
-    smooth = np.column_stack([gait_classify.moving_average(v[:, k], PAPER_WINDOW) for k in range(3)])
+    smooth = np.column_stack([gait_classify.centred_moving_average(v[:, k], PAPER_WINDOW) for k in range(3)])
     return t, v, smooth
 
 
@@ -126,7 +126,7 @@ def sway(result: CosimResult) -> np.ndarray:
     the heading-frame vy) minus that displacement's 1 s centred moving average."""
     _, vy, _ = result.base_frame_velocity()
     lateral = np.cumsum(vy) * result.step_size
-    return lateral - gait_classify.moving_average(lateral, int(round(1.0 / result.step_size)))
+    return lateral - gait_classify.centred_moving_average(lateral, int(round(1.0 / result.step_size)))
 
 
 def rms(x) -> float:

@@ -25,15 +25,6 @@ GAIT_COLOURS = {"walk": "tab:green", "pace": "tab:orange", "trot": "tab:blue", "
                 "asymmetric": "tab:red", "irregular": "tab:gray", "standing": "lightgray"}
 
 
-def moving_average(x: np.ndarray, window: int = 60) -> np.ndarray:
-    n = len(x)
-    lo, hi = window // 2, window - window // 2
-    csum = np.concatenate([[0.0], np.cumsum(x)])
-    a = np.clip(np.arange(n) - lo, 0, n)
-    b = np.clip(np.arange(n) + hi, 0, n)
-    return (csum[b] - csum[a]) / (b - a)
-
-
 def stance_runs(t: np.ndarray, c: np.ndarray):
     """(start time, duration) of each stance run."""
     c = np.asarray(c, dtype=bool)
@@ -74,7 +65,7 @@ def plot(out_dir: str | Path, window: tuple[float, float] | None = None) -> list
     fig, axs = plt.subplots(3, 1, figsize=(12, 7), sharex=True)
     axs[0].plot(t, d["cmd_vx"], "k--", label="command")
     axs[0].plot(t, d["vx"], color="tab:blue", alpha=0.35, lw=0.8, label="planned")
-    axs[0].plot(t, moving_average(d["vx"]), color="tab:blue", label="planned, 60-frame moving average")
+    axs[0].plot(t, gc.centred_moving_average(d["vx"], 60), color="tab:blue", label="planned, 60-frame moving average")
     axs[0].set_ylabel("forward (m/s)")
     axs[0].legend(fontsize=8)
     axs[0].set_title(f"Commanded vs planned speed (RMSE of the moving average {gc.tracking_rmse(out_dir / 'plan.csv'):.3f} m/s)")
