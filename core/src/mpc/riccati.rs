@@ -96,7 +96,11 @@ pub struct RiccatiSettings {
     pub tol_feas: f64,
     /// Duality gap sᵀz: stop when below this absolute value (default 1e-9, cost units) …
     pub tol_gap_abs: f64,
-    /// … or below this times |objective| (default 1e-10). Same values as the Clarabel path.
+    /// … or below this times |objective| (default 1e-12). Why the gap is judged (almost)
+    /// absolutely: the cost is flat along the forces (R = 1e-5 N⁻²), a force error δf costs only
+    /// ~R δf², so a gap of 1e-9 is what keeps δf near 0.01 N. At 1e-10 |J| (|J| ~ 3e3 on motion-
+    /// matching QPs) the solver stopped with forces 3.5e-4·m·g from OSQP's, against the
+    /// verification's 1e-4·m·g.
     pub tol_gap_rel: f64,
     /// At most this many iterations (default 50; the walking QPs take 8 to 14), then
     /// [`QpStatus::MaxIterations`].
@@ -110,7 +114,7 @@ impl Default for RiccatiSettings {
         RiccatiSettings {
             tol_feas: 1e-9,
             tol_gap_abs: 1e-9,
-            tol_gap_rel: 1e-10,
+            tol_gap_rel: 1e-12,
             max_iter: 50,
             step_fraction: 0.99,
         }
