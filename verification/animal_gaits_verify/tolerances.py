@@ -250,8 +250,9 @@ DRAKE_STANDING_LOAD_WHY = (
 # Short ramp in gaits-compare (test_compare.py): the smoothed forward velocity against the command.
 COMPARE_RAMP_VX_RMSE = 0.1
 COMPARE_RAMP_VX_RMSE_WHY = (
-    "a sanity bound, not a performance claim: 0.1 m/s is 11 % of the ramp's top speed; measured ~0.025 m/s in "
-    "both plants for the 8 s ramp; a robot that stumbles or stands still misses by > 0.2 m/s.")
+    "a sanity bound, not a performance claim: 0.1 m/s is 11 % of the ramp's top speed; measured 0.047 m/s in "
+    "both plants for Aliengo's 30 s ramp with motion matching (the planner's speed lags the command; against "
+    "the planner the robot is within 0.01 m/s); a robot that stumbles or stands still misses by > 0.2 m/s.")
 COMPARE_ENGINES_VX_RMSE_DIFFERENCE = 0.05
 COMPARE_ENGINES_VX_RMSE_DIFFERENCE_WHY = (
     "the same controller on the same rigid-body model: the engines' velocity-tracking errors differ by the "

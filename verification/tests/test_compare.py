@@ -1,9 +1,11 @@
 """`gaits-compare` end to end: Aliengo, the ramp scenario, both plants (issue #6).
 
-The CI run is the ramp time-scaled to a 10 s run: the 2 s stand-up (rise 1.5 s + 0.5 s start
-delay), then 8 s of ramp from 0 to the full 0.9 m/s (the scenario's 30 s knots scaled by 8/30),
-with the FMU's default gait. About 15 s of wall time (MuJoCo ~2 s, Drake ~5 s, plots ~5 s). The
-full 30 s ramp for all three robots is `gaits-compare --robot all --scenario stand,const_0.8,ramp`.
+The CI run is the full scenario, 32 s: the 2 s stand-up (rise 1.5 s + 0.5 s start delay), then
+the 30 s ramp from 0 to 0.9 m/s, with the FMU's default gait (motion matching on the packed
+synthetic data). A ramp time-scaled to 8 s was tried first and is not a fair test of motion
+matching: accelerating 4x faster than the paper's ramp, the planner's transitions outrun the
+controller and MuJoCo's Aliengo fell at 9 s. About 45 s of wall time (MuJoCo ~10 s, Drake ~28 s,
+plots ~5 s). All three robots: `gaits-compare --robot all --scenario stand,const_0.8,ramp`.
 
 Asserts: neither plant falls, the report and metrics are written and sane (tracking error bounded,
 classified gaits present, both engines' figures and their difference present, every plot exists).
@@ -19,7 +21,7 @@ import pytest
 from animal_gaits_verify import compare, fmu, tolerances
 from conftest import missing_prerequisite
 
-RUN_DURATION = 10.0  # s: 2 s stand-up + 8 s of ramp
+RUN_DURATION = 32.0  # s: 2 s stand-up + the 30 s ramp
 
 
 @pytest.fixture(scope="module")
