@@ -133,6 +133,14 @@ fn foot_row(mu: f64, row: usize) -> [f64; 3] {
     }
 }
 
+/// The foot rows of one step that exist, those of its stance feet: (foot, row within the foot,
+/// index into [`StepRows::foot`]).
+fn stance_rows(stance: [bool; FEET]) -> impl Iterator<Item = (usize, usize, usize)> {
+    (0..FEET)
+        .filter(move |&foot| stance[foot])
+        .flat_map(|foot| (0..ROWS_PER_FOOT).map(move |r| (foot, r, ROWS_PER_FOOT * foot + r)))
+}
+
 /// An angle row's (state index, sign): +roll, −roll, +pitch, −pitch.
 const ANGLE_ROW: [(usize, f64); ANGLE_ROWS] = [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)];
 
@@ -407,15 +415,9 @@ impl RiccatiMpcSolver {
     /// force stationarity residual in `gu`'s stance entries after [`Self::converged`].
     fn residuals(&mut self, inputs: &MpcInputs) {
         for k in 0..HORIZON {
-            for foot in 0..FEET {
-                if !self.stance[k][foot] {
-                    continue;
-                }
-                for r in 0..ROWS_PER_FOOT {
-                    let j = ROWS_PER_FOOT * foot + r;
-                    self.rp[k].foot[j] =
-                        self.foot_value(k, foot, r) + self.s[k].foot[j] - self.foot_h[r];
-                }
+            for (foot, r, j) in stance_rows(self.stance[k]) {
+                self.rp[k].foot[j] =
+                    self.foot_value(k, foot, r) + self.s[k].foot[j] - self.foot_h[r];
             }
             for (j, &(i, sign)) in ANGLE_ROW.iter().enumerate() {
                 self.rp[k].angle[j] = sign * self.x[k + 1][i] + self.s[k].angle[j] - self.angle_h;
@@ -434,16 +436,11 @@ impl RiccatiMpcSolver {
         for k in 0..HORIZON {
             let g = &mut self.gu[k];
             *g = self.u[k] * inputs.force_weight;
-            for foot in 0..FEET {
-                if !self.stance[k][foot] {
-                    continue;
-                }
-                for r in 0..ROWS_PER_FOOT {
-                    let a = foot_row(self.mu, r);
-                    let zj = self.z[k].foot[ROWS_PER_FOOT * foot + r];
-                    for c in 0..3 {
-                        g[3 * foot + c] += a[c] * zj;
-                    }
+            for (foot, r, j) in stance_rows(self.stance[k]) {
+                let a = foot_row(self.mu, r);
+                let zj = self.z[k].foot[j];
+                for c in 0..3 {
+                    g[3 * foot + c] += a[c] * zj;
                 }
             }
         }
@@ -463,14 +460,9 @@ impl RiccatiMpcSolver {
             .max(inputs.force_min.abs());
         h_scale = h_scale.max(self.angle_h.abs());
         for k in 0..HORIZON {
-            for foot in 0..FEET {
-                if !self.stance[k][foot] {
-                    continue;
-                }
-                for j in ROWS_PER_FOOT * foot..ROWS_PER_FOOT * (foot + 1) {
-                    gap += self.s[k].foot[j] * self.z[k].foot[j];
-                    rp = rp.max(self.rp[k].foot[j].abs());
-                }
+            for (_, _, j) in stance_rows(self.stance[k]) {
+                gap += self.s[k].foot[j] * self.z[k].foot[j];
+                rp = rp.max(self.rp[k].foot[j].abs());
             }
             for j in 0..ANGLE_ROWS {
                 gap += self.s[k].angle[j] * self.z[k].angle[j];
@@ -557,18 +549,12 @@ impl RiccatiMpcSolver {
         for i in 0..NU {
             h[(i, i)] += inputs.force_weight;
         }
-        for foot in 0..FEET {
-            if !self.stance[k][foot] {
-                continue;
-            }
-            for r in 0..ROWS_PER_FOOT {
-                let j = ROWS_PER_FOOT * foot + r;
-                let w = self.z[k].foot[j] / self.s[k].foot[j];
-                let a = foot_row(self.mu, r);
-                for p in 0..3 {
-                    for q in 0..3 {
-                        h[(3 * foot + p, 3 * foot + q)] += w * a[p] * a[q];
-                    }
+        for (foot, r, j) in stance_rows(self.stance[k]) {
+            let w = self.z[k].foot[j] / self.s[k].foot[j];
+            let a = foot_row(self.mu, r);
+            for p in 0..3 {
+                for q in 0..3 {
+                    h[(3 * foot + p, 3 * foot + q)] += w * a[p] * a[q];
                 }
             }
         }
@@ -601,18 +587,12 @@ impl RiccatiMpcSolver {
         let mut gx_hat = self.gx;
         let mut gu_hat = self.gu;
         for k in 0..HORIZON {
-            for foot in 0..FEET {
-                if !self.stance[k][foot] {
-                    continue;
-                }
-                for r in 0..ROWS_PER_FOOT {
-                    let j = ROWS_PER_FOOT * foot + r;
-                    let w = (self.z[k].foot[j] * self.rp[k].foot[j] - self.rc[k].foot[j])
-                        / self.s[k].foot[j];
-                    let a = foot_row(self.mu, r);
-                    for c in 0..3 {
-                        gu_hat[k][3 * foot + c] += a[c] * w;
-                    }
+            for (foot, r, j) in stance_rows(self.stance[k]) {
+                let w = (self.z[k].foot[j] * self.rp[k].foot[j] - self.rc[k].foot[j])
+                    / self.s[k].foot[j];
+                let a = foot_row(self.mu, r);
+                for c in 0..3 {
+                    gu_hat[k][3 * foot + c] += a[c] * w;
                 }
             }
             for (j, &(i, sign)) in ANGLE_ROW.iter().enumerate() {
@@ -642,17 +622,11 @@ impl RiccatiMpcSolver {
             self.dx[k + 1] = self.a[k] * self.dx[k] + self.b[k] * self.du[k];
         }
         for k in 0..HORIZON {
-            for foot in 0..FEET {
-                if !self.stance[k][foot] {
-                    continue;
-                }
-                for r in 0..ROWS_PER_FOOT {
-                    let j = ROWS_PER_FOOT * foot + r;
-                    let ds = -self.rp[k].foot[j] - self.foot_step_value(k, foot, r);
-                    self.ds[k].foot[j] = ds;
-                    self.dz[k].foot[j] =
-                        -(self.rc[k].foot[j] + self.z[k].foot[j] * ds) / self.s[k].foot[j];
-                }
+            for (foot, r, j) in stance_rows(self.stance[k]) {
+                let ds = -self.rp[k].foot[j] - self.foot_step_value(k, foot, r);
+                self.ds[k].foot[j] = ds;
+                self.dz[k].foot[j] =
+                    -(self.rc[k].foot[j] + self.z[k].foot[j] * ds) / self.s[k].foot[j];
             }
             for (j, &(i, sign)) in ANGLE_ROW.iter().enumerate() {
                 let ds = -self.rp[k].angle[j] - sign * self.dx[k + 1][i];
@@ -672,14 +646,9 @@ impl RiccatiMpcSolver {
             }
         };
         for k in 0..HORIZON {
-            for foot in 0..FEET {
-                if !self.stance[k][foot] {
-                    continue;
-                }
-                for j in ROWS_PER_FOOT * foot..ROWS_PER_FOOT * (foot + 1) {
-                    limit(self.s[k].foot[j], self.ds[k].foot[j]);
-                    limit(self.z[k].foot[j], self.dz[k].foot[j]);
-                }
+            for (_, _, j) in stance_rows(self.stance[k]) {
+                limit(self.s[k].foot[j], self.ds[k].foot[j]);
+                limit(self.z[k].foot[j], self.dz[k].foot[j]);
             }
             for j in 0..ANGLE_ROWS {
                 limit(self.s[k].angle[j], self.ds[k].angle[j]);
@@ -693,14 +662,9 @@ impl RiccatiMpcSolver {
     fn gap_after(&self, alpha: f64) -> f64 {
         let mut gap = 0.0;
         for k in 0..HORIZON {
-            for foot in 0..FEET {
-                if !self.stance[k][foot] {
-                    continue;
-                }
-                for j in ROWS_PER_FOOT * foot..ROWS_PER_FOOT * (foot + 1) {
-                    gap += (self.s[k].foot[j] + alpha * self.ds[k].foot[j])
-                        * (self.z[k].foot[j] + alpha * self.dz[k].foot[j]);
-                }
+            for (_, _, j) in stance_rows(self.stance[k]) {
+                gap += (self.s[k].foot[j] + alpha * self.ds[k].foot[j])
+                    * (self.z[k].foot[j] + alpha * self.dz[k].foot[j]);
             }
             for j in 0..ANGLE_ROWS {
                 gap += (self.s[k].angle[j] + alpha * self.ds[k].angle[j])
@@ -714,14 +678,9 @@ impl RiccatiMpcSolver {
         for k in 0..HORIZON {
             self.u[k] += self.du[k] * alpha;
             self.x[k + 1] += self.dx[k + 1] * alpha;
-            for foot in 0..FEET {
-                if !self.stance[k][foot] {
-                    continue;
-                }
-                for j in ROWS_PER_FOOT * foot..ROWS_PER_FOOT * (foot + 1) {
-                    self.s[k].foot[j] += alpha * self.ds[k].foot[j];
-                    self.z[k].foot[j] += alpha * self.dz[k].foot[j];
-                }
+            for (_, _, j) in stance_rows(self.stance[k]) {
+                self.s[k].foot[j] += alpha * self.ds[k].foot[j];
+                self.z[k].foot[j] += alpha * self.dz[k].foot[j];
             }
             for j in 0..ANGLE_ROWS {
                 self.s[k].angle[j] += alpha * self.ds[k].angle[j];
