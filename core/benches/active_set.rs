@@ -7,9 +7,8 @@
 //!
 //! `cargo bench -p animal_gaits --bench active_set`
 
-use animal_gaits::qp::active_set::{ActiveSetSolver, ActiveSetStatus, DenseQp};
+use animal_gaits::qp::active_set::{ActiveSetSolver, ActiveSetStatus};
 use animal_gaits::robot::dynamics::composite_body;
-use animal_gaits::wbc::qp::{N_EQ, N_INEQ, N_WBC};
 use animal_gaits::wbc::{Wbc, WbcInputs};
 use animal_gaits::{Controller, DynamicsWorkspace, StandSettings};
 use clarabel::algebra::CscMatrix;
@@ -17,51 +16,14 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-const N: usize = N_WBC;
-const ME: usize = N_EQ;
-const MI: usize = N_INEQ;
-type WbcQp = DenseQp<N, ME, MI>;
-
-/// SplitMix64 with Box–Muller normals.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform(), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-    }
-}
-
-/// As `Family::WellConditioned` in `tests/active_set_qp.rs`.
-fn random_qp(rng: &mut Rng) -> Box<WbcQp> {
-    let mut qp = Box::new(WbcQp::zeros());
-    let b = SMatrix::<f64, N, N>::from_fn(|_, _| rng.normal());
-    let p = b.transpose() * b / N as f64 + SMatrix::<f64, N, N>::identity() * 0.1;
-    qp.p = (p + p.transpose()) * 0.5;
-    let x0 = SVector::<f64, N>::from_fn(|_, _| rng.normal());
-    qp.a_eq = SMatrix::from_fn(|_, _| rng.normal());
-    qp.b_eq = qp.a_eq * x0;
-    qp.a_in = SMatrix::from_fn(|_, _| rng.normal());
-    qp.b_in = qp.a_in * x0 + SVector::<f64, MI>::from_fn(|_, _| rng.uniform());
-    let x_unc = x0 + SVector::<f64, N>::from_fn(|_, _| 3.0 * rng.normal());
-    qp.q = -(qp.p * x_unc);
-    qp
-}
+#[path = "../tests/support/random_qp.rs"]
+mod random_qp;
+use random_qp::{random_qp, Family, Rng, WbcQp, ME, MI, N};
 
 /// Real WBC QPs, as in `tests/active_set_qp.rs::real_wbc_qps_match_clarabel`.
 fn real_wbc_qps(count: usize) -> Vec<Box<WbcQp>> {
@@ -303,7 +265,9 @@ fn report(name: &str, qps: &[Box<WbcQp>], reps: usize) {
 
 fn bench(c: &mut Criterion) {
     let mut rng = Rng(0xBE7C_0001);
-    let random: Vec<Box<WbcQp>> = (0..200).map(|_| random_qp(&mut rng)).collect();
+    let random: Vec<Box<WbcQp>> = (0..200)
+        .map(|_| random_qp(&mut rng, Family::WellConditioned))
+        .collect();
     let real = real_wbc_qps(40);
     report("random WBC-size", &random, 10);
     report("real WBC (Aliengo, perturbed standing states)", &real, 25);
