@@ -31,6 +31,20 @@ def missing_prerequisite(message: str):
     pytest.skip(message)
 
 
+def assert_dumped_qps_pass(directory, every: int, label: str, min_mpc: int = 100, min_wbc: int = 400):
+    """`gaits-verify qp` on every `every`-th QP dumped in `directory`: at least `min_mpc` MPC and
+    `min_wbc` WBC QPs checked, and every check passes (the failing checks are listed)."""
+    from animal_gaits_verify.qp import load, verify
+
+    run = verify.verify_dir(directory, every=every, progress=False, jobs=2)
+    print(f"\n{label}: {len(run.outcomes)} QPs\n{verify.summary_text(run)}")
+    counts = {k: sum(1 for o in run.outcomes if o.kind == k) for k in load.KINDS}
+    assert counts["mpc"] >= min_mpc and counts["wbc"] >= min_wbc, counts
+    bad = [f"{r.check} [{r.kind}]: {r.passed}/{r.count}, max {r.max_error:.3g} > {r.tolerance} {r.unit}, worst {r.worst_id}"
+           for r in run.rows if not r.ok]
+    assert run.passed, "\n".join(bad)
+
+
 @pytest.fixture(scope="module")
 def archive():
     """The packed FMU (target/fmu/AnimalGaits.fmu), extracted once per test module."""

@@ -6,7 +6,6 @@ Needs target/fmu/AnimalGaits.fmu (`make fmu`). Missing: skipped locally, a failu
 from __future__ import annotations
 
 import ctypes
-import os
 import subprocess
 import sys
 import tomllib
@@ -17,6 +16,7 @@ import pytest
 
 from animal_gaits_verify import fmu as fmu_mod
 from animal_gaits_verify import paths
+from conftest import missing_prerequisite
 
 EXPECTED_FUNCTIONS = (
     # 25 common functions
@@ -30,13 +30,6 @@ EXPECTED_FUNCTIONS = (
     "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep",
     "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
 )
-
-
-def missing_prerequisite(message: str):
-    """Skip locally; fail under CI."""
-    if os.environ.get("CI"):
-        pytest.fail(f"{message} (CI is set, so a missing prerequisite is a failure, not a skip)")
-    pytest.skip(message)
 
 
 @pytest.fixture(scope="module")

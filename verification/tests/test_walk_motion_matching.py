@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from animal_gaits_verify import cosim, gait_classify, paths, tolerances
-from animal_gaits_verify.qp import load, verify
+from animal_gaits_verify.qp import load
 
-from conftest import missing_prerequisite
+from conftest import assert_dumped_qps_pass, missing_prerequisite
 from test_walk_mujoco import VELOCITY_TOLERANCE
 
 ROBOT = "aliengo"
@@ -82,10 +82,4 @@ def test_motion_matching_qps_pass_every_check(archive):
     ramp_run(archive)
     if not all(load.dump_path(DUMP_DIR, k).is_file() for k in load.KINDS):
         pytest.fail(f"the motion-matching run dumped no QPs to {DUMP_DIR}")
-    run = verify.verify_dir(DUMP_DIR, every=EVERY, progress=False, jobs=2)
-    print(f"\n{ROBOT} motion matching: {len(run.outcomes)} QPs\n{verify.summary_text(run)}")
-    counts = {k: sum(1 for o in run.outcomes if o.kind == k) for k in load.KINDS}
-    assert counts["mpc"] >= 100 and counts["wbc"] >= 400, counts
-    bad = [f"{r.check} [{r.kind}]: {r.passed}/{r.count}, max {r.max_error:.3g} > {r.tolerance} {r.unit}, worst {r.worst_id}"
-           for r in run.rows if not r.ok]
-    assert run.passed, "\n".join(bad)
+    assert_dumped_qps_pass(DUMP_DIR, EVERY, f"{ROBOT} motion matching")

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import pytest
 
-from animal_gaits_verify.qp import load, verify
+from animal_gaits_verify.qp import load
 
-from conftest import missing_prerequisite
+from conftest import assert_dumped_qps_pass, missing_prerequisite
 from test_walk_mujoco import DUMP_ROOT, ROBOTS
 
 EVERY = 2
@@ -21,10 +21,4 @@ def test_walking_qps_pass_every_check(robot):
     directory = DUMP_ROOT / robot
     if not all(load.dump_path(directory, k).is_file() for k in load.KINDS):
         missing_prerequisite(f"no walking QP dumps in {directory}: run verification/tests/test_walk_mujoco.py first")
-    run = verify.verify_dir(directory, every=EVERY, progress=False, jobs=2)
-    print(f"\n{robot}: {len(run.outcomes)} QPs\n{verify.summary_text(run)}")
-    counts = {k: sum(1 for o in run.outcomes if o.kind == k) for k in load.KINDS}
-    assert counts["mpc"] >= 100 and counts["wbc"] >= 400, counts
-    bad = [f"{r.check} [{r.kind}]: {r.passed}/{r.count}, max {r.max_error:.3g} > {r.tolerance} {r.unit}, worst {r.worst_id}"
-           for r in run.rows if not r.ok]
-    assert run.passed, "\n".join(bad)
+    assert_dumped_qps_pass(directory, EVERY, robot)
