@@ -27,16 +27,14 @@ rotation), so v_project = Tᵀ v_drake.
 from __future__ import annotations
 
 import logging
-import tomllib
 
 import numpy as np
 
-from .. import paths
 from ..conventions import LEGS, PROJECT_JOINT_NAMES, T_drake, project_q_to_engine, quaternion_wxyz_to_rotation
 from ..engines import drake_layout
 from ..urdf import read_urdf
 from . import Sensors
-from .mujoco import robot_files, urdf_effort_limits, urdf_foot_collisions
+from .mujoco import take_robot_facts, urdf_effort_limits, urdf_foot_collisions
 
 
 class _HalfSpaceDeformableWarning(logging.Filter):
@@ -64,14 +62,7 @@ class DrakePlant:
         from pydrake.systems.analysis import Simulator
         from pydrake.systems.framework import DiagramBuilder
 
-        self.robot = paths.robot_name(robot)
-        self.dt = float(dt)
-        urdf_path, toml_path = robot_files(robot)
-        config = tomllib.loads(toml_path.read_text())
-        self.config = config
-        self.nominal_base_height = float(config["stand"]["base_height"])
-        self.crouch = np.array(config["stand"]["crouch_joint_angles"], dtype=float)
-        self.friction = float(config["contact"]["friction_coefficient"])
+        urdf_path = take_robot_facts(self, robot, dt)
         urdf = read_urdf(urdf_path)
         feet = urdf_foot_collisions(urdf_path)
         efforts = urdf_effort_limits(urdf_path)

@@ -43,6 +43,19 @@ def robot_files(robot: str) -> tuple[Path, Path]:
     return urdf, toml_path
 
 
+def take_robot_facts(plant, robot: str, dt: float) -> Path:
+    """Set what every plant takes from robots/<name>.toml (robot, dt, config, nominal_base_height,
+    crouch, friction) on `plant`; returns the robot's URDF path."""
+    plant.robot = paths.robot_name(robot)
+    plant.dt = float(dt)
+    urdf, toml_path = robot_files(robot)
+    plant.config = tomllib.loads(toml_path.read_text())
+    plant.nominal_base_height = float(plant.config["stand"]["base_height"])
+    plant.crouch = np.array(plant.config["stand"]["crouch_joint_angles"], dtype=float)
+    plant.friction = float(plant.config["contact"]["friction_coefficient"])
+    return urdf
+
+
 def urdf_effort_limits(urdf: Path) -> dict[str, float]:
     """<limit effort> of every joint that has one."""
     root = ET.parse(urdf).getroot()
@@ -72,14 +85,7 @@ class MujocoPlant:
         import mujoco
 
         self._mj = mujoco
-        self.robot = paths.robot_name(robot)
-        self.dt = float(dt)
-        urdf, toml_path = robot_files(robot)
-        config = tomllib.loads(toml_path.read_text())
-        self.config = config
-        self.nominal_base_height = float(config["stand"]["base_height"])
-        self.crouch = np.array(config["stand"]["crouch_joint_angles"], dtype=float)
-        self.friction = float(config["contact"]["friction_coefficient"])
+        urdf = take_robot_facts(self, robot, dt)
         efforts = urdf_effort_limits(urdf)
         feet = urdf_foot_collisions(urdf)
 
