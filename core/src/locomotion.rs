@@ -426,6 +426,7 @@ impl Locomotion {
         // A rejected formulation was never assembled, and a failed solve has no solution: only
         // solved QPs are dumped.
         if let Some(d) = self.dumper.as_mut().filter(|_| summary.status.is_ok()) {
+            self.mpc.assemble_standard_form(&self.mpc_inputs);
             let _ = d.write("mpc", t, &self.robot_name, &self.mpc_inputs, self.mpc.qp());
         }
     }

@@ -129,6 +129,7 @@ fn compare(name: &str, inputs: &MpcInputs) {
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max);
     let dj = (a.objective - b.objective).abs() / a.objective.abs().max(1.0);
+    fast.assemble_standard_form(inputs);
     let (dual, primal, gap) = kkt(&fast);
     eprintln!(
         "{name}: Riccati {} it, Clarabel {} it; max |Δf| {:.2e} m|g|, |Δx| {dx:.2e}, ΔJ {dj:.2e}; \

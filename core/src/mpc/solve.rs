@@ -59,7 +59,8 @@ impl MpcPlan {
 /// The MPC: QP data and solver built once, updated in place each solve.
 #[derive(Debug, Clone)]
 pub struct Mpc {
-    /// The standard form (always assembled, for dumps) and, on the Clarabel path, its solver.
+    /// The standard form (assembled by Clarabel solves, or on request for dumps) and, on the
+    /// Clarabel path, its solver.
     qp: QpSolver,
     riccati: Box<RiccatiMpcSolver>,
     solver: MpcSolver,
@@ -116,12 +117,11 @@ impl Mpc {
             self.failures += 1;
             return self.last;
         }
-        self.qp.p.update(|s| assemble_p(inputs, s));
-        self.qp.a.update(|s| assemble_a(inputs, s));
-        fill_q(inputs, &mut self.qp.q);
-        fill_b(inputs, &mut self.qp.b);
         self.last = match self.solver {
-            MpcSolver::Clarabel => self.qp.solve(),
+            MpcSolver::Clarabel => {
+                self.assemble_standard_form(inputs);
+                self.qp.solve()
+            }
             MpcSolver::Riccati => {
                 let summary = self.riccati.solve(inputs, &mut self.qp.x, &mut self.qp.z);
                 self.qp.summary = summary;
@@ -145,6 +145,16 @@ impl Mpc {
             self.failures += 1;
         }
         self.last
+    }
+
+    /// Write the standard form of `inputs` into [`Self::qp`]. Every Clarabel solve does this; the
+    /// Riccati path works on the stages directly and needs it only for a QP dump or a KKT check
+    /// (its solution is written into `qp().x` and `qp().z` by every solve).
+    pub fn assemble_standard_form(&mut self, inputs: &MpcInputs) {
+        self.qp.p.update(|s| assemble_p(inputs, s));
+        self.qp.a.update(|s| assemble_a(inputs, s));
+        fill_q(inputs, &mut self.qp.q);
+        fill_b(inputs, &mut self.qp.b);
     }
 
     pub fn solver(&self) -> MpcSolver {
