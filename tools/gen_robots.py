@@ -69,6 +69,7 @@ FORCE_MAX = 650.0
 LIFT_HEIGHT = {"a1": 0.06, "aliengo": 0.08, "laikago": 0.08}
 # Period of the fixed-period trot gait source (s); our choice, see the [trot] comment written below.
 TROT_PERIOD = {"a1": 0.4, "aliengo": 0.5, "laikago": 0.5}
+TIME_SCALE = {"a1": 0.7, "aliengo": 1.0, "laikago": 1.0}
 
 # Aliengo's thigh joints are `continuous` in the source URDF; its const.xacro defines
 # thigh_position_min/max = -120/240 deg (unused there). We use that range for a revolute joint.
@@ -531,6 +532,14 @@ def build_toml(rb: Robot, facts: dict, facts_rel: str):
         "# ../shared/notes/motion-matching-and-mocap.md (\"Scaling check\": maps the MANN dog's walk/pace/trot",
         "# speeds onto the paper's robot ranges walk [0, 0.3], pace [0.3, 0.6], trot [0.6, 0.9] m/s).",
         f"speed_scale = {f(SPEED_SCALE)}",
+        "# Robot seconds per second of the dog's motion (its footfall timing; yaw rates scale by 1 / time_scale): our choice.",
+        "# 1.0 (the dog's timing, as the paper keeps it) for Aliengo and Laikago; 0.7 for the A1, whose 0.27 m",
+        "# trunk height gives a pace's lateral pairs a sqrt(h/g) = 0.165 s fall time (0.21 s for Aliengo).",
+        "# Measured with the default motion data (gaits-compare, MuJoCo / Drake): at 1.0 the A1 fell in the pace at",
+        "# 3.7 / 3.8 s of the 0.8 m/s scenario and at 12.4 / 15.6 s of the ramp; at 0.75, 3.8 s / survived and",
+        "# 14.8 / 21.3 s; at 0.65, survived / survived and 18.0 / 18.4 s; at 0.7, survived / survived and",
+        "# 31.8 s / survived. The ramp's pace stays marginal for the A1 (falls move by seconds between values).",
+        f"time_scale = {f(TIME_SCALE[name])}",
         "",
         "[contact]",
         "# Foot-ground Coulomb friction coefficient: our choice.",

@@ -217,3 +217,43 @@ fn bad_settings_are_rejected_by_name() {
         assert!(e.contains(name), "{name} not in {e}");
     }
 }
+
+/// `[gait_transfer] time_scale` s runs the dog's timing s times as long on the robot: the plan
+/// at robot time s·τ equals the unscaled plan at τ (same footfalls, speeds and heights), with
+/// yaw rates divided by s, frames s/60 s apart and replans every s·0.5 s.
+#[test]
+fn time_scale_stretches_the_dogs_timing() {
+    let s = 0.7;
+    let unscaled = support::robot("aliengo");
+    let mut scaled = unscaled.clone();
+    scaled.gait_transfer.time_scale = s;
+    let settings = MotionMatchingSettings::default();
+    let mut a = MotionMatching::new(support::synthetic_db(), &unscaled, settings).unwrap();
+    let mut b = MotionMatching::new(support::synthetic_db(), &scaled, settings).unwrap();
+    let mut replans = 0;
+    for k in 0..=60 * 20 {
+        let tau = k as f64 / 60.0;
+        let c = command(tau);
+        a.update(tau, &c);
+        b.update(s * tau, &Command { wz: c.wz / s, ..c });
+        let (pa, pb) = (a.plan(), b.plan());
+        assert!((pb.frame_time - s / 60.0).abs() < 1e-15);
+        // Mid-frame, away from the frame boundaries where rounding could pick a neighbour.
+        let mid = tau + 0.5 / 60.0;
+        let (fa, fb) = (pa.at(mid), pb.at(s * mid));
+        assert_eq!(fa.contact, fb.contact, "footfalls differ at dog time {tau}");
+        assert!((fa.speed[0] - fb.speed[0]).abs() < 1e-9);
+        assert!((fa.speed[1] - fb.speed[1]).abs() < 1e-9);
+        assert!(
+            (fa.speed[2] / s - fb.speed[2]).abs() < 1e-9,
+            "yaw rate at {tau}"
+        );
+        assert!((fa.base_height - fb.base_height).abs() < 1e-12);
+        let (ma, mb) = (a.last_match().unwrap(), b.last_match().unwrap());
+        assert_eq!(ma.frame, mb.frame);
+        assert!((s * ma.time - mb.time).abs() < 1e-9);
+        replans += usize::from(k % 30 == 0);
+    }
+    // The turn (12 to 16 s) made the yaw-rate comparison non-trivial.
+    assert!(replans >= 40);
+}

@@ -447,6 +447,11 @@ impl MotionMatching {
             .frame
     }
 
+    /// Robot time per plan frame: one motion-capture frame, time-scaled for the robot.
+    fn robot_frame_time(&self) -> f64 {
+        self.transfer.frame_time_to_robot(1.0 / PLAN_RATE_HZ)
+    }
+
     pub fn settings(&self) -> &MotionMatchingSettings {
         &self.settings
     }
@@ -642,8 +647,10 @@ impl MotionMatching {
             s.min_flown_swing_frames(),
         );
 
-        let t_n = self.t0 + (self.replans * n_int) as f64 / PLAN_RATE_HZ;
+        let frame_time = self.robot_frame_time();
+        let t_n = self.t0 + (self.replans * n_int) as f64 * frame_time;
         self.plan.clear(t_n);
+        self.plan.frame_time = frame_time;
         for f in &self.segment[n_int - shift..n_int] {
             self.plan.push(*f);
         }
@@ -675,7 +682,7 @@ impl GaitSource for MotionMatching {
             self.start(t);
         }
         self.last_time = t;
-        let frame = ((t - self.t0) * PLAN_RATE_HZ + 1e-6).floor() as usize;
+        let frame = ((t - self.t0) / self.robot_frame_time() + 1e-6).floor() as usize;
         while self.replans * self.settings.search_interval <= frame {
             self.replan(command);
         }

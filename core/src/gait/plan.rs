@@ -1,10 +1,13 @@
 //! The gait plan: a per-foot contact schedule, a base speed profile and a base height profile,
-//! sampled at 60 Hz over the horizon; and the trait that every gait source implements.
+//! sampled once per frame over the horizon (a motion-capture frame, 1/60 s, which motion matching
+//! time-scales for the robot: [`super::transfer::GaitTransfer::time_scale`]); and the trait that
+//! every gait source implements.
 
 use crate::controller::Command;
 use crate::robot::NUM_LEGS;
 
-/// Frame rate of gait plans (the motion-capture rate).
+/// Frame rate of gait plans in the dog's time base (the motion-capture rate); the default
+/// spacing of a plan's frames.
 pub const PLAN_RATE_HZ: f64 = 60.0;
 /// Frames a plan can hold: 2 s, enough for the 1 s planning horizon planned 0.5 s ahead plus
 /// the part of the previous plan still running.
@@ -21,11 +24,14 @@ pub struct PlanFrame {
     pub base_height: f64,
 }
 
-/// Frames at fixed spacing `1 / PLAN_RATE_HZ` from `start_time`. Fixed capacity, no allocation.
+/// Frames at fixed spacing `frame_time` from `start_time`. Fixed capacity, no allocation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GaitPlan {
     /// Time of frame 0 (s).
     pub start_time: f64,
+    /// Spacing of the frames (s, robot time): 1 / PLAN_RATE_HZ unless a gait source time-scales
+    /// its frames (motion matching on a robot whose `time_scale` is not 1).
+    pub frame_time: f64,
     frames: [PlanFrame; PLAN_CAPACITY],
     len: usize,
 }
@@ -34,6 +40,7 @@ impl Default for GaitPlan {
     fn default() -> Self {
         GaitPlan {
             start_time: 0.0,
+            frame_time: 1.0 / PLAN_RATE_HZ,
             frames: [PlanFrame::default(); PLAN_CAPACITY],
             len: 0,
         }
@@ -75,11 +82,11 @@ impl GaitPlan {
         &self.frames[..self.len]
     }
     pub fn end_time(&self) -> f64 {
-        self.start_time + self.len as f64 * Self::DT
+        self.start_time + self.len as f64 * self.frame_time
     }
     /// Index of the frame in force at time t (clamped to the plan).
     pub fn index_at(&self, t: f64) -> usize {
-        let i = ((t - self.start_time) * PLAN_RATE_HZ).floor();
+        let i = ((t - self.start_time) / self.frame_time).floor();
         if i <= 0.0 || self.len == 0 {
             0
         } else {
@@ -99,14 +106,14 @@ impl GaitPlan {
         if k > 0 {
             self.frames.copy_within(k..self.len, 0);
             self.len -= k;
-            self.start_time += k as f64 * Self::DT;
+            self.start_time += k as f64 * self.frame_time;
         }
     }
     /// The swing of `leg` that is under way at t, or else the next one, if the plan has one.
     pub fn swing_window(&self, leg: usize, t: f64) -> Option<SwingWindow> {
         let i0 = self.index_at(t);
         let frames = self.frames();
-        let time = |i: usize| self.start_time + i as f64 * Self::DT;
+        let time = |i: usize| self.start_time + i as f64 * self.frame_time;
         let lift = if !frames.get(i0)?.contact[leg] {
             // Swinging now: walk back to the lift-off.
             let mut i = i0;
@@ -136,7 +143,7 @@ impl GaitPlan {
     /// holds its last frame there). `None` if the leg is not in stance at `touch_down`.
     pub fn stance_duration(&self, leg: usize, touch_down: f64) -> Option<f64> {
         let frames = self.frames();
-        let time = |i: usize| self.start_time + i as f64 * Self::DT;
+        let time = |i: usize| self.start_time + i as f64 * self.frame_time;
         let i_td = self.index_at(touch_down + 1e-9);
         if !frames.get(i_td)?.contact[leg] {
             return None;
@@ -164,7 +171,7 @@ impl GaitPlan {
             .iter()
             .rposition(|f| !f.contact[leg])?
             + 1;
-        Some((last_stance + 1 - first) as f64 * Self::DT)
+        Some((last_stance + 1 - first) as f64 * self.frame_time)
     }
 }
 

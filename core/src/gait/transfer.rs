@@ -1,10 +1,19 @@
-//! Transfer of the dog's motion to the robot: one speed factor and one height factor per robot.
+//! Transfer of the dog's motion to the robot: a speed factor, a time factor and a height factor
+//! per robot.
 //!
 //! - **Speeds**: forward and sideways speeds are multiplied by `k = [gait_transfer] speed_scale`
 //!   of `robots/<name>.toml` (0.4 for Aliengo: it maps the speeds at which the MANN dog changes
 //!   its footfall pattern onto the paper's robot speed ranges). The dog's timing is kept (same
 //!   stride frequencies), so distances and turning radii scale by k as well and the **yaw rate is
 //!   not scaled**. Commands go the other way: `vx/k, vy/k, wz`.
+//! - **Timing**: `s = [gait_transfer] time_scale` robot seconds per dog second. 1 keeps the
+//!   dog's timing (Aliengo, Laikago, and the paper). Below 1 the dog's footfalls run faster on
+//!   the robot: strides get shorter (distances scale by k·s), speeds stay k times the dog's, and
+//!   yaw rates scale by 1/s (commands: `wz·s`). Which gait comes at which robot speed is
+//!   unchanged, since the dog speed for a command is still `v/k`. The A1 uses 0.7: its lateral
+//!   pairs fall sideways faster than a taller robot's (fall time sqrt(h/g) = 0.165 s against
+//!   0.21 s), and at the dog's timing its pace stumbled (the measurements are in
+//!   robots/a1.toml).
 //! - **Height**: the trunk-centre height is multiplied by `stand.base_height / h_ref`, where h_ref
 //!   is the database's median trunk-centre height (the dog's nominal height: 0.365 m on the MANN
 //!   clips, 0.367 m on the synthetic set). The nominal dog height maps exactly to the robot's
@@ -29,6 +38,8 @@ pub struct GaitTransfer {
     pub height_scale: f64,
     /// The robot's half stance width (m): the dog's, times `height_scale`.
     pub stance_half_width: f64,
+    /// Robot seconds per dog second (s).
+    pub time_scale: f64,
 }
 
 impl GaitTransfer {
@@ -40,17 +51,30 @@ impl GaitTransfer {
             speed_scale: robot.gait_transfer.speed_scale,
             height_scale,
             stance_half_width: dog_stance_half_width * height_scale,
+            time_scale: robot.gait_transfer.time_scale,
         }
     }
 
     /// A robot-unit command as dog-unit (forward, sideways) velocity and yaw rate.
     pub fn command_to_dog(&self, c: &Command) -> ([f64; 2], f64) {
-        ([c.vx / self.speed_scale, c.vy / self.speed_scale], c.wz)
+        (
+            [c.vx / self.speed_scale, c.vy / self.speed_scale],
+            c.wz * self.time_scale,
+        )
     }
 
     /// A dog (forward, sideways, yaw rate) speed in robot units.
     pub fn speed_to_robot(&self, v: [f64; 3]) -> [f64; 3] {
-        [v[0] * self.speed_scale, v[1] * self.speed_scale, v[2]]
+        [
+            v[0] * self.speed_scale,
+            v[1] * self.speed_scale,
+            v[2] / self.time_scale,
+        ]
+    }
+
+    /// The robot's time per motion-capture frame of `dog_frame_time` (s).
+    pub fn frame_time_to_robot(&self, dog_frame_time: f64) -> f64 {
+        dog_frame_time * self.time_scale
     }
 
     pub fn height_to_robot(&self, h: f64) -> f64 {

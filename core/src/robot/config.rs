@@ -34,6 +34,9 @@ pub struct StandConfig {
 pub struct GaitTransferConfig {
     /// Linear dog-to-robot speed scale applied to the motion-matching output.
     pub speed_scale: f64,
+    /// Robot seconds per second of the dog's motion: the dog's footfall timing runs this many
+    /// times as long on the robot (below 1: faster stepping, shorter strides).
+    pub time_scale: f64,
 }
 
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -89,9 +92,10 @@ impl RobotConfig {
         if !(self.stand.base_height > 0.0
             && self.swing.lift_height > 0.0
             && self.gait_transfer.speed_scale > 0.0
+            && self.gait_transfer.time_scale > 0.0
             && self.trot.period > 0.0)
         {
-            return bad("expected positive stand.base_height, swing.lift_height, gait_transfer.speed_scale and trot.period".into());
+            return bad("expected positive stand.base_height, swing.lift_height, gait_transfer.speed_scale, gait_transfer.time_scale and trot.period".into());
         }
         if self
             .stand

@@ -177,6 +177,8 @@ struct PlanOut {
     mocap: String,
     command: String,
     speed_scale: f64,
+    /// Robot seconds per dog second ([gait_transfer] time_scale).
+    time_scale: f64,
     height_scale: f64,
     /// The robot's half stance width (m) transferred from the dog's.
     stance_half_width: f64,
@@ -350,6 +352,7 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         mocap: args.mocap.display().to_string(),
         command: args.command.clone(),
         speed_scale: mm.transfer().speed_scale,
+        time_scale: mm.transfer().time_scale,
         height_scale: mm.transfer().height_scale,
         stance_half_width: mm.transfer().stance_half_width,
         frame_rate: PLAN_RATE_HZ,
