@@ -39,8 +39,13 @@ STANDING_HEIGHT_TOLERANCE = 0.01  # m
 # The hold window starts this long after the rise ends (stand.rise_time), so the check sees the
 # steady state, not the end of the quintic rise.
 SETTLE_TIME = 0.5  # s
-# A fall: the trunk tilted by more than this, or the trunk or a leg (not a foot) touched the floor.
+# A fall: the trunk tilted by more than this, or the trunk or a leg (not a foot) pressed on the
+# floor with more than NON_FOOT_FORCE_LIMIT (column plant.non_foot_force). The threshold is not
+# zero because MuJoCo reports the A1's calf cylinders grazing the floor just above a loaded foot
+# with 0.0 N (measured: 29 to 53 such contact steps in a ramp, all below 0.05 N); a thigh or trunk
+# that lands carries tens of newtons (a stumbling A1's thigh: 77 N).
 FALL_TILT = 0.5  # rad (~29 degrees)
+NON_FOOT_FORCE_LIMIT = 1.0  # N
 
 DEFAULT_DURATION = 5.0
 # The tracking metrics skip this much gait start-up after walking starts (walking_start()).
@@ -131,8 +136,8 @@ class CosimResult:
         z, t = self.base_height, self.time
         hold = t >= self.rise_time + SETTLE_TIME
         tilt = self.plant_columns.get("plant.tilt", np.zeros_like(t))
-        contact = self.plant_columns.get("plant.trunk_or_leg_contact", np.zeros_like(t))
-        fell = bool(np.max(tilt) > FALL_TILT or np.any(contact > 0))
+        non_foot = self.plant_columns.get("plant.non_foot_force", np.zeros_like(t))
+        fell = bool(np.max(tilt) > FALL_TILT or np.any(non_foot > NON_FOOT_FORCE_LIMIT))
         out = {
             "robot": self.robot,
             "plant": self.plant,

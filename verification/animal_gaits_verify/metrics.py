@@ -13,7 +13,7 @@ import numpy as np
 
 from . import gait_classify
 from .conventions import LEGS
-from .cosim import FALL_TILT, CosimResult
+from .cosim import FALL_TILT, NON_FOOT_FORCE_LIMIT, CosimResult
 
 PAPER_RATE = 60.0          # Hz: the paper's plot rate (its motion data runs at 60 Hz)
 PAPER_WINDOW = 60          # samples at PAPER_RATE: the paper's moving average (1 s)
@@ -61,10 +61,11 @@ def smoothed_velocity(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 def fall_time(result: CosimResult) -> float | None:
-    """First time the trunk tilted beyond FALL_TILT or a non-foot body touched the floor."""
+    """First time the trunk tilted beyond FALL_TILT or a non-foot body pressed on the floor with
+    more than NON_FOOT_FORCE_LIMIT."""
     tilt = result.plant_columns["plant.tilt"]
-    other = result.plant_columns["plant.trunk_or_leg_contact"]
-    bad = np.flatnonzero((tilt > FALL_TILT) | (other > 0))
+    non_foot = result.plant_columns["plant.non_foot_force"]
+    bad = np.flatnonzero((tilt > FALL_TILT) | (non_foot > NON_FOOT_FORCE_LIMIT))
     return float(result.time[bad[0]]) if len(bad) else None
 
 

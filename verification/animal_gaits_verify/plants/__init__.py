@@ -49,7 +49,8 @@ class Plant(Protocol):
     def record(self) -> dict[str, float]: ...
 
     # Also present on every plant: effort_limits (12,) N.m in FR, FL, RR, RL x hip, thigh, calf
-    # order, and record() columns plant.tilt, plant.load_ratio, plant.trunk_or_leg_contact and,
+    # order, and record() columns plant.tilt, plant.load_ratio, plant.non_foot_force (floor normal
+    # force on every robot geometry that is not a foot, summed, N) and,
     # per leg, plant.foot_{x,y,z}.<LEG> (m; z = lowest point of the foot sphere) and
     # plant.foot_fz.<LEG> (floor normal force, N).
 

@@ -205,11 +205,11 @@ class DrakePlant:
         """Lowest point of each foot sphere above the floor (negative: penetration), FR, FL, RR, RL."""
         return self.foot_positions()[:, 2] - self._foot_radius
 
-    def contact_summary(self) -> tuple[np.ndarray, bool]:
-        """(floor normal force on each foot (4,) in N, whether a non-foot body touches the floor)."""
+    def contact_summary(self) -> tuple[np.ndarray, float]:
+        """(floor normal force on each foot (4,) in N, floor normal force on non-foot bodies in N)."""
         results = self.plant.get_contact_results_output_port().Eval(self.plant_context)
         forces = np.zeros(len(LEGS))
-        other = False
+        other = 0.0
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
             a, b = info.bodyA_index(), info.bodyB_index()
@@ -221,7 +221,7 @@ class DrakePlant:
             fz = abs(float(info.contact_force()[2]))
             leg = self._foot_bodies.get(robot_body)
             if leg is None:
-                other = True
+                other += fz
             else:
                 forces[leg] += fz
         return forces, other
@@ -234,7 +234,7 @@ class DrakePlant:
         return {
             "plant.tilt": float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))),  # trunk z axis vs world z
             "plant.load_ratio": float(np.sum(forces) / self.weight),
-            "plant.trunk_or_leg_contact": float(other),
+            "plant.non_foot_force": float(other),
             **{f"plant.foot_z.{leg}": float(z) for leg, z in zip(LEGS, heights)},
             **{f"plant.foot_x.{leg}": float(p[0]) for leg, p in zip(LEGS, feet)},
             **{f"plant.foot_y.{leg}": float(p[1]) for leg, p in zip(LEGS, feet)},

@@ -195,10 +195,10 @@ class MujocoPlant:
         """Lowest point of each foot sphere above the floor (negative: penetration), FR, FL, RR, RL."""
         return self.data.geom_xpos[self._foot_geoms, 2] - self._foot_radius
 
-    def contact_summary(self) -> tuple[np.ndarray, bool]:
-        """(floor normal force on each foot (4,) in N, whether a non-foot geom touches the floor)."""
+    def contact_summary(self) -> tuple[np.ndarray, float]:
+        """(floor normal force on each foot (4,) in N, floor normal force on non-foot geoms in N)."""
         mj, m, d = self._mj, self.model, self.data
-        forces, other = np.zeros(len(LEGS)), False
+        forces, other = np.zeros(len(LEGS)), 0.0
         force = np.zeros(6)
         foot_leg = {int(g): i for i, g in enumerate(self._foot_geoms)}
         for i in range(d.ncon):
@@ -211,7 +211,7 @@ class MujocoPlant:
             if robot_geom in foot_leg:
                 forces[foot_leg[robot_geom]] += force[0]
             else:
-                other = True
+                other += force[0]
         return forces, other
 
     def record(self) -> dict[str, float]:
@@ -222,7 +222,7 @@ class MujocoPlant:
         return {
             "plant.tilt": float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))),  # trunk z axis vs world z
             "plant.load_ratio": float(np.sum(forces) / self.weight),
-            "plant.trunk_or_leg_contact": float(other),
+            "plant.non_foot_force": float(other),
             **{f"plant.foot_z.{leg}": float(z) for leg, z in zip(LEGS, feet)},
             **{f"plant.foot_x.{leg}": float(p[0]) for leg, p in zip(LEGS, centres)},
             **{f"plant.foot_y.{leg}": float(p[1]) for leg, p in zip(LEGS, centres)},
