@@ -65,7 +65,7 @@ CROUCH_MARGIN = 0.05  # rad: distance kept from a joint limit if the crouch pose
 SPEED_SCALE = 0.4
 FRICTION = 0.6
 FORCE_MIN = 0.0
-FORCE_MAX = 650.0
+FORCE_MAX = {"a1": 200.0, "aliengo": 650.0, "laikago": 650.0}
 LIFT_HEIGHT = {"a1": 0.06, "aliengo": 0.08, "laikago": 0.08}
 # Period of the fixed-period trot gait source (s); our choice, see the [trot] comment written below.
 TROT_PERIOD = {"a1": 0.4, "aliengo": 0.5, "laikago": 0.5}
@@ -535,10 +535,9 @@ def build_toml(rb: Robot, facts: dict, facts_rel: str):
         "# Robot seconds per second of the dog's motion (its footfall timing; yaw rates scale by 1 / time_scale): our choice.",
         "# 1.0 (the dog's timing, as the paper keeps it) for Aliengo and Laikago; 0.7 for the A1, whose 0.27 m",
         "# trunk height gives a pace's lateral pairs a sqrt(h/g) = 0.165 s fall time (0.21 s for Aliengo).",
-        "# Measured with the default motion data (gaits-compare, MuJoCo / Drake): at 1.0 the A1 fell in the pace at",
-        "# 3.7 / 3.8 s of the 0.8 m/s scenario and at 12.4 / 15.6 s of the ramp; at 0.75, 3.8 s / survived and",
-        "# 14.8 / 21.3 s; at 0.65, survived / survived and 18.0 / 18.4 s; at 0.7, survived / survived and",
-        "# 31.8 s / survived. The ramp's pace stays marginal for the A1 (falls move by seconds between values).",
+        "# Measured with the default motion data, A1 x {MuJoCo, Drake} x {0.8 m/s, ramp} (with force_max 200 N and",
+        "# the MPC-predicted sideways footholds): time_scale 1.0 survives 0 of 4 runs, 0.85 1 of 4, and 0.65, 0.7",
+        "# and 0.75 all 4 each; 0.7 sits mid-band.",
         f"time_scale = {f(TIME_SCALE[name])}",
         "",
         "[contact]",
@@ -546,8 +545,16 @@ def build_toml(rb: Robot, facts: dict, facts_rel: str):
         f"friction_coefficient = {f(FRICTION)}",
         "# Lower bound on each foot's vertical contact force (N): Kang, Zimmermann, Coros, IROS 2021.",
         f"force_min = {f(FORCE_MIN)}",
-        "# Upper bound on each foot's vertical contact force (N): Kang, Zimmermann, Coros, IROS 2021.",
-        f"force_max = {f(FORCE_MAX)}",
+        *([
+            "# Upper bound on each foot's vertical contact force (N): our choice for the A1, below what its 33.5 N.m",
+            "# knee holds at the standing pose (33.5 / (0.2 m * sin 0.9) = 214 N). With the paper's 650 N the MPC asked",
+            "# 450 to 550 N of one foot when a lateral pair landed after a sag, the knee saturated, and the trunk rolled",
+            "# (measured in the pace). Over A1 x {MuJoCo, Drake} x {0.8 m/s, ramp} x time_scale {0.65, 0.7, 0.75}:",
+            "# 9 of 12 runs survive with 650 N, 12 of 12 with 200 N.",
+        ] if name == "a1" else [
+            "# Upper bound on each foot's vertical contact force (N): Kang, Zimmermann, Coros, IROS 2021.",
+        ]),
+        f"force_max = {f(FORCE_MAX[name])}",
         "",
         "[swing]",
         f"# Swing-foot apex height above the lift-off height (m): our choice ({'0.06 for the smaller A1' if name == 'a1' else '0.08; A1 uses 0.06'}).",

@@ -124,8 +124,6 @@ pub struct Locomotion {
     qd_des: [f64; NUM_JOINTS],
     qdd_des: [f64; NUM_JOINTS],
     com_offset_body: Vector3<f64>,
-    /// The measured base velocity (world) averaged over about a stride (see `foothold`).
-    stride_velocity: Vector3<f64>,
     pub diagnostics: Diagnostics,
     dumper: Option<QpDumper>,
     robot_name: String,
@@ -235,7 +233,6 @@ impl Locomotion {
             qd_des: [0.0; NUM_JOINTS],
             qdd_des: [0.0; NUM_JOINTS],
             com_offset_body: body.com_world - ws.kinematics.position[0],
-            stride_velocity: Vector3::zeros(),
             diagnostics: Diagnostics::default(),
             dumper,
             robot_name: model.name.clone(),
@@ -252,7 +249,6 @@ impl Locomotion {
         self.tau = fallback_tau;
         self.mpc.plan.valid = false;
         self.wbc.has_solution = false;
-        self.stride_velocity = Vector3::zeros();
         self.diagnostics = Diagnostics::default();
     }
 
@@ -269,9 +265,6 @@ impl Locomotion {
         let mpc_tick = self.ticks.is_multiple_of(TICKS_PER_MPC);
         self.ticks += 1;
         if wbc_tick {
-            let alpha = (1.0 / params::WBC_RATE_HZ) / params::STRIDE_VELOCITY_TIME_CONSTANT;
-            self.stride_velocity +=
-                alpha.min(1.0) * (vec3(&sensors.base_velocity_world) - self.stride_velocity);
             let (q, v) = sensors.state_vectors();
             ws.update_all(model, &q, &v);
             if self.ticks == 1 {
@@ -439,22 +432,33 @@ impl Locomotion {
         t: f64,
         sensors: &Sensors,
     ) -> Vector3<f64> {
-        // The hip at touch-down, predicted with the MEASURED forward velocity (and the
+        // Forward, the hip at touch-down is extrapolated with the MEASURED velocity (and the
         // reference yaw rate): predicting it with the reference would place the foot ahead of
         // where the body will really be whenever the body lags the command, and that brakes it.
-        // Sideways, the measured velocity averaged over about a stride: with lateral pairs in
-        // stance (walk, pace) the trunk sways from side to side once per stride, and
-        // extrapolating the sway's instant velocity over the lead (up to a stance) throws the
-        // foot outwards, which feeds the sway; the reference alone misses a drift that builds
-        // over strides (measured on the synthetic pace: 0.3 -> 0.64 m/s sideways in 0.7 s).
+        // Sideways, the trunk's position and velocity at touch-down are the MPC's own prediction
+        // (its last plan, held at the horizon's end beyond it). With lateral pairs in stance
+        // (walk, pace) the trunk sways from side to side; no extrapolation of a measured velocity,
+        // instant or averaged, follows the sway, and a foothold that chases it moves late in the
+        // swing, where the foot can no longer follow: the A1's feet then landed 2 cm inside their
+        // footholds and it fell at 3.8 s of the 0.8 m/s scenario. The plan integrates the sway
+        // with the forces the MPC will apply. Before the first MPC solve: the measured velocity.
         let lead = (touch_down - t).max(0.0);
         let b0 = &self.base_ref[0];
         let yaw = b0.yaw + b0.yaw_rate * lead;
         let heading = yaw_rotation(b0.yaw);
-        let v_meas_heading = heading.transpose() * vec3(&sensors.base_velocity_world);
-        let v_stride_heading = heading.transpose() * self.stride_velocity;
-        let v_predict = heading * Vector3::new(v_meas_heading.x, v_stride_heading.y, 0.0);
-        let mut hip_base = vec3(&sensors.base_position_world) + lead * v_predict;
+        let v_meas = heading.transpose() * vec3(&sensors.base_velocity_world);
+        let mut hip_heading =
+            heading.transpose() * vec3(&sensors.base_position_world) + lead * v_meas;
+        let mut v_touch_down = v_meas;
+        if self.mpc.plan.valid {
+            let x = self.mpc.plan.state_at(touch_down);
+            let com = Vector3::new(x[3], x[4], x[5]);
+            let trunk = heading.transpose() * (com - yaw_rotation(x[2]) * self.com_offset_body);
+            hip_heading.y = trunk.y;
+            v_touch_down.y = (heading.transpose() * Vector3::new(x[9], x[10], x[11])).y;
+        }
+        let mut hip_base = heading * hip_heading;
+        let v_touch_down = heading * v_touch_down;
         hip_base.z = b0.position.z;
         // The foot's place under the hip: the standing pose's, or as far out to the side as the
         // gait source asks.
@@ -479,7 +483,7 @@ impl Locomotion {
         raibert_foothold(&FootholdInput {
             hip_at_touchdown: hip,
             stance_duration: stance,
-            velocity: vec3(&sensors.base_velocity_world) + omega_meas.cross(&r_hip),
+            velocity: v_touch_down + omega_meas.cross(&r_hip),
             velocity_ref: b0.velocity + omega_ref.cross(&r_hip),
             yaw_rate_ref: b0.yaw_rate,
             height: self.nominal_height,

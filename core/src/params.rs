@@ -116,10 +116,6 @@ pub const TROT_DUTY_FACTOR: f64 = 0.5;
 /// the robots from rest to 0.5 m/s in half a second, well inside what the MPC's forces can give.
 pub const COMMAND_ACCELERATION_LIMIT: f64 = 1.0;
 pub const COMMAND_YAW_ACCELERATION_LIMIT: f64 = 2.0;
-/// Time constant (s) of the stride-averaged base velocity that predicts the hips sideways at
-/// touch-down (locomotion.rs): about one stride of the MANN dog's pace (two 0.28 s lateral-pair
-/// stances with their short transitions, 0.6 s), so the side-to-side sway averages out.
-pub const STRIDE_VELOCITY_TIME_CONSTANT: f64 = 0.6;
 /// Time after the rise before locomotion starts: the stand settles first.
 pub const LOCOMOTION_START_DELAY: RealParam = RealParam {
     name: "locomotion.start_delay",
