@@ -1,4 +1,5 @@
-"""`gaits-compare` end to end: Aliengo, the ramp scenario, both plants (issue #6).
+"""`gaits-compare` end to end: Aliengo, the ramp scenario, both plants (issue #6); and the A1's
+survival in the 0.8 m/s and ramp scenarios, both plants.
 
 The CI run is the full scenario, 32 s: the 2 s stand-up (rise 1.5 s + 0.5 s start delay), then
 the 30 s ramp from 0 to 0.9 m/s, with the FMU's default gait (motion matching on the packed
@@ -124,3 +125,20 @@ def test_videos_from_the_video_module_are_embedded(tmp_path, monkeypatch):
     assert qpos[-1, 2] > 0.3  # stood up: the trunk height column is base.p[3]
     assert "<video controls" in (tmp_path / "report.html").read_text()
     assert "laikago-stand/mujoco/run.mp4" in (tmp_path / "report.html").read_text()
+
+
+def test_a1_survives_both_scenarios_in_both_plants(tmp_path):
+    """The A1, the smallest robot and the one whose pace is hardest to hold (robots/a1.toml):
+    the 0.8 m/s scenario and the full ramp in both plants, default gait. About 30 s of wall time."""
+    try:
+        fmu.fmu_path()
+    except fmu.MissingFmuError as err:
+        missing_prerequisite(str(err))
+    status = compare.main(["--robot", "a1", "--scenario", "const_0.8,ramp", "--plants", "mujoco,drake",
+                           "--out", str(tmp_path), "--no-video", "--quiet"])
+    data = json.loads((tmp_path / "metrics.json").read_text())
+    runs = [(r["scenario"], r["plant"], r) for r in data["runs"]]
+    assert len(runs) == 4, [(s, p) for s, p, _ in runs]
+    for scenario, plant, r in runs:
+        assert r["survived"], (scenario, plant, r["fall_time_s"], r["fmu_failure"])
+    assert status == 0
