@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from . import paths, viewer
-from .gait_classify import centred_moving_average
+from .gait_classify import TRACKING_AVERAGE_SAMPLES, TRACKING_RATE_HZ, centred_moving_average
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
 from .plants import PLANTS, UnknownPlantError, make_plant
 from .scenarios import Scenario, ScenarioError, load_scenario, scenario_names
@@ -50,11 +50,6 @@ NON_FOOT_FORCE_LIMIT = 1.0  # N
 DEFAULT_DURATION = 5.0
 # The tracking metrics skip this much gait start-up after walking starts (walking_start()).
 TRACKING_SKIP = 1.0  # s
-# Planner-speed tracking (the paper's metric): robot and planner speed sampled at the plan rate
-# (60 Hz, the motion-capture frame rate; core gait::plan::PLAN_RATE_HZ), each smoothed by a
-# centred moving average of 60 frames (1 s, one or two strides) before the RMSE.
-PLAN_RATE_HZ = 60.0
-TRACKING_AVERAGE_FRAMES = 60
 
 
 def walking_start(archive: FmuArchive, parameters: dict[str, float] | None = None) -> float:
@@ -176,16 +171,16 @@ class CosimResult:
 
     def planner_speed_rmse(self) -> list[float]:
         """RMSE of the robot's (vx, vy, wz), heading frame, against the planner's speed in force
-        (FMU output mm.v), both sampled at the plan rate and moving-averaged over
-        TRACKING_AVERAGE_FRAMES frames, over the tracking window."""
-        stride = int(round(1.0 / (PLAN_RATE_HZ * self.step_size)))
+        (FMU output mm.v), both sampled at TRACKING_RATE_HZ and moving-averaged over
+        TRACKING_AVERAGE_SAMPLES samples (gait_classify), over the tracking window."""
+        stride = int(round(1.0 / (TRACKING_RATE_HZ * self.step_size)))
         frames = slice(0, None, stride)
         w = self.tracking_window()[frames]
         robot = self.base_frame_velocity()
         rmse = []
         for axis in range(3):
-            achieved = centred_moving_average(robot[axis][frames], TRACKING_AVERAGE_FRAMES)
-            planned = centred_moving_average(self.column(f"mm.v[{axis + 1}]")[frames], TRACKING_AVERAGE_FRAMES)
+            achieved = centred_moving_average(robot[axis][frames], TRACKING_AVERAGE_SAMPLES)
+            planned = centred_moving_average(self.column(f"mm.v[{axis + 1}]")[frames], TRACKING_AVERAGE_SAMPLES)
             rmse.append(float(np.sqrt(np.mean((achieved[w] - planned[w]) ** 2))))
         return rmse
 

@@ -161,6 +161,14 @@ def classify_plan(path: str | Path) -> list[Stride]:
     return classify_strides(d["t"], contacts, d["cmd_vx"], d.get("vx"))
 
 
+# Speed tracking, the paper's metric (Kang et al. 2021, Fig. 6): speeds sampled at 60 Hz (the
+# motion-capture frame rate, core gait::plan::PLAN_RATE_HZ, which the FMU does not export) and
+# smoothed by a centred moving average of 60 samples (1 s, one or two strides). The one place
+# these two numbers are written on the Python side: cosim, metrics and compare use them.
+TRACKING_RATE_HZ = 60.0
+TRACKING_AVERAGE_SAMPLES = 60
+
+
 def centred_moving_average(x: np.ndarray, window: int) -> np.ndarray:
     """Mean of the ``window`` samples around each sample (fewer at the ends)."""
     x = np.asarray(x, dtype=float)
@@ -172,7 +180,7 @@ def centred_moving_average(x: np.ndarray, window: int) -> np.ndarray:
     return (csum[b] - csum[a]) / (b - a)
 
 
-def tracking_rmse(path: str | Path, window: int = 60) -> float:
+def tracking_rmse(path: str | Path, window: int = TRACKING_AVERAGE_SAMPLES) -> float:
     """RMSE between the commanded forward speed and the centred moving average (``window``
     frames) of the planned forward speed."""
     d = read_plan_csv(path)

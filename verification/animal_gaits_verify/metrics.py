@@ -14,9 +14,8 @@ import numpy as np
 from . import gait_classify
 from .conventions import LEGS
 from .cosim import FALL_TILT, NON_FOOT_FORCE_LIMIT, CosimResult
+from .gait_classify import TRACKING_AVERAGE_SAMPLES, TRACKING_RATE_HZ
 
-PAPER_RATE = 60.0          # Hz: the paper's plot rate (its motion data runs at 60 Hz)
-PAPER_WINDOW = 60          # samples at PAPER_RATE: the paper's moving average (1 s)
 # A foot counts as touching the floor in the plant when it carries more than this fraction of the
 # robot's weight: small enough to see a light touchdown (a quarter of the weight per foot is
 # typical in stance), large enough to ignore the soft-contact force of a foot grazing the floor.
@@ -45,18 +44,20 @@ def planner_velocity(result: CosimResult) -> np.ndarray:
 
 
 def decimate(result: CosimResult, x: np.ndarray, time: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(t, x) averaged over blocks of 1 / PAPER_RATE (8 steps at 480 Hz); t = block start.
+    """(t, x) averaged over blocks of 1 / TRACKING_RATE_HZ (8 steps at 480 Hz); t = block start.
     `time` (default: the run's) gives the sample times of x."""
     time = result.time if time is None else time
-    block = max(1, int(round(1.0 / (PAPER_RATE * result.step_size))))
+    block = max(1, int(round(1.0 / (TRACKING_RATE_HZ * result.step_size))))
     n = len(x) // block * block
     return time[:n:block], x[:n].reshape(n // block, block, *x.shape[1:]).mean(axis=1)
 
 
 def smoothed_velocity(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(t, achieved at PAPER_RATE, its PAPER_WINDOW moving average), each velocity (n, 3)."""
+    """(t, achieved at TRACKING_RATE_HZ, its TRACKING_AVERAGE_SAMPLES moving average), each
+    velocity (n, 3)."""
     t, v = decimate(result, heading_velocity(result))
-    smooth = np.column_stack([gait_classify.centred_moving_average(v[:, k], PAPER_WINDOW) for k in range(3)])
+    smooth = np.column_stack([gait_classify.centred_moving_average(v[:, k], TRACKING_AVERAGE_SAMPLES)
+                              for k in range(3)])
     return t, v, smooth
 
 
@@ -137,7 +138,7 @@ def rms(x) -> float:
 
 def gait_bands(result: CosimResult, contacts: np.ndarray, window: np.ndarray) -> list[dict]:
     """Classified gait (gait_classify, Hildebrand phases) per commanded-speed band. The contacts are
-    first taken to PAPER_RATE (a foot is down in a 1/60 s block if it is down in most of it): the
+    first taken to TRACKING_RATE_HZ (a foot is down in a 1/60 s block if it is down in most of it): the
     classifier's chatter filter counts frames of the 60 Hz motion data."""
     tw = result.time[window]
     t, down = decimate(result, contacts[window].astype(float), tw)

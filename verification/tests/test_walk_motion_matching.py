@@ -50,7 +50,7 @@ def ramp_run(archive) -> cosim.CosimResult:
 
 def executed_gaits(result: cosim.CosimResult) -> str:
     """Footfall classes of the executed contact schedule (FMU output contact) per 0.1 m/s band."""
-    stride = int(round(1.0 / (cosim.PLAN_RATE_HZ * result.step_size)))
+    stride = int(round(1.0 / (gait_classify.TRACKING_RATE_HZ * result.step_size)))
     t = result.time[::stride]
     contacts = {leg: result.column(f"contact[{k + 1}]")[::stride] > 0.5 for k, leg in enumerate(gait_classify.LEGS)}
     strides = gait_classify.classify_strides(t, contacts, result.column("cmd.vx")[::stride],
