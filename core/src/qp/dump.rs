@@ -69,7 +69,10 @@ pub struct DumpRecord<'a, I: Serialize> {
     pub solution: SolutionRecord<'a>,
 }
 
-/// Appends records to `<dir>/<kind>.jsonl`.
+/// Appends records to `<dir>/<kind>.jsonl`. The file is opened per record, not kept open behind
+/// a buffer: each record is on disk, whole, when `write` returns, so a co-simulation that is
+/// killed or crashes (or an importer that never frees the instance) still leaves every dumped QP
+/// readable. Dump mode is diagnostic and allocates anyway; the open per record is affordable.
 #[derive(Debug, Clone)]
 pub struct QpDumper {
     dir: PathBuf,
