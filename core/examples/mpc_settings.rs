@@ -36,14 +36,7 @@ fn main() {
             mpc.last.status, mpc.last.iterations, times[20], mpc.last.objective
         );
     }
-    let d = riccati
-        .plan
-        .forces
-        .iter()
-        .flatten()
-        .zip(clarabel.plan.forces.iter().flatten())
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let (d, _) = riccati.plan.max_difference(&clarabel.plan);
     println!("max force difference {d:.3e} N");
     // Clarabel under other settings.
     for (name, tol, refine) in [

@@ -112,22 +112,7 @@ fn compare(name: &str, inputs: &MpcInputs) {
     assert!(a.status.is_ok(), "{name}: Riccati {a:?}");
     assert!(b.status.is_ok(), "{name}: Clarabel {b:?}");
     let weight = MASS * 9.81;
-    let df = fast
-        .plan
-        .forces
-        .iter()
-        .flatten()
-        .zip(reference.plan.forces.iter().flatten())
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max);
-    let dx = fast
-        .plan
-        .states
-        .iter()
-        .flatten()
-        .zip(reference.plan.states.iter().flatten())
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max);
+    let (df, dx) = fast.plan.max_difference(&reference.plan);
     let dj = (a.objective - b.objective).abs() / a.objective.abs().max(1.0);
     fast.assemble_standard_form(inputs);
     let (dual, primal, gap) = kkt(&fast);

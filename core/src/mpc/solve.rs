@@ -49,6 +49,17 @@ impl MpcPlan {
         let a = s - k as f64;
         std::array::from_fn(|i| (1.0 - a) * self.states[k][i] + a * self.states[k + 1][i])
     }
+    /// The largest absolute differences (forces in N, states in their units) between this plan
+    /// and `other`, step by step: how far two solvers' answers to the same MPC are apart.
+    pub fn max_difference(&self, other: &MpcPlan) -> (f64, f64) {
+        fn max_abs<'a>(a: impl Iterator<Item = &'a f64>, b: impl Iterator<Item = &'a f64>) -> f64 {
+            a.zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+        }
+        (
+            max_abs(self.forces.iter().flatten(), other.forces.iter().flatten()),
+            max_abs(self.states.iter().flatten(), other.states.iter().flatten()),
+        )
+    }
     /// The force held at t (the last one beyond the horizon).
     pub fn force_at(&self, t: f64) -> [f64; NU] {
         let k = (((t - self.start_time) / self.dt).floor().max(0.0) as usize).min(HORIZON - 1);
