@@ -435,39 +435,36 @@ impl Instance {
                 GaitChoice::NAMES.join(", ")
             ))
         })?;
-        let joint_output = match self.string_value(vr::JOINT_OUTPUT) {
-            "held" => JointOutput::Held,
-            "pd" => JointOutput::IntegratedPd,
-            other => {
-                return Err(Failure::error(format!(
-                    "joint_output = \"{other}\": expected held or pd"
-                )))
-            }
-        };
+        let joint_output = parse_choice(
+            "joint_output",
+            self.string_value(vr::JOINT_OUTPUT),
+            &[
+                ("held", JointOutput::Held),
+                ("pd", JointOutput::IntegratedPd),
+            ],
+        )?;
         let dump = self.string_value(vr::QP_DUMP_DIR);
         let qp_dump_dir = if dump.is_empty() {
             None
         } else {
             Some(PathBuf::from(dump))
         };
-        let wbc_solver = match self.string_value(vr::WBC_SOLVER) {
-            "active_set" => WbcSolver::ActiveSet,
-            "clarabel" => WbcSolver::Clarabel,
-            other => {
-                return Err(Failure::error(format!(
-                    "wbc_solver = \"{other}\": expected active_set or clarabel"
-                )))
-            }
-        };
-        let mpc_solver = match self.string_value(vr::MPC_SOLVER) {
-            "riccati" => MpcSolver::Riccati,
-            "clarabel" => MpcSolver::Clarabel,
-            other => {
-                return Err(Failure::error(format!(
-                    "mpc_solver = \"{other}\": expected riccati or clarabel"
-                )))
-            }
-        };
+        let wbc_solver = parse_choice(
+            "wbc_solver",
+            self.string_value(vr::WBC_SOLVER),
+            &[
+                ("active_set", WbcSolver::ActiveSet),
+                ("clarabel", WbcSolver::Clarabel),
+            ],
+        )?;
+        let mpc_solver = parse_choice(
+            "mpc_solver",
+            self.string_value(vr::MPC_SOLVER),
+            &[
+                ("riccati", MpcSolver::Riccati),
+                ("clarabel", MpcSolver::Clarabel),
+            ],
+        )?;
         let motion = if gait == GaitChoice::MotionMatching {
             Some(self.motion_data()?)
         } else {
@@ -923,6 +920,22 @@ impl Drop for Instance {
             drop(unsafe { Box::from_raw(ptr) });
         }
     }
+}
+
+/// The choice that `value` names among `choices` (name, value), or an error naming the parameter
+/// and what it accepts: `name = "value": expected a or b`.
+fn parse_choice<T: Copy>(name: &str, value: &str, choices: &[(&str, T)]) -> Result<T, Failure> {
+    choices
+        .iter()
+        .find(|(n, _)| *n == value)
+        .map(|&(_, c)| c)
+        .ok_or_else(|| {
+            let names: Vec<&str> = choices.iter().map(|&(n, _)| n).collect();
+            Failure::error(format!(
+                "{name} = \"{value}\": expected {}",
+                names.join(" or ")
+            ))
+        })
 }
 
 #[cfg(test)]
