@@ -127,12 +127,19 @@ class CosimResult:
     def base_height(self) -> np.ndarray:
         return self.column("base.p[3]")
 
+    def fallen(self) -> np.ndarray:
+        """(N,) bool: the fall rule per sample, a trunk tilt beyond FALL_TILT or a non-foot body
+        pressing on the floor with more than NON_FOOT_FORCE_LIMIT."""
+        zeros = np.zeros_like(self.time)
+        tilt = self.plant_columns.get("plant.tilt", zeros)
+        non_foot = self.plant_columns.get("plant.non_foot_force", zeros)
+        return (tilt > FALL_TILT) | (non_foot > NON_FOOT_FORCE_LIMIT)
+
     def summary(self) -> dict:
         z, t = self.base_height, self.time
         hold = t >= self.rise_time + SETTLE_TIME
         tilt = self.plant_columns.get("plant.tilt", np.zeros_like(t))
-        non_foot = self.plant_columns.get("plant.non_foot_force", np.zeros_like(t))
-        fell = bool(np.max(tilt) > FALL_TILT or np.any(non_foot > NON_FOOT_FORCE_LIMIT))
+        fell = bool(np.any(self.fallen()))
         out = {
             "robot": self.robot,
             "plant": self.plant,

@@ -13,7 +13,7 @@ import numpy as np
 
 from . import gait_classify
 from .conventions import LEGS
-from .cosim import FALL_TILT, NON_FOOT_FORCE_LIMIT, CosimResult
+from .cosim import CosimResult
 from .gait_classify import TRACKING_AVERAGE_SAMPLES, TRACKING_RATE_HZ
 
 # A foot counts as touching the floor in the plant when it carries more than this fraction of the
@@ -62,11 +62,8 @@ def smoothed_velocity(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 def fall_time(result: CosimResult) -> float | None:
-    """First time the trunk tilted beyond FALL_TILT or a non-foot body pressed on the floor with
-    more than NON_FOOT_FORCE_LIMIT."""
-    tilt = result.plant_columns["plant.tilt"]
-    non_foot = result.plant_columns["plant.non_foot_force"]
-    bad = np.flatnonzero((tilt > FALL_TILT) | (non_foot > NON_FOOT_FORCE_LIMIT))
+    """First time the fall rule (CosimResult.fallen) holds."""
+    bad = np.flatnonzero(result.fallen())
     return float(result.time[bad[0]]) if len(bad) else None
 
 

@@ -129,7 +129,7 @@ def test_videos_from_the_video_module_are_embedded(tmp_path, monkeypatch):
 
 def test_a1_survives_both_scenarios_in_both_plants(tmp_path):
     """The A1, the smallest robot and the one whose pace is hardest to hold (robots/a1.toml):
-    the 0.8 m/s scenario and the full ramp in both plants, default gait. About 30 s of wall time."""
+    the 0.8 m/s scenario and the full ramp in both plants, default gait. About 45 s of wall time."""
     try:
         fmu.fmu_path()
     except fmu.MissingFmuError as err:
