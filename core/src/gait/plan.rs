@@ -40,7 +40,7 @@ impl Default for GaitPlan {
     fn default() -> Self {
         GaitPlan {
             start_time: 0.0,
-            frame_time: 1.0 / PLAN_RATE_HZ,
+            frame_time: Self::DT,
             frames: [PlanFrame::default(); PLAN_CAPACITY],
             len: 0,
         }

@@ -29,12 +29,13 @@ use crate::robot::NUM_LEGS;
 pub const MIN_SUPPORT_FEET: usize = 2;
 
 /// Shortest swing the filter ends early (s of the dog's motion: plan frames at the capture rate,
-/// which a robot with `time_scale` s flies in s times as long): 0.25 s, the Aliengo/Laikago trot's swing (period
-/// 0.5 s, duty 0.5), the one the walking tests prove the swing trajectories and the WBC can fly.
+/// which a robot with `time_scale` s flies in s times as long): 0.25 s, the Aliengo/Laikago
+/// trot's swing (period 0.5 s, duty 0.5), the one the walking tests prove the swing trajectories
+/// and the WBC can fly.
 pub const MIN_SWING_TIME: f64 = 0.25;
 
-/// Swings shorter than this (s of the dog's motion, as above) are not flown. On the MANN ramp the planned swings last 13 to
-/// 21 frames (0.22 to 0.35 s); the few under 6 frames (0.1 s) are 2 to 5 frames long, left by
+/// Swings shorter than this (s of the dog's motion, as above) are not flown. On the MANN ramp
+/// the planned swings last 13 to 21 frames (0.22 to 0.35 s); the few under 6 frames (0.1 s) are 2 to 5 frames long, left by
 /// the 3-frame debouncing of the dog's contacts and by the holds above, with nothing between 5
 /// and 8 frames: 0.1 s separates them from real steps.
 pub const MIN_FLOWN_SWING_TIME: f64 = 0.1;

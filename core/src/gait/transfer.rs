@@ -3,9 +3,9 @@
 //!
 //! - **Speeds**: forward and sideways speeds are multiplied by `k = [gait_transfer] speed_scale`
 //!   of `robots/<name>.toml` (0.4 for Aliengo: it maps the speeds at which the MANN dog changes
-//!   its footfall pattern onto the paper's robot speed ranges). The dog's timing is kept (same
-//!   stride frequencies), so distances and turning radii scale by k as well and the **yaw rate is
-//!   not scaled**. Commands go the other way: `vx/k, vy/k, wz`.
+//!   its footfall pattern onto the paper's robot speed ranges). At `time_scale` 1 the dog's
+//!   timing is kept (same stride frequencies), so distances and turning radii scale by k as well
+//!   and the **yaw rate is not scaled**. Commands go the other way: `vx/k, vy/k, wz`.
 //! - **Timing**: `s = [gait_transfer] time_scale` robot seconds per dog second. 1 keeps the
 //!   dog's timing (Aliengo, Laikago, and the paper). Below 1 the dog's footfalls run faster on
 //!   the robot: strides get shorter (distances scale by k·s), speeds stay k times the dog's, and
