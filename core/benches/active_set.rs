@@ -8,75 +8,27 @@
 //! `cargo bench -p animal_gaits --bench active_set`
 
 use animal_gaits::qp::active_set::{ActiveSetSolver, ActiveSetStatus};
-use animal_gaits::robot::dynamics::composite_body;
-use animal_gaits::wbc::{Wbc, WbcInputs};
-use animal_gaits::{Controller, DynamicsWorkspace, StandSettings};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::SVector;
 use std::hint::black_box;
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 #[path = "../tests/support/random_qp.rs"]
 mod random_qp;
 use random_qp::{random_qp, Family, Rng, WbcQp, ME, MI, N};
 
-/// Real WBC QPs, as in `tests/active_set_qp.rs::real_wbc_qps_match_clarabel`.
+#[path = "../tests/support/real_wbc_qp.rs"]
+mod real_wbc_qp;
+use real_wbc_qp::real_wbc_cases;
+
+/// The real WBC QPs of `tests/active_set_qp.rs::real_wbc_qps_match_clarabel`, densified.
 fn real_wbc_qps(count: usize) -> Vec<Box<WbcQp>> {
-    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
-    let controller = Controller::load(&robots, "aliengo", StandSettings::default()).unwrap();
-    let (model, config) = (controller.model(), controller.config());
-    let mut ws = DynamicsWorkspace::new();
-    let mut rng = Rng(42);
-    let patterns = [
-        [true; 4],
-        [true, false, false, true],
-        [false, true, true, false],
-        [true, true, true, false],
-        [false, false, false, false],
-    ];
-    (0..count)
-        .map(|case| {
-            let contact = patterns[case % patterns.len()];
-            let mut q = [0.0; 19];
-            q[2] = config.stand.base_height;
-            q[3] = 1.0;
-            for j in 0..12 {
-                q[7 + j] = config.stand.joint_angles[j] + 0.1 * rng.normal();
-            }
-            let v: [f64; 18] = std::array::from_fn(|_| 0.3 * rng.normal());
-            ws.update_all(model, &SVector::from(q), &SVector::from(v));
-            let mass = composite_body(model, &ws.kinematics).mass;
-            let stance = contact.iter().filter(|c| **c).count().max(1) as f64;
-            let mut force_reference = [0.0; 12];
-            for leg in 0..4 {
-                if contact[leg] {
-                    force_reference[3 * leg + 2] = mass * 9.81 / stance;
-                    force_reference[3 * leg] = 5.0 * rng.normal();
-                }
-            }
-            let inputs = WbcInputs {
-                q,
-                v,
-                contact,
-                base_linear_acceleration: std::array::from_fn(|_| rng.normal()),
-                base_angular_acceleration: std::array::from_fn(|_| 2.0 * rng.normal()),
-                foot_acceleration: std::array::from_fn(|_| {
-                    std::array::from_fn(|_| 5.0 * rng.normal())
-                }),
-                force_reference,
-                friction_coefficient: config.contact.friction_coefficient,
-                force_min: config.contact.force_min,
-                force_max: config.contact.force_max,
-                torque_limit: std::array::from_fn(|j| model.limits[j].effort),
-                weights: Default::default(),
-            };
-            let mut wbc = Wbc::new(&inputs, &ws);
-            wbc.solve(&inputs, &ws);
+    real_wbc_cases(count)
+        .iter()
+        .map(|(_, wbc)| {
             let qp = wbc.qp();
             let (p, a) = qp.matrices();
             let mut dense = Box::new(WbcQp::zeros());

@@ -9,15 +9,11 @@
 use animal_gaits::qp::active_set::{
     ActiveSetSettings, ActiveSetSolution, ActiveSetSolver, ActiveSetStatus, DenseQp,
 };
-use animal_gaits::robot::dynamics::composite_body;
-use animal_gaits::wbc::{Wbc, WbcInputs};
-use animal_gaits::{Controller, DynamicsWorkspace, StandSettings};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use nalgebra::{SMatrix, SVector};
-use std::path::Path;
 
 // ---------------------------------------------------------------------------------------------
 // Allocation counting (per thread): tests/support/counting_allocator.rs.
@@ -37,6 +33,10 @@ fn allocations_during(f: impl FnOnce()) -> usize {
 #[path = "support/random_qp.rs"]
 mod random_qp;
 use random_qp::{random_qp, Family, Rng, WbcQp, ME, MI, N};
+
+#[path = "support/real_wbc_qp.rs"]
+mod real_wbc_qp;
+use real_wbc_qp::real_wbc_cases;
 
 // ---------------------------------------------------------------------------------------------
 // Clarabel reference.
@@ -516,67 +516,15 @@ fn random_degenerate_qps_match_clarabel() {
     run_family(Family::Degenerate, 60, 0x5EED_0003, 1e-6, 1e-8);
 }
 
-fn robots_dir() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
-}
-
 #[test]
 fn real_wbc_qps_match_clarabel() {
     // The project's own WBC QPs (Aliengo, standing pose with perturbations, several contact
-    // patterns), loaded from the sparse standard form into a DenseQp.
-    let controller = Controller::load(&robots_dir(), "aliengo", StandSettings::default()).unwrap();
-    let model = controller.model();
-    let config = controller.config();
-    let mut ws = DynamicsWorkspace::new();
-    let mut rng = Rng(42);
+    // patterns; tests/support/real_wbc_qp.rs), loaded from the sparse standard form into a DenseQp.
     let mut solver = Box::new(ActiveSetSolver::<N, ME, MI>::default());
     let mut dense = Box::new(WbcQp::zeros());
-    let patterns = [
-        [true; 4],
-        [true, false, false, true],
-        [false, true, true, false],
-        [true, true, true, false],
-        [false, false, false, false],
-    ];
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
     let mut solved = 0;
-    for case in 0..40 {
-        let contact = patterns[case % patterns.len()];
-        let mut q = [0.0; 19];
-        q[2] = config.stand.base_height;
-        q[3] = 1.0;
-        for j in 0..12 {
-            q[7 + j] = config.stand.joint_angles[j] + 0.1 * rng.normal();
-        }
-        let v: [f64; 18] = std::array::from_fn(|_| 0.3 * rng.normal());
-        let qv = nalgebra::SVector::<f64, 19>::from(q);
-        let vv = nalgebra::SVector::<f64, 18>::from(v);
-        ws.update_all(model, &qv, &vv);
-        let mass = composite_body(model, &ws.kinematics).mass;
-        let stance = contact.iter().filter(|c| **c).count().max(1) as f64;
-        let mut force_reference = [0.0; 12];
-        for leg in 0..4 {
-            if contact[leg] {
-                force_reference[3 * leg + 2] = mass * 9.81 / stance;
-                force_reference[3 * leg] = 5.0 * rng.normal();
-            }
-        }
-        let inputs = WbcInputs {
-            q,
-            v,
-            contact,
-            base_linear_acceleration: std::array::from_fn(|_| rng.normal()),
-            base_angular_acceleration: std::array::from_fn(|_| 2.0 * rng.normal()),
-            foot_acceleration: std::array::from_fn(|_| std::array::from_fn(|_| 5.0 * rng.normal())),
-            force_reference,
-            friction_coefficient: config.contact.friction_coefficient,
-            force_min: config.contact.force_min,
-            force_max: config.contact.force_max,
-            torque_limit: std::array::from_fn(|j| model.limits[j].effort),
-            weights: Default::default(),
-        };
-        let mut wbc = Wbc::new(&inputs, &ws);
-        wbc.solve(&inputs, &ws);
+    for (case, (contact, wbc)) in real_wbc_cases(40).into_iter().enumerate() {
         let qp = wbc.qp();
         let (p, a) = qp.matrices();
         dense.set_from_csc(p, &qp.q, a, &qp.b);
