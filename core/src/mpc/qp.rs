@@ -20,7 +20,7 @@
 //! and Clarabel's symbolic factorisation, never change.
 
 use super::model::{angular_input_block, world_inertia_inverse, yaw_rotation, RigidBody};
-use crate::qp::Sink;
+use crate::qp::{push_contact_force_rows, Sink};
 use nalgebra::Vector3;
 
 pub const NX: usize = 12;
@@ -30,7 +30,7 @@ pub const N_VARIABLES: usize = (NX + NU) * HORIZON;
 /// Dynamics rows, then the swing pins.
 pub const N_DYNAMICS_ROWS: usize = NX * HORIZON;
 pub const N_EQUALITIES: usize = N_DYNAMICS_ROWS + NU * HORIZON;
-pub const ROWS_PER_FOOT: usize = 6;
+pub const ROWS_PER_FOOT: usize = crate::qp::CONTACT_FORCE_ROWS;
 pub const N_INEQUALITIES: usize = (4 * ROWS_PER_FOOT + 4) * HORIZON;
 
 /// Everything the MPC formulation is built from: the raw inputs a re-implementation needs.
@@ -143,15 +143,7 @@ pub fn assemble_a(inputs: &MpcInputs, s: &mut Sink) {
     let mut row = N_EQUALITIES;
     for k in 0..HORIZON {
         for foot in 0..4 {
-            let c = force_index(k, foot);
-            for (axis, sign) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)] {
-                s.push(row, c + axis, sign);
-                s.push(row, c + 2, -mu);
-                row += 1;
-            }
-            s.push(row, c + 2, 1.0);
-            s.push(row + 1, c + 2, -1.0);
-            row += 2;
+            row = push_contact_force_rows(s, row, force_index(k, foot), mu);
         }
     }
     for k in 1..=HORIZON {

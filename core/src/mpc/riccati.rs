@@ -43,7 +43,7 @@ use super::qp::{
     force_index, state_index, MpcInputs, HORIZON, NU, NX, N_DYNAMICS_ROWS, N_EQUALITIES,
     ROWS_PER_FOOT,
 };
-use crate::qp::{QpStatus, SolveSummary};
+use crate::qp::{contact_force_row, QpStatus, SolveSummary};
 use nalgebra::{Matrix6, SMatrix, SVector, Vector3};
 
 type M12 = SMatrix<f64, 12, 12>;
@@ -118,18 +118,6 @@ impl Default for RiccatiSettings {
             max_iter: 50,
             step_fraction: 0.99,
         }
-    }
-}
-
-/// One foot row's coefficients on (f_x, f_y, f_z), in the standard form's order.
-fn foot_row(mu: f64, row: usize) -> [f64; 3] {
-    match row {
-        0 => [1.0, 0.0, -mu],
-        1 => [-1.0, 0.0, -mu],
-        2 => [0.0, 1.0, -mu],
-        3 => [0.0, -1.0, -mu],
-        4 => [0.0, 0.0, 1.0],
-        _ => [0.0, 0.0, -1.0],
     }
 }
 
@@ -398,14 +386,14 @@ impl RiccatiMpcSolver {
     /// a_jᵀ u_k for foot row r of `foot`.
     #[inline]
     fn foot_value(&self, k: usize, foot: usize, r: usize) -> f64 {
-        let a = foot_row(self.mu, r);
+        let a = contact_force_row(self.mu, r);
         let f = &self.u[k];
         a[0] * f[3 * foot] + a[1] * f[3 * foot + 1] + a[2] * f[3 * foot + 2]
     }
 
     #[inline]
     fn foot_step_value(&self, k: usize, foot: usize, r: usize) -> f64 {
-        let a = foot_row(self.mu, r);
+        let a = contact_force_row(self.mu, r);
         let f = &self.du[k];
         a[0] * f[3 * foot] + a[1] * f[3 * foot + 1] + a[2] * f[3 * foot + 2]
     }
@@ -437,7 +425,7 @@ impl RiccatiMpcSolver {
             let g = &mut self.gu[k];
             *g = self.u[k] * inputs.force_weight;
             for (foot, r, j) in stance_rows(self.stance[k]) {
-                let a = foot_row(self.mu, r);
+                let a = contact_force_row(self.mu, r);
                 let zj = self.z[k].foot[j];
                 for c in 0..3 {
                     g[3 * foot + c] += a[c] * zj;
@@ -551,7 +539,7 @@ impl RiccatiMpcSolver {
         }
         for (foot, r, j) in stance_rows(self.stance[k]) {
             let w = self.z[k].foot[j] / self.s[k].foot[j];
-            let a = foot_row(self.mu, r);
+            let a = contact_force_row(self.mu, r);
             for p in 0..3 {
                 for q in 0..3 {
                     h[(3 * foot + p, 3 * foot + q)] += w * a[p] * a[q];
@@ -590,7 +578,7 @@ impl RiccatiMpcSolver {
             for (foot, r, j) in stance_rows(self.stance[k]) {
                 let w = (self.z[k].foot[j] * self.rp[k].foot[j] - self.rc[k].foot[j])
                     / self.s[k].foot[j];
-                let a = foot_row(self.mu, r);
+                let a = contact_force_row(self.mu, r);
                 for c in 0..3 {
                     gu_hat[k][3 * foot + c] += a[c] * w;
                 }

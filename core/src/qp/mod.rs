@@ -9,9 +9,11 @@
 //! P is stored as its upper triangle (CSC), A in full (CSC).
 
 pub mod active_set;
+pub mod contact_force;
 pub mod dump;
 pub mod solver;
 pub mod sparse;
 
+pub use contact_force::{contact_force_row, push_contact_force_rows, CONTACT_FORCE_ROWS};
 pub use solver::{QpSolver, QpStatus, SolveSummary, SolverSettings};
 pub use sparse::{Sink, SparseMatrix};

@@ -16,7 +16,7 @@
 
 use super::tasks::{Cost, Task};
 use crate::params;
-use crate::qp::Sink;
+use crate::qp::{push_contact_force_rows, Sink, CONTACT_FORCE_ROWS};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use nalgebra::Vector3;
@@ -25,7 +25,7 @@ pub const N_ACC: usize = 18;
 pub const N_FORCE: usize = 12;
 pub const N_WBC: usize = N_ACC + N_FORCE;
 pub const N_EQ: usize = 6;
-pub const N_INEQ: usize = 6 * NUM_LEGS + 2 * NUM_JOINTS;
+pub const N_INEQ: usize = CONTACT_FORCE_ROWS * NUM_LEGS + 2 * NUM_JOINTS;
 
 /// The raw inputs of one WBC QP (the dynamics come from the state q, v).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -136,15 +136,7 @@ pub fn assemble_a(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, s: &mut Sink) {
     let mu = inputs.friction_coefficient;
     let mut row = N_EQ;
     for leg in 0..NUM_LEGS {
-        let c = N_ACC + 3 * leg;
-        for (axis, sign) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0)] {
-            s.push(row, c + axis, sign);
-            s.push(row, c + 2, -mu);
-            row += 1;
-        }
-        s.push(row, c + 2, 1.0);
-        s.push(row + 1, c + 2, -1.0);
-        row += 2;
+        row = push_contact_force_rows(s, row, N_ACC + 3 * leg, mu);
     }
     // 3. torque limits: ±(M_j q̈ − J_jᵀ f).
     for sign in [1.0, -1.0] {
@@ -177,7 +169,7 @@ pub fn fill_b(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, b: &mut [f64]) {
         b[row..row + 4].iter_mut().for_each(|v| *v = 0.0);
         b[row + 4] = c * inputs.force_max;
         b[row + 5] = -c * inputs.force_min;
-        row += 6;
+        row += CONTACT_FORCE_ROWS;
     }
     for sign in [1.0, -1.0] {
         for j in 0..NUM_JOINTS {
