@@ -146,52 +146,50 @@ fn render(guid: &str) -> String {
     let c = CAPABILITIES;
     let _ = writeln!(x, "  <CoSimulation");
     let _ = writeln!(x, r#"    modelIdentifier="{MODEL_IDENTIFIER}""#);
-    let _ = writeln!(x, r#"    needsExecutionTool="false""#);
-    let _ = writeln!(
-        x,
-        r#"    canHandleVariableCommunicationStepSize="{}""#,
-        flag(c.can_handle_variable_communication_step_size)
-    );
-    let _ = writeln!(
-        x,
-        r#"    canInterpolateInputs="{}""#,
-        flag(c.can_interpolate_inputs)
-    );
-    let _ = writeln!(
-        x,
-        r#"    maxOutputDerivativeOrder="{}""#,
-        c.max_output_derivative_order
-    );
-    let _ = writeln!(
-        x,
-        r#"    canRunAsynchronuously="{}""#,
-        flag(c.can_run_asynchronuously)
-    );
-    let _ = writeln!(
-        x,
-        r#"    canBeInstantiatedOnlyOncePerProcess="{}""#,
-        flag(c.can_be_instantiated_only_once_per_process)
-    );
-    let _ = writeln!(
-        x,
-        r#"    canNotUseMemoryManagementFunctions="{}""#,
-        flag(c.can_not_use_memory_management_functions)
-    );
-    let _ = writeln!(
-        x,
-        r#"    canGetAndSetFMUstate="{}""#,
-        flag(c.can_get_and_set_fmu_state)
-    );
-    let _ = writeln!(
-        x,
-        r#"    canSerializeFMUstate="{}""#,
-        flag(c.can_serialize_fmu_state)
-    );
-    let _ = writeln!(
-        x,
-        r#"    providesDirectionalDerivative="{}"/>"#,
-        flag(c.provides_directional_derivative)
-    );
+    let attributes = [
+        ("needsExecutionTool", flag(false).to_string()),
+        (
+            "canHandleVariableCommunicationStepSize",
+            flag(c.can_handle_variable_communication_step_size).to_string(),
+        ),
+        (
+            "canInterpolateInputs",
+            flag(c.can_interpolate_inputs).to_string(),
+        ),
+        (
+            "maxOutputDerivativeOrder",
+            c.max_output_derivative_order.to_string(),
+        ),
+        (
+            "canRunAsynchronuously",
+            flag(c.can_run_asynchronuously).to_string(),
+        ),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            flag(c.can_be_instantiated_only_once_per_process).to_string(),
+        ),
+        (
+            "canNotUseMemoryManagementFunctions",
+            flag(c.can_not_use_memory_management_functions).to_string(),
+        ),
+        (
+            "canGetAndSetFMUstate",
+            flag(c.can_get_and_set_fmu_state).to_string(),
+        ),
+        (
+            "canSerializeFMUstate",
+            flag(c.can_serialize_fmu_state).to_string(),
+        ),
+        (
+            "providesDirectionalDerivative",
+            flag(c.provides_directional_derivative).to_string(),
+        ),
+    ];
+    let last = attributes.len() - 1;
+    for (i, (name, value)) in attributes.iter().enumerate() {
+        let end = if i == last { "/>" } else { "" };
+        let _ = writeln!(x, r#"    {name}="{value}"{end}"#);
+    }
 
     let _ = writeln!(x, "  <UnitDefinitions>");
     for u in &UNITS {
