@@ -506,6 +506,19 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
 
     /// For the normal in `self.normal`: `d = Jᵀ a`, `dz[..k] = −R⁻¹ d₁`, `dx = −J₂ d₂`.
     /// Returns (‖d₂‖², ‖d‖²).
+    /// dz[..k] ← R⁻¹ dz[..k], with R the leading k × k upper triangle (column-major): back
+    /// substitution by columns.
+    fn back_substitute_r(&mut self, k: usize) {
+        for c in (0..k).rev() {
+            let rc = &self.r.as_slice()[c * N..c * N + c + 1];
+            let v = self.dz[c] / rc[c];
+            self.dz[c] = v;
+            for i in 0..c {
+                self.dz[i] -= rc[i] * v;
+            }
+        }
+    }
+
     fn step_directions(&mut self) -> (f64, f64) {
         let k = self.k;
         for c in 0..N {
@@ -517,14 +530,7 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         for i in 0..k {
             self.dz[i] = -self.d[i];
         }
-        for c in (0..k).rev() {
-            let rc = &self.r.as_slice()[c * N..c * N + c + 1];
-            let v = self.dz[c] / rc[c];
-            self.dz[c] = v;
-            for i in 0..c {
-                self.dz[i] -= rc[i] * v;
-            }
-        }
+        self.back_substitute_r(k);
         // dx = −J₂ d₂.
         self.dx.fill(0.0);
         for c in k..N {
@@ -614,14 +620,7 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         for i in 0..k {
             self.dz[i] = -(y[i] + w[i]);
         }
-        for c in (0..k).rev() {
-            let rc = &self.r.as_slice()[c * N..c * N + c + 1];
-            let v = self.dz[c] / rc[c];
-            self.dz[c] = v;
-            for i in 0..c {
-                self.dz[i] -= rc[i] * v;
-            }
-        }
+        self.back_substitute_r(k);
         let mut x = SVector::<f64, N>::zeros();
         x.gemv(1.0, &self.j, &y, 0.0);
         if x.iter().all(|v| v.is_finite()) && self.dz.rows(0, k).iter().all(|v| v.is_finite()) {
