@@ -70,6 +70,7 @@ LIFT_HEIGHT = {"a1": 0.06, "aliengo": 0.08, "laikago": 0.08}
 # Period of the fixed-period trot gait source (s); our choice, see the [trot] comment written below.
 TROT_PERIOD = {"a1": 0.4, "aliengo": 0.5, "laikago": 0.5}
 TIME_SCALE = {"a1": 0.7, "aliengo": 1.0, "laikago": 1.0}
+STANCE_WIDTH_SCALE = {"a1": 1.0, "aliengo": 0.5, "laikago": 0.5}
 
 # Aliengo's thigh joints are `continuous` in the source URDF; its const.xacro defines
 # thigh_position_min/max = -120/240 deg (unused there). We use that range for a revolute joint.
@@ -539,6 +540,15 @@ def build_toml(rb: Robot, facts: dict, facts_rel: str):
         "# the MPC-predicted sideways footholds): time_scale 1.0 survives 0 of 4 runs, 0.85 1 of 4, and 0.65, 0.7",
         "# and 0.75 all 4 each; 0.7 sits mid-band.",
         f"time_scale = {f(TIME_SCALE[name])}",
+        "# Robot half stance width per (dog's half stance width x height factor): our choice. Where the feet go",
+        "# sideways before the Raibert feedback, which adds sqrt(h/g) x the sideways sway velocity on top. In a",
+        "# walk or a pace the lateral pairs hold the trunk beside their support line and it sways by about",
+        "# w sqrt(g/h) tanh(sqrt(g/h) T/2) for a nominal width w and a stance T, so a narrower w means less sway.",
+        "# Measured with the default motion data in MuJoCo (steps to 0.4, 0.5, 0.6 m/s for 20 s, mixed_60s, ramp,",
+        "# const_0.8): Aliengo 2 of 6 survive at 1.0 (sideways sway up to 0.4 m/s, the trunk sagged until a calf",
+        "# over-extended), 6 of 6 at 0.5 and at 0.7, mixed_60s at 5 start delays 5 of 5 at 0.5 (2 of 6 at 1.0);",
+        "# Laikago 5 of 6 at 1.0, 6 of 6 at 0.5; the A1 (0.27 m trunk) 3 of 6 at 1.0 and 1 of 6 at 0.5, so it keeps 1.0.",
+        f"stance_width_scale = {f(STANCE_WIDTH_SCALE[name])}",
         "",
         "[contact]",
         "# Foot-ground Coulomb friction coefficient: our choice.",

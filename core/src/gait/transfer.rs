@@ -20,12 +20,17 @@
 //!   standing height; the dog's bobbing (0.5 to 1.4 cm, growing with speed) is scaled by the same
 //!   factor (1.16 for Aliengo on the MANN clips).
 //! - **Stance width**: the dog's half stance width (the database's median lateral distance of a
-//!   standing foot from the midline: 0.045 m on the MANN clips) times the same height factor
-//!   is where the robot's footholds go sideways (0.052 m for Aliengo, whose standing pose puts
-//!   its feet 0.135 m out; 0.062 m on the synthetic set). A dog walks and paces on feet almost under its midline; on the
-//!   robot's wide standing track, the lateral pairs of a walk or a pace hold the trunk 0.135 m
-//!   beside their support line, and the MPC, which then cannot push without rolling the trunk,
-//!   lets it drop (measured: Aliengo fell at 13.6 s of the MANN ramp, in a pace).
+//!   standing foot from the midline: 0.045 m on the MANN clips, 0.053 m on the synthetic set)
+//!   times the same height factor and the robot's `[gait_transfer] stance_width_scale` is where
+//!   the robot's footholds go sideways before the Raibert feedback (Aliengo, whose standing pose
+//!   puts its feet 0.135 m out: 0.062 m × 0.5 = 0.031 m on the synthetic set). A dog walks and
+//!   paces on feet almost under its midline; on the robot's wide standing track, the lateral
+//!   pairs of a walk or a pace hold the trunk 0.135 m beside their support line, and the MPC,
+//!   which then cannot push without rolling the trunk, lets it drop (measured: Aliengo fell at
+//!   13.6 s of the MANN ramp, in a pace). The dog's measured width already holds its own
+//!   balance corrections, and the Raibert feedback adds the robot's on top (sqrt(h/g) × the
+//!   sway velocity, as much again as the nominal width in an Aliengo pace), hence the scale
+//!   below 1; robots/<name>.toml gives the measurements.
 
 use crate::controller::Command;
 use crate::robot::config::RobotConfig;
@@ -36,7 +41,8 @@ pub struct GaitTransfer {
     pub speed_scale: f64,
     /// Robot base height per dog trunk-centre height.
     pub height_scale: f64,
-    /// The robot's half stance width (m): the dog's, times `height_scale`.
+    /// The robot's half stance width (m): the dog's, times `height_scale` and the robot's
+    /// `[gait_transfer] stance_width_scale`.
     pub stance_half_width: f64,
     /// Robot seconds per dog second (s).
     pub time_scale: f64,
@@ -50,7 +56,9 @@ impl GaitTransfer {
         GaitTransfer {
             speed_scale: robot.gait_transfer.speed_scale,
             height_scale,
-            stance_half_width: dog_stance_half_width * height_scale,
+            stance_half_width: dog_stance_half_width
+                * height_scale
+                * robot.gait_transfer.stance_width_scale,
             time_scale: robot.gait_transfer.time_scale,
         }
     }

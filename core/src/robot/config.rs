@@ -37,6 +37,9 @@ pub struct GaitTransferConfig {
     /// Robot seconds per second of the dog's motion: the dog's footfall timing runs this many
     /// times as long on the robot (below 1: faster stepping, shorter strides).
     pub time_scale: f64,
+    /// Robot half stance width per dog half stance width scaled by the height factor: where the
+    /// motion-matching footholds go sideways, before the Raibert feedback.
+    pub stance_width_scale: f64,
 }
 
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -93,9 +96,10 @@ impl RobotConfig {
             && self.swing.lift_height > 0.0
             && self.gait_transfer.speed_scale > 0.0
             && self.gait_transfer.time_scale > 0.0
+            && self.gait_transfer.stance_width_scale > 0.0
             && self.trot.period > 0.0)
         {
-            return bad("expected positive stand.base_height, swing.lift_height, gait_transfer.speed_scale, gait_transfer.time_scale and trot.period".into());
+            return bad("expected positive stand.base_height, swing.lift_height, gait_transfer.speed_scale, gait_transfer.time_scale, gait_transfer.stance_width_scale and trot.period".into());
         }
         if self
             .stand
