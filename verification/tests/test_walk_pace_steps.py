@@ -1,0 +1,54 @@
+"""Closed loop, default gait (motion matching on the packed synthetic data), MuJoCo: step commands
+into the pace band and the 60 s mixed scenario.
+
+The ramp scenarios accelerate slowly (0.03 m/s²). A step command, as a user gives one on the
+command line, starts the pace at once, and the lateral pairs then sway the trunk from side to
+side. With the dog's stance width taken as is (`[gait_transfer] stance_width_scale` 1.0) the
+Aliengo fell in 4 s to 6 s of walking at 0.4, 0.5 and 0.6 m/s (a stance calf over-extended after
+the trunk sagged), and in the mixed scenario at 12.2 s; Laikago fell at 0.6 m/s. With 0.5 they walk
+(robots/<name>.toml gives the measurements).
+
+Asserts: no fall (no FMU error, no trunk or leg on the floor) and a mean forward speed within 20 %
+of the command. The A1 is not covered: it still falls at steps to 0.5 and 0.6 m/s (README status).
+About 15 s of wall time. Needs target/fmu/AnimalGaits.fmu (`make fmu`). Missing: skipped locally,
+a failure when CI is set.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from animal_gaits_verify import cosim, scenarios
+from animal_gaits_verify import fmu as fmu_mod
+
+STEP_RUN_DURATION = 12.0  # s: the 2 s stand-up + 10 s of walking (the falls came at 5.3 s to 7.6 s)
+STEP_SPEEDS = (0.4, 0.5, 0.6)  # m/s: the pace band of the packed data on these robots
+SPEED_TOLERANCE = 0.20  # relative to the command, as in test_walk_mujoco.py
+
+
+def assert_walked(result: cosim.CosimResult, label: str) -> None:
+    s = result.summary()
+    assert result.failure is None, (label, result.failure)
+    assert not s["fell"], (label, s["max_tilt"], s["base_height_range"])
+
+
+@pytest.mark.parametrize("robot", ["aliengo", "laikago"])
+@pytest.mark.parametrize("speed", STEP_SPEEDS)
+def test_step_into_the_pace_band(archive, robot, speed):
+    result = cosim.run_cosim(robot, "mujoco", STEP_RUN_DURATION, fmu_mod.Command(speed, 0.0, 0.0),
+                             archive=archive)
+    assert_walked(result, f"{robot} {speed} m/s")
+    mean_vx = result.summary()["mean_velocity"][0]
+    assert mean_vx == pytest.approx(speed, rel=SPEED_TOLERANCE), (robot, speed, mean_vx)
+
+
+def test_aliengo_mixed_scenario(archive):
+    scenario = scenarios.load_scenario("mixed_60s")
+    start = cosim.walking_start(archive)
+    duration = scenario.run_duration(start)
+    profile = cosim.scenario_profile(scenario, start, duration, archive)
+    result = cosim.run_cosim("aliengo", "mujoco", duration, profile, archive=archive)
+    assert_walked(result, "aliengo mixed_60s")
+    assert result.time[-1] == pytest.approx(duration, abs=2 * result.step_size)
+    assert np.all(np.isfinite(result.tau))
