@@ -4,7 +4,8 @@ The FMU (gait = motion_matching, the MANN dog clips of ../shared/mocap) runs Ali
 while the forward command ramps from 0 (when walking starts) to 0.9 m/s. The run must not fall,
 the robot must follow the planner's speed (FMU output mm.v) within the paper's metric
 (tolerances.MOTION_MATCHING_SPEED_RMSE), and the MPC and WBC QPs it dumped must pass every
-check of `gaits-verify qp` (every EVERY-th QP of each kind).
+check of `gaits-verify qp` (every EVERY-th QP of each kind). Then each robot walks the turn
+scenario on the same clips (about 3 s each).
 
 Needs target/fmu/AnimalGaits.fmu (`make fmu`) and the clips. Missing: skipped locally, a
 failure when CI is set.
@@ -17,7 +18,7 @@ import shutil
 import numpy as np
 import pytest
 
-from animal_gaits_verify import cosim, gait_classify, paths, tolerances
+from animal_gaits_verify import cosim, gait_classify, paths, scenarios, tolerances
 from animal_gaits_verify.qp import load
 
 from conftest import assert_dumped_qps_pass, missing_prerequisite
@@ -83,3 +84,25 @@ def test_motion_matching_qps_pass_every_check(archive):
     if not all(load.dump_path(DUMP_DIR, k).is_file() for k in load.KINDS):
         pytest.fail(f"the motion-matching run dumped no QPs to {DUMP_DIR}")
     assert_dumped_qps_pass(DUMP_DIR, EVERY, f"{ROBOT} motion matching")
+
+
+@pytest.mark.parametrize("robot", paths.ROBOT_NAMES)
+def test_motion_matching_turns_on_the_mann_clips(archive, robot):
+    # The turn scenario (0.3 m/s forward, 0.5 rad/s) on the MANN clips: there the dog lifts both
+    # front feet while it turns, and before the support filter asked for a front and a hind foot
+    # Aliengo and the A1 stood on their hind pairs, pitched forward and fell (at 5.9 s and 3.9 s).
+    if not (MOCAP_DIR.is_dir() and any(MOCAP_DIR.glob("*.bvh")) and MOCAP_MANIFEST.is_file()):
+        missing_prerequisite(f"MANN clips or manifest missing: {MOCAP_DIR}, {MOCAP_MANIFEST}")
+    scenario = scenarios.load_scenario("turn")
+    start = cosim.walking_start(archive)
+    duration = scenario.run_duration(start)
+    profile = cosim.scenario_profile(scenario, start, duration, archive)
+    strings = {"gait": "motion_matching", "mocap_dir": str(MOCAP_DIR), "mocap_manifest": str(MOCAP_MANIFEST)}
+    result = cosim.run_cosim(robot, "mujoco", duration, profile, archive=archive, strings=strings)
+    s = result.summary()
+    assert result.failure is None, result.failure
+    assert not s["fell"], (s["max_tilt"], s["base_height_range"])
+    assert len(result.time) * result.step_size >= duration - result.step_size
+    # It turned: the mean yaw rate is at least half the command (the dog's turning clips are
+    # slower than 0.5 rad/s at this speed; measured 0.37 to 0.54 rad/s).
+    assert s["mean_velocity"][2] >= 0.5 * s["mean_command"][2], (s["mean_velocity"], s["mean_command"])

@@ -5,8 +5,11 @@
 //! the MANN clips, transferred to Aliengo: 78 such moments, 3.6 s of the 0 -> 0.9 m/s ramp, the
 //! longest 0.25 s on one hind foot). On one foot or none the convex MPC has no force that holds
 //! both the height and the pitch, and the trunk pitches over: in MuJoCo, Aliengo fell 0.3 s into
-//! that 0.25 s single-foot moment. Wherever a frame would have fewer than [`MIN_SUPPORT_FEET`]
-//! feet down, the filter, frame by frame:
+//! that 0.25 s single-foot moment. Turning on the spot, the dog also lifts both front feet
+//! (on the MANN clips at 0.3 m/s and 0.5 rad/s: Aliengo stood on its hind pair, pitched forward
+//! and fell at 5.9 s of the turn scenario). Wherever a frame would have fewer than
+//! [`MIN_SUPPORT_FEET`] feet down, or no front or no hind foot down, the filter, frame by frame
+//! and among the feet that would complete the support:
 //!
 //! 1. lands the foot that has swung longest, if it has swung at least the minimum swing time
 //!    (its swing ends early, the flight phase of a flying trot disappears);
@@ -25,7 +28,9 @@ use crate::robot::NUM_LEGS;
 
 /// Fewest feet on the ground that the filter allows: two, the pairs of a trot or a pace, on
 /// which the MPC can hold the trunk (two points of support span a line, and the forces' moments
-/// about the COM can then balance gravity's pitch and roll components along that line).
+/// about the COM can then balance gravity's pitch and roll components along that line). With
+/// two or more, one of them must be a front foot and one a hind foot: a front or a hind pair
+/// alone is a line half a body length from the COM, beside which the trunk pitches over.
 pub const MIN_SUPPORT_FEET: usize = 2;
 
 /// Shortest swing the filter ends early (s of the dog's motion: plan frames at the capture rate,
@@ -39,6 +44,32 @@ pub const MIN_SWING_TIME: f64 = 0.25;
 /// the 3-frame debouncing of the dog's contacts and by the holds above, with nothing between 5
 /// and 8 frames: 0.1 s separates them from real steps.
 pub const MIN_FLOWN_SWING_TIME: f64 = 0.1;
+
+/// Front legs in the leg order FR, FL, RR, RL.
+fn is_front(leg: usize) -> bool {
+    leg < 2
+}
+
+/// Which feet could complete a frame's support, or None if it has it: fewer than
+/// `min_support` feet down wants any foot; with `min_support` of two or more, feet down only
+/// in front (or only behind) want a hind (front) foot.
+fn missing_support(contact: &[bool; NUM_LEGS], min_support: usize) -> Option<fn(usize) -> bool> {
+    let down = contact.iter().filter(|&&c| c).count();
+    if down < min_support {
+        return Some(|_| true);
+    }
+    if min_support >= 2 {
+        let front = (0..NUM_LEGS).any(|l| contact[l] && is_front(l));
+        let hind = (0..NUM_LEGS).any(|l| contact[l] && !is_front(l));
+        if !front {
+            return Some(is_front);
+        }
+        if !hind {
+            return Some(|l| !is_front(l));
+        }
+    }
+    None
+}
 
 /// Make every frame of `frames` have at least `min_support` feet on the ground (where the
 /// rules above can). `context` holds the frames just before `frames[0]`, already published,
@@ -60,12 +91,13 @@ pub fn ensure_support(
     }
     let mut before = context.last().map(|f| f.contact);
     for i in 0..frames.len() {
-        while frames[i].contact.iter().filter(|&&c| c).count() < min_support {
+        while let Some(wanted) = missing_support(&frames[i].contact, min_support) {
             let landing = (0..NUM_LEGS)
-                .filter(|&l| !frames[i].contact[l] && swing_age[l] >= min_swing_frames)
+                .filter(|&l| wanted(l) && !frames[i].contact[l] && swing_age[l] >= min_swing_frames)
                 .max_by_key(|&l| swing_age[l]);
-            let lifting =
-                before.and_then(|prev| (0..NUM_LEGS).find(|&l| prev[l] && !frames[i].contact[l]));
+            let lifting = before.and_then(|prev| {
+                (0..NUM_LEGS).find(|&l| wanted(l) && prev[l] && !frames[i].contact[l])
+            });
             if let Some(leg) = landing {
                 // It lands now and stays down until its planned touch-down.
                 for f in frames[i..].iter_mut() {
@@ -157,6 +189,25 @@ mod tests {
         let mut f = frames(&["..X.", "..X.", "..X.", "..X.", "X.X."]);
         ensure_support(&context, &mut f, MIN_SUPPORT_FEET, 3, 0);
         assert_eq!(patterns(&f), [".XX.", ".XX.", "X.X.", "X.X.", "X.X."]);
+    }
+
+    #[test]
+    fn a_hind_pair_alone_gets_a_front_foot() {
+        // Both front feet lift while the hind pair stands: FL has swung 3 frames and lands;
+        // in the next case no front foot has swung long enough, so FR (lifting off) stays down.
+        let context = frames(&["X.XX", "X.XX", "X.XX"]);
+        let mut f = frames(&["..XX", "..XX", ".XXX"]);
+        ensure_support(&context, &mut f, MIN_SUPPORT_FEET, 3, 0);
+        assert_eq!(patterns(&f), [".XXX", ".XXX", ".XXX"]);
+        let context = frames(&["XXXX", "XXXX"]);
+        let mut g = frames(&["..XX", "..XX"]);
+        ensure_support(&context, &mut g, MIN_SUPPORT_FEET, 3, 0);
+        assert_eq!(patterns(&g), ["X.XX", "X.XX"]);
+        // A front pair alone wants a hind foot in the same way.
+        let context = frames(&["XXX.", "XXX.", "XXX."]);
+        let mut h = frames(&["XX..", "XX.X"]);
+        ensure_support(&context, &mut h, MIN_SUPPORT_FEET, 3, 0);
+        assert_eq!(patterns(&h), ["XX.X", "XX.X"]);
     }
 
     #[test]
