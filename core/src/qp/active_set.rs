@@ -504,8 +504,6 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         rotate(&mut left[c * N..], &mut right[..N], cs, sn);
     }
 
-    /// For the normal in `self.normal`: `d = Jᵀ a`, `dz[..k] = −R⁻¹ d₁`, `dx = −J₂ d₂`.
-    /// Returns (‖d₂‖², ‖d‖²).
     /// dz[..k] ← R⁻¹ dz[..k], with R the leading k × k upper triangle (column-major): back
     /// substitution by columns.
     fn back_substitute_r(&mut self, k: usize) {
@@ -519,6 +517,8 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         }
     }
 
+    /// For the normal in `self.normal`: `d = Jᵀ a`, `dz[..k] = −R⁻¹ d₁`, `dx = −J₂ d₂`.
+    /// Returns (‖d₂‖², ‖d‖²).
     fn step_directions(&mut self) -> (f64, f64) {
         let k = self.k;
         for c in 0..N {
