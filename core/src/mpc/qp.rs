@@ -20,7 +20,7 @@
 //! and Clarabel's symbolic factorisation, never change.
 
 use super::model::{angular_input_block, world_inertia_inverse, yaw_rotation, RigidBody};
-use crate::qp::{push_contact_force_rows, Sink};
+use crate::qp::{push_contact_force_rows, Sink, CONTACT_FORCE_ROWS};
 use nalgebra::Vector3;
 
 pub const NX: usize = 12;
@@ -30,8 +30,7 @@ pub const N_VARIABLES: usize = (NX + NU) * HORIZON;
 /// Dynamics rows, then the swing pins.
 pub const N_DYNAMICS_ROWS: usize = NX * HORIZON;
 pub const N_EQUALITIES: usize = N_DYNAMICS_ROWS + NU * HORIZON;
-pub const ROWS_PER_FOOT: usize = crate::qp::CONTACT_FORCE_ROWS;
-pub const N_INEQUALITIES: usize = (4 * ROWS_PER_FOOT + 4) * HORIZON;
+pub const N_INEQUALITIES: usize = (4 * CONTACT_FORCE_ROWS + 4) * HORIZON;
 
 /// Everything the MPC formulation is built from: the raw inputs a re-implementation needs.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

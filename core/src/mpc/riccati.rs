@@ -41,9 +41,8 @@
 use super::model::{angular_input_block, world_inertia_inverse, yaw_rotation};
 use super::qp::{
     force_index, state_index, MpcInputs, HORIZON, NU, NX, N_DYNAMICS_ROWS, N_EQUALITIES,
-    ROWS_PER_FOOT,
 };
-use crate::qp::{contact_force_row, QpStatus, SolveSummary};
+use crate::qp::{contact_force_row, QpStatus, SolveSummary, CONTACT_FORCE_ROWS};
 use nalgebra::{Matrix6, SMatrix, SVector, Vector3};
 
 type M12 = SMatrix<f64, 12, 12>;
@@ -83,7 +82,7 @@ fn b_tr_mul(b: &M12, m: &M12) -> M12 {
 }
 
 const FEET: usize = 4;
-const FOOT_ROWS: usize = FEET * ROWS_PER_FOOT;
+const FOOT_ROWS: usize = FEET * CONTACT_FORCE_ROWS;
 /// ±roll, ±pitch.
 const ANGLE_ROWS: usize = 4;
 
@@ -126,7 +125,9 @@ impl Default for RiccatiSettings {
 fn stance_rows(stance: [bool; FEET]) -> impl Iterator<Item = (usize, usize, usize)> {
     (0..FEET)
         .filter(move |&foot| stance[foot])
-        .flat_map(|foot| (0..ROWS_PER_FOOT).map(move |r| (foot, r, ROWS_PER_FOOT * foot + r)))
+        .flat_map(|foot| {
+            (0..CONTACT_FORCE_ROWS).map(move |r| (foot, r, CONTACT_FORCE_ROWS * foot + r))
+        })
 }
 
 /// An angle row's (state index, sign): +roll, −roll, +pitch, −pitch.
@@ -157,7 +158,7 @@ pub struct RiccatiMpcSolver {
     b: [M12; HORIZON],
     c: V12,
     stance: [[bool; FEET]; HORIZON],
-    foot_h: [f64; ROWS_PER_FOOT],
+    foot_h: [f64; CONTACT_FORCE_ROWS],
     angle_h: f64,
     mu: f64,
     // Iterate: x_0..x_N, u_0..u_{N−1}; rows of step k: its foot rows (on u_k) and the angle
@@ -204,7 +205,7 @@ impl RiccatiMpcSolver {
             b: [zm; HORIZON],
             c: zv,
             stance: [[false; FEET]; HORIZON],
-            foot_h: [0.0; ROWS_PER_FOOT],
+            foot_h: [0.0; CONTACT_FORCE_ROWS],
             angle_h: 0.0,
             mu: 0.0,
             x: [zv; HORIZON + 1],
@@ -337,7 +338,7 @@ impl RiccatiMpcSolver {
 
     fn row_count(&self) -> usize {
         let stance: usize = self.stance.iter().flatten().filter(|&&c| c).count();
-        stance * ROWS_PER_FOOT + HORIZON * ANGLE_ROWS
+        stance * CONTACT_FORCE_ROWS + HORIZON * ANGLE_ROWS
     }
 
     /// The start: each stance foot carries an equal share of the weight (within its bounds), the
@@ -363,8 +364,8 @@ impl RiccatiMpcSolver {
         }
         for k in 0..HORIZON {
             for foot in 0..FEET {
-                for r in 0..ROWS_PER_FOOT {
-                    let j = ROWS_PER_FOOT * foot + r;
+                for r in 0..CONTACT_FORCE_ROWS {
+                    let j = CONTACT_FORCE_ROWS * foot + r;
                     if self.stance[k][foot] {
                         let residual = self.foot_h[r] - self.foot_value(k, foot, r);
                         self.s[k].foot[j] = residual.max(1.0);
@@ -711,9 +712,9 @@ impl RiccatiMpcSolver {
         let mut row = N_EQUALITIES;
         for k in 0..HORIZON {
             for foot in 0..FEET {
-                for r in 0..ROWS_PER_FOOT {
+                for r in 0..CONTACT_FORCE_ROWS {
                     z_out[row] = if self.stance[k][foot] {
-                        self.z[k].foot[ROWS_PER_FOOT * foot + r]
+                        self.z[k].foot[CONTACT_FORCE_ROWS * foot + r]
                     } else {
                         0.0
                     };
