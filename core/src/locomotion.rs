@@ -334,10 +334,6 @@ impl Locomotion {
             vec3(&sensors.base_velocity_world) + omega_w.cross(&(body.com_world - k.position[0]));
         let dt = 1.0 / params::MPC_RATE_HZ;
         let plan = self.gait.plan();
-        // Standing: every foot down over the whole horizon (reference/base.rs says why the
-        // trunk then holds its planar pose).
-        let standing =
-            (0..=HORIZON).all(|step| plan.at(t + step as f64 * dt).contact.iter().all(|&c| c));
         integrate_base_reference(
             plan,
             t,
@@ -346,7 +342,6 @@ impl Locomotion {
             k.position[0].y,
             rpy.z,
             self.nominal_height,
-            standing,
             &mut self.base_ref,
         );
         // Footholds of each foot's current or next swing.

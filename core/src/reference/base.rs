@@ -1,8 +1,8 @@
 //! The base reference: integrate the plan's speed profile (base/heading-frame vx, vy, wz) from the
 //! current planar pose, with the plan's height and zero roll and pitch.
 //!
-//! While the plan stands (every foot down over the whole MPC horizon) the planar speeds are
-//! zero: with no step to come, moving the trunk only twists the legs over their planted feet.
+//! While the plan stands (every foot down at every point of the reference, i.e. over the whole
+//! MPC horizon) the planar speeds are zero: with no step to come, moving the trunk only twists the legs over their planted feet.
 //! A standing dog still drifts a little (on the MANN clips, a 0.0064 rad/s turn while it stood
 //! through the mixed scenario's sideways commands); Aliengo followed it, its trunk yawed 0.11 rad
 //! in 3 s, one diagonal took the load and it fell at 43 s. With the speeds zeroed it stood
@@ -28,8 +28,8 @@ pub struct BaseReferencePoint {
 /// (`x`, `y`, `yaw`) at t0 by the midpoint rule (exact for constant speeds on straight lines,
 /// second order on arcs). The height is the plan's, capped at `max_height`: the robot's
 /// standing height is the tallest its legs can hold while they also step (a dog's planned
-/// height, scaled, can exceed it, and the stance legs then overextend). `standing`: the plan
-/// has every foot down over the horizon, and the planar speeds are taken as zero.
+/// height, scaled, can exceed it, and the stance legs then overextend). If the plan has every
+/// foot down at every point of `out`, it stands, and the planar speeds are taken as zero.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_base_reference(
     plan: &GaitPlan,
@@ -39,13 +39,13 @@ pub fn integrate_base_reference(
     y: f64,
     yaw: f64,
     max_height: f64,
-    standing: bool,
     out: &mut [BaseReferencePoint],
 ) {
+    let time = |k: usize| t0 + k as f64 * dt;
+    let standing = (0..out.len()).all(|k| plan.at(time(k)).contact.iter().all(|&c| c));
     let (mut px, mut py, mut psi) = (x, y, yaw);
     for (k, point) in out.iter_mut().enumerate() {
-        let t = t0 + k as f64 * dt;
-        let f = plan.at(t);
+        let f = plan.at(time(k));
         let [vx, vy, wz] = if standing { [0.0; 3] } else { f.speed };
         let (s, c) = psi.sin_cos();
         *point = BaseReferencePoint {
@@ -92,7 +92,6 @@ mod tests {
             2.0,
             0.3,
             1.0,
-            false,
             &mut out,
         );
         let d = 4.0 * dt * 0.5;
@@ -100,7 +99,7 @@ mod tests {
         assert!((out[4].position.y - (2.0 + d * 0.3f64.sin())).abs() < 1e-12);
         // Standing with a slow drift in the plan (a standing dog's 0.0064 rad/s): the pose holds.
         let still = plan([true; 4], [0.01, 0.01, 0.0064]);
-        integrate_base_reference(&still, 0.0, dt, 1.0, 2.0, 0.3, 1.0, true, &mut out);
+        integrate_base_reference(&still, 0.0, dt, 1.0, 2.0, 0.3, 1.0, &mut out);
         for p in &out {
             assert_eq!((p.position.x, p.position.y, p.yaw), (1.0, 2.0, 0.3));
             assert_eq!((p.velocity, p.yaw_rate), (Vector3::zeros(), 0.0));
