@@ -15,6 +15,9 @@ ROBOTS_DIR = REPO_ROOT / "robots"
 REPORT_DIR = REPO_ROOT / "target" / "verification"
 DEFAULT_BINARY = REPO_ROOT / "target" / "release" / "gaits"
 ROBOT_NAMES = ("a1", "aliengo", "laikago")
+# The MANN dog clips (research-only licence): read in place from ../shared, never copied here.
+MANN_DIR = REPO_ROOT.parent / "shared" / "mocap" / "mann-dog"
+MANN_MANIFEST = REPO_ROOT.parent / "shared" / "mocap" / "manifest.csv"
 
 
 class MissingBinaryError(FileNotFoundError):

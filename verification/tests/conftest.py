@@ -31,6 +31,33 @@ def missing_prerequisite(message: str):
     pytest.skip(message)
 
 
+def require_mann_clips():
+    """The MANN clips and manifest in ../shared (paths.MANN_DIR, MANN_MANIFEST), or skip / fail."""
+    if not (paths.MANN_DIR.is_dir() and any(paths.MANN_DIR.glob("*.bvh")) and paths.MANN_MANIFEST.is_file()):
+        missing_prerequisite(f"MANN clips or manifest missing: {paths.MANN_DIR}, {paths.MANN_MANIFEST}")
+
+
+def run_scenario(archive, robot: str, name: str, strings: dict[str, str] | None = None):
+    """One MuJoCo run of verification/scenarios/<name>.toml at its own length (stand-up included):
+    (the result, that length in s)."""
+    from animal_gaits_verify import cosim, scenarios
+
+    scenario = scenarios.load_scenario(name)
+    start = cosim.walking_start(archive)
+    duration = scenario.run_duration(start)
+    profile = cosim.scenario_profile(scenario, start, duration, archive)
+    return cosim.run_cosim(robot, "mujoco", duration, profile, archive=archive, strings=strings), duration
+
+
+def assert_walked(result, label: str, duration: float | None = None) -> None:
+    """No FMU error, no fall (cosim's fall rule) and, if given, the whole `duration` simulated."""
+    s = result.summary()
+    assert result.failure is None, (label, result.failure)
+    assert not s["fell"], (label, s["max_tilt"], s["base_height_range"])
+    if duration is not None:
+        assert len(result.time) * result.step_size >= duration - result.step_size, (label, result.time[-1])
+
+
 def assert_dumped_qps_pass(directory, every: int, label: str, min_mpc: int = 100, min_wbc: int = 400):
     """`gaits-verify qp` on every `every`-th QP dumped in `directory`: at least `min_mpc` MPC and
     `min_wbc` WBC QPs checked, and every check passes (the failing checks are listed)."""

@@ -20,7 +20,6 @@ they fail.
 
 from __future__ import annotations
 
-import os
 import subprocess
 from pathlib import Path
 
@@ -29,17 +28,10 @@ import pytest
 
 from animal_gaits_verify import gait_classify as gc
 from animal_gaits_verify import paths, plan_plots
+from conftest import missing_prerequisite, require_mann_clips
 
-MANN_DIR = paths.REPO_ROOT.parent / "shared" / "mocap" / "mann-dog"
-MANN_MANIFEST = paths.REPO_ROOT.parent / "shared" / "mocap" / "manifest.csv"
 BANDS = {"walk": (0.15, 0.30), "pace": (0.35, 0.60), "trot": (0.66, 0.901)}
 RMSE_LIMIT = 0.08
-
-
-def missing(message: str):
-    if os.environ.get("CI"):
-        pytest.fail(f"{message} (CI is set, so a missing prerequisite is a failure, not a skip)")
-    pytest.skip(message)
 
 
 # ------------------------------------------------------------------ the classifier itself
@@ -104,7 +96,7 @@ def run_plan(out: Path, *extra: str) -> Path:
     try:
         binary = paths.gaits_binary()
     except paths.MissingBinaryError as err:
-        missing(str(err))
+        missing_prerequisite(str(err))
     cmd = [str(binary), "plan", "--robot", "aliengo", "--robots-dir", str(paths.ROBOTS_DIR),
            "--command", "ramp", "--out", str(out), *extra]
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=paths.REPO_ROOT)
@@ -130,10 +122,9 @@ def check_gaits_and_tracking(csv: Path, label: str):
 
 
 def test_mann_ramp_walk_pace_trot():
-    if not (MANN_MANIFEST.is_file() and any(MANN_DIR.glob("*.bvh"))):
-        missing(f"MANN clips not found at {MANN_DIR}")
+    require_mann_clips()
     out = paths.REPORT_DIR / "plan_mann_ramp"
-    csv = run_plan(out, "--mocap", str(MANN_DIR), "--manifest", str(MANN_MANIFEST))
+    csv = run_plan(out, "--mocap", str(paths.MANN_DIR), "--manifest", str(paths.MANN_MANIFEST))
     check_gaits_and_tracking(csv, "MANN clips")
 
 

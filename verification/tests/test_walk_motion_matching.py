@@ -18,17 +18,17 @@ import shutil
 import numpy as np
 import pytest
 
-from animal_gaits_verify import cosim, gait_classify, paths, scenarios, tolerances
+from animal_gaits_verify import cosim, gait_classify, paths, tolerances
 from animal_gaits_verify.qp import load
 
-from conftest import assert_dumped_qps_pass, missing_prerequisite
+from conftest import assert_dumped_qps_pass, assert_walked, require_mann_clips, run_scenario
 from test_walk_mujoco import VELOCITY_TOLERANCE
 
 ROBOT = "aliengo"
 DURATION = 30.0  # s: the paper's ramp
 RAMP_TOP_SPEED = 0.9  # m/s
-MOCAP_DIR = paths.REPO_ROOT.parent / "shared" / "mocap" / "mann-dog"
-MOCAP_MANIFEST = paths.REPO_ROOT.parent / "shared" / "mocap" / "manifest.csv"
+MANN_STRINGS = {"gait": "motion_matching", "mocap_dir": str(paths.MANN_DIR),
+                "mocap_manifest": str(paths.MANN_MANIFEST)}
 DUMP_DIR = paths.REPO_ROOT / "target" / "verification" / "qp_motion_matching_dumps"
 # Every 8th QP: about 105 MPC and 420 WBC QPs of the 30 s run, a minute of checking on 2 cores.
 EVERY = 8
@@ -38,13 +38,11 @@ _run: dict = {}
 
 def ramp_run(archive) -> cosim.CosimResult:
     if "result" not in _run:
-        if not (MOCAP_DIR.is_dir() and any(MOCAP_DIR.glob("*.bvh")) and MOCAP_MANIFEST.is_file()):
-            missing_prerequisite(f"MANN clips or manifest missing: {MOCAP_DIR}, {MOCAP_MANIFEST}")
+        require_mann_clips()
         shutil.rmtree(DUMP_DIR, ignore_errors=True)
         rise = float(archive.variables["stand.rise_time"].start)
         profile = cosim.parse_profile(f"ramp:{RAMP_TOP_SPEED}", DURATION, rise)
-        strings = {"gait": "motion_matching", "mocap_dir": str(MOCAP_DIR), "mocap_manifest": str(MOCAP_MANIFEST),
-                   "qp_dump_dir": str(DUMP_DIR)}
+        strings = {**MANN_STRINGS, "qp_dump_dir": str(DUMP_DIR)}
         _run["result"] = cosim.run_cosim(ROBOT, "mujoco", DURATION, profile, archive=archive, strings=strings)
     return _run["result"]
 
@@ -91,18 +89,10 @@ def test_motion_matching_turns_on_the_mann_clips(archive, robot):
     # The turn scenario (0.3 m/s forward, 0.5 rad/s) on the MANN clips: there the dog lifts both
     # front feet while it turns, and before the support filter asked for a front and a hind foot
     # Aliengo and the A1 stood on their hind pairs, pitched forward and fell (at 5.9 s and 3.9 s).
-    if not (MOCAP_DIR.is_dir() and any(MOCAP_DIR.glob("*.bvh")) and MOCAP_MANIFEST.is_file()):
-        missing_prerequisite(f"MANN clips or manifest missing: {MOCAP_DIR}, {MOCAP_MANIFEST}")
-    scenario = scenarios.load_scenario("turn")
-    start = cosim.walking_start(archive)
-    duration = scenario.run_duration(start)
-    profile = cosim.scenario_profile(scenario, start, duration, archive)
-    strings = {"gait": "motion_matching", "mocap_dir": str(MOCAP_DIR), "mocap_manifest": str(MOCAP_MANIFEST)}
-    result = cosim.run_cosim(robot, "mujoco", duration, profile, archive=archive, strings=strings)
+    require_mann_clips()
+    result, duration = run_scenario(archive, robot, "turn", MANN_STRINGS)
+    assert_walked(result, f"{robot} turn", duration)
     s = result.summary()
-    assert result.failure is None, result.failure
-    assert not s["fell"], (s["max_tilt"], s["base_height_range"])
-    assert len(result.time) * result.step_size >= duration - result.step_size
     # It turned: the mean yaw rate is at least half the command (the dog's turning clips are
     # slower than 0.5 rad/s at this speed; measured 0.37 to 0.54 rad/s).
     assert s["mean_velocity"][2] >= 0.5 * s["mean_command"][2], (s["mean_velocity"], s["mean_command"])

@@ -19,18 +19,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from animal_gaits_verify import cosim, scenarios
+from animal_gaits_verify import cosim
 from animal_gaits_verify import fmu as fmu_mod
+
+from conftest import assert_walked, run_scenario
 
 STEP_RUN_DURATION = 12.0  # s: the 2 s stand-up + 10 s of walking (the falls came at 5.3 s to 7.6 s)
 STEP_SPEEDS = (0.4, 0.5, 0.6)  # m/s: the pace band of the packed data on these robots
 SPEED_TOLERANCE = 0.20  # relative to the command, as in test_walk_mujoco.py
-
-
-def assert_walked(result: cosim.CosimResult, label: str) -> None:
-    s = result.summary()
-    assert result.failure is None, (label, result.failure)
-    assert not s["fell"], (label, s["max_tilt"], s["base_height_range"])
 
 
 @pytest.mark.parametrize("robot", ["aliengo", "laikago"])
@@ -44,11 +40,6 @@ def test_step_into_the_pace_band(archive, robot, speed):
 
 
 def test_aliengo_mixed_scenario(archive):
-    scenario = scenarios.load_scenario("mixed_60s")
-    start = cosim.walking_start(archive)
-    duration = scenario.run_duration(start)
-    profile = cosim.scenario_profile(scenario, start, duration, archive)
-    result = cosim.run_cosim("aliengo", "mujoco", duration, profile, archive=archive)
-    assert_walked(result, "aliengo mixed_60s")
-    assert result.time[-1] == pytest.approx(duration, abs=2 * result.step_size)
+    result, duration = run_scenario(archive, "aliengo", "mixed_60s")
+    assert_walked(result, "aliengo mixed_60s", duration)
     assert np.all(np.isfinite(result.tau))
