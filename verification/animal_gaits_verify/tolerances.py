@@ -265,3 +265,17 @@ COMPARE_ENGINES_VX_RMSE_DIFFERENCE_WHY = (
 # 0.0070 m/s. 0.02 m/s is about 3x the measurement, room for the MPC rewrite under way, yet a
 # robot that lags its plan by a steady 0.02 m/s (a third of the paper's figure) fails.
 MOTION_MATCHING_SPEED_RMSE = 0.02
+
+# The README's FMI tool recipes (test_fmi_tools.py), run from the FMU's defaults or the A1's standing
+# pose with constant inputs, so the standing law's PD term ends the rise at kp·(q_stand − q_start).
+FMI_TOOL_DRIVEN_TORQUE = 1.0
+FMI_TOOL_DRIVEN_TORQUE_WHY = (
+    "N·m, the largest |tau| of a 10 s run must exceed it: from the crouch the rise pulls the thigh with "
+    "stand.kp · 0.35 rad = 28 N·m and the calf to its 33.5 N·m limit, and the weight alone needs a few N·m at "
+    "the calves; a tool that reads torques from a failed FMU (ecos goes on and reads zeros) gets 0.")
+FMI_START_VALUE_TORQUE_DIFFERENCE = 10.0
+FMI_START_VALUE_TORQUE_DIFFERENCE_WHY = (
+    "N·m, |tau(defaults) − tau(standing start values)| at the end of the rise, for each joint whose start "
+    "angle differs: the PD term is 28 N·m (thigh) and at least 25 N·m (calf, clamped at 33.5 N·m) from the "
+    "crouch and 0 from the standing pose, and the gravity compensation of the two poses differs by a few "
+    "N·m; an FMU that ignored the start values gives a difference of 0.")
