@@ -184,16 +184,11 @@ def fmpy_torques(result: np.ndarray, label: str) -> np.ndarray:
     return np.column_stack([result[name] for name in TAU_NAMES])[1:]
 
 
-_fmpy_defaults: dict[str, RecipeRun] = {}
-
-
 @pytest.fixture(scope="module")
 def fmpy_defaults_run(tmp_path_factory) -> RecipeRun:
     """The fmpy defaults recipe, run once for this module (two tests read it)."""
     require_recipe_fmu()
-    if "run" not in _fmpy_defaults:
-        _fmpy_defaults["run"] = run_recipe("fmpy_defaults", tmp_path_factory.mktemp("fmpy_defaults"), ("result",))
-    return _fmpy_defaults["run"]
+    return run_recipe("fmpy_defaults", tmp_path_factory.mktemp("fmpy_defaults"), ("result",))
 
 
 def test_readme_has_every_recipe():
