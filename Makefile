@@ -102,6 +102,39 @@ valgrind-fmu: fmu
 # The FMU tests (Rust import test, pytest) need the packed FMU.
 cargo-test pytest: fmu
 
+# ---- randomized call sequences against the FMU binary ---------------------------------------------
+#   make fuzz-harness - target/fmu_fuzz/fmu_fuzz (tools/fmu_fuzz/fmu_fuzz.c) and the same program built
+#                       with AddressSanitizer and UBSan; verification/tests/test_fmu_fuzz.py runs them
+#                       (in make test: 10,000 sequences, and 300 under the sanitizers).
+#   make fuzz         - FUZZ_SEQUENCES sequences from seed FUZZ_FIRST_SEED through the same test, then
+#                       FUZZ_VALGRIND_SEQUENCES of them in one process under valgrind (memory errors).
+#                       One seed again, with its call trace: target/fmu_fuzz/fmu_fuzz target/fmu/AnimalGaits SEED 1 --trace
+FUZZ_DIR                := target/fmu_fuzz
+FUZZ_HARNESS            := $(FUZZ_DIR)/fmu_fuzz
+FUZZ_HARNESS_SANITIZED  := $(FUZZ_DIR)/fmu_fuzz_sanitized
+FUZZ_CFLAGS             := -std=c11 -g -Wall -Wextra -Werror
+FUZZ_SEQUENCES          ?= 200000
+FUZZ_FIRST_SEED         ?= 1
+FUZZ_VALGRIND_SEQUENCES ?= 100
+
+.PHONY: fuzz-harness fuzz
+
+fuzz-harness: $(FUZZ_HARNESS) $(FUZZ_HARNESS_SANITIZED)
+
+$(FUZZ_HARNESS): tools/fmu_fuzz/fmu_fuzz.c
+	@mkdir -p $(@D)
+	$(CC) $(FUZZ_CFLAGS) -O2 -o $@ $< -ldl -lm
+
+$(FUZZ_HARNESS_SANITIZED): tools/fmu_fuzz/fmu_fuzz.c
+	@mkdir -p $(@D)
+	$(CC) $(FUZZ_CFLAGS) -O1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined -o $@ $< -ldl -lm
+
+fuzz: setup fmu fuzz-harness
+	FUZZ_SEQUENCES=$(FUZZ_SEQUENCES) FUZZ_FIRST_SEED=$(FUZZ_FIRST_SEED) $(PY) -m pytest verification/tests/test_fmu_fuzz.py $(PYTEST_ARGS)
+	cd $(FUZZ_DIR) && valgrind --error-exitcode=1 --leak-check=no ./fmu_fuzz $(abspath $(FMU_STAGE)) $(FUZZ_FIRST_SEED) $(FUZZ_VALGRIND_SEQUENCES) --no-fork
+
+pytest: fuzz-harness
+
 # ---- rendering (issue #6: gaits-cosim --viewer, gaits-video) -----------------------------------
 #   make render-deps - the Debian packages rendering needs, apt-installed if missing (as root, or
 #                      through sudo); `make test` runs it first. What each is for:
