@@ -174,6 +174,7 @@ typedef struct {
 static struct {
     char *guid;
     char *model_identifier;
+    int has_model_exchange;
     int can_get_set_state, can_serialize, provides_directional_derivative, can_interpolate_inputs,
         can_run_asynchronously;
     int max_output_derivative_order;
@@ -371,6 +372,8 @@ static int parse_model_description(const char *path) {
         }
         if (elem_is(&t, "fmiModelDescription")) {
             md.guid = attr(&t, "guid");
+        } else if (elem_is(&t, "ModelExchange")) {
+            md.has_model_exchange = 1;
         } else if (elem_is(&t, "CoSimulation")) {
             md.model_identifier = attr(&t, "modelIdentifier");
             md.can_get_set_state = attr_true(&t, "canGetAndSetFMUstate");
@@ -1141,7 +1144,8 @@ static void op_instantiate(Sequence *q, int hostile) {
           !functions ? "NULL" : !callbacks.logger ? "{logger NULL}" : !callbacks.componentEnvironment ? "{env NULL}" : "{...}",
           visible, logging_on);
     if (!instance_name) refuse(&e, "instanceName is NULL");
-    if (type != fmi2CoSimulation) refuse(&e, "fmuType is not fmi2CoSimulation");
+    if (type != fmi2CoSimulation && !(type == fmi2ModelExchange && md.has_model_exchange))
+        refuse(&e, "an fmuType the model description does not declare");
     if (!guid || strcmp(guid, md.guid) != 0) refuse(&e, "a wrong GUID");
     fmi2Component comp = fmi.instantiate(instance_name, type, guid, uri, functions, visible, logging_on);
     memset(&callbacks, 0xA5, sizeof callbacks); /* only valid during the call (FMI 2.0.5) */
@@ -1554,6 +1558,27 @@ static void op_set_parameters(Sequence *q, Instance *in) {
         in->model.robot = s == fmi2OK ? chosen : -1;
         in->model.robot_ok = s == fmi2OK ? 1 : -1;
     }
+    if (seq->stop || !chance(0.4)) return;
+    /* Every Real parameter at a legal value, often at an end of its range (short rise and start
+     * delay get to walking within a burst of steps). */
+    fmi2ValueReference pvr[64];
+    double px[64];
+    int np = 0;
+    for (int k = 0; k < md.n_by_type[T_REAL] && np < 64; k++) {
+        const Var *v = &md.vars[md.by_type[T_REAL][k]];
+        if (v->causality != C_PARAMETER || !settable(v, in->model.state)) continue;
+        double lo = v->has_min ? v->min : (v->start ? strtod(v->start, NULL) : 0.0);
+        double hi = v->has_max ? v->max : lo;
+        double r2 = unit();
+        px[np] = r2 < 0.4 ? lo : r2 < 0.5 ? hi : uniform(lo, hi);
+        pvr[np++] = v->vr;
+    }
+    if (np == 0) return;
+    char c[400], d[1200];
+    fmt_vrs(c, sizeof c, pvr, (size_t)np);
+    fmt_reals(d, sizeof d, px, (size_t)np);
+    begin(F_SetReal, in, &e, "%s, %d, %s", c, np, d);
+    end(F_SetReal, in, &e, fmi.set_real(in->c, pvr, (size_t)np, px));
 }
 
 /* Some inputs set to values a plant could produce or a broken master could send: joints past
@@ -1622,6 +1647,19 @@ static void op_do_step(Sequence *q, Instance *in, int hostile) {
     m->time = tc + h;
     m->stepped = 1;
     check_outputs(in);
+}
+
+/* A run of 20-400 steps on the operating point, with commands and small joint noise now and
+ * then: long enough to get past the stand-up into the gait's MPC and WBC. */
+static void op_step_burst(Sequence *q, Instance *in) {
+    int n = 20 + (int)below(381);
+    trace_append("  -- a burst of %d steps\n", n);
+    for (int k = 0; k < n && !seq->stop && in->model.state == S_STEP_COMPLETE; k++) {
+        double r = unit();
+        if (r < 0.05) op_set_operating_point(q, in);
+        else if (r < 0.08) op_perturb_inputs(q, in, 0);
+        if (in->model.state == S_STEP_COMPLETE && !seq->stop) op_do_step(q, in, 0);
+    }
 }
 
 static Instance *other_instance(Sequence *q, Instance *in) {
@@ -1982,7 +2020,8 @@ static void progress_op(Sequence *q, Instance *in) {
         else op_component_call(q, in, F_ExitInitializationMode);
         break;
     case S_STEP_COMPLETE:
-        if (r < 0.5) op_do_step(q, in, chance(0.1));
+        if (r < 0.08) op_step_burst(q, in);
+        else if (r < 0.5) op_do_step(q, in, chance(0.1));
         else if (r < 0.62) op_set_operating_point(q, in);
         else if (r < 0.75) op_perturb_inputs(q, in, chance(0.3));
         else if (r < 0.85) op_get(q, in, T_REAL, 0);
