@@ -278,4 +278,10 @@ FMI_START_VALUE_TORQUE_DIFFERENCE_WHY = (
     "N·m, |tau(defaults) − tau(standing start values)| at the end of the rise, for each joint whose start "
     "angle differs: the PD term is 28 N·m (thigh) and at least 25 N·m (calf, clamped at 33.5 N·m) from the "
     "crouch and 0 from the standing pose, and the gravity compensation of the two poses differs by a few "
-    "N·m; an FMU that ignored the start values gives a difference of 0.")
+    "N·m (measured: -27.9 N·m at the thighs, 28.2 to 28.8 N·m at the calves); an FMU that ignored the start "
+    "values gives a difference of 0.")
+FMI_TOOL_EFFORT_LIMIT_ROUNDOFF = 1e-9
+FMI_TOOL_EFFORT_LIMIT_ROUNDOFF_WHY = (
+    "N·m a torque may exceed its URDF effort limit: the WBC QP holds its torque bounds to round-off (measured "
+    "4.3e-14 N·m over the 33.5 N·m limit of the A1's calves while walking the fmpy cmd.vx ramp), "
+    "and any real overshoot (a missing clamp, a wrong limit) is of the order of N·m.")

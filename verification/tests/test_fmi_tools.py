@@ -59,7 +59,7 @@ EXPORT_HARNESS = (
     "namespace = runpy.run_path(sys.argv[1], run_name='__main__')\n"
     "np.savez(sys.argv[2], **{name: np.asarray(namespace[name]) for name in sys.argv[3:]})\n"
 )
-RECIPE_TIMEOUT = 600.0  # s: a hang, not a slow machine (each recipe took < 30 s here)
+RECIPE_TIMEOUT = 600.0  # s: a hang, not a slow machine (each recipe took 1.3 to 2.5 s here)
 
 
 @dataclass
@@ -168,7 +168,7 @@ def assert_torques(tau: np.ndarray, label: str) -> None:
     assert tau.shape == (STEPS, N_JOINTS), (label, tau.shape)
     assert np.all(np.isfinite(tau)), (label, np.argwhere(~np.isfinite(tau))[:5])
     limits = effort_limits()
-    over = np.abs(tau) > limits
+    over = np.abs(tau) > limits + tolerances.FMI_TOOL_EFFORT_LIMIT_ROUNDOFF
     assert not over.any(), (label, "beyond the effort limit at (step, joint)", np.argwhere(over)[:5],
                             tau[over][:5], limits)
     assert np.abs(tau).max() > tolerances.FMI_TOOL_DRIVEN_TORQUE, (label, np.abs(tau).max())
