@@ -40,7 +40,7 @@ check-robots:
 check-motion-data:
 	python3 tools/gen_motion_data.py --check
 
-test: render-deps setup build lint check-robots check-motion-data cargo-test pytest valgrind-fmu
+test: render-deps setup build lint check-robots check-motion-data check-fmu-portability cargo-test pytest valgrind-fmu
 
 # Criterion benches, then the Python benches that time Pinocchio, OSQP and CasADi on the same
 # problems in the same run (the QP bench reads the QPs the walking test dumped; it runs that
@@ -71,24 +71,56 @@ clean:
 
 # ---- FMU (issue #3) ----------------------------------------------------------------------------
 #   make fmu          - target/fmu/AnimalGaits.fmu: modelDescription.xml (generated from
-#                       fmu/src/variables.rs), binaries/linux64/AnimalGaits.so (the cdylib) and
+#                       fmu/src/variables.rs), binaries/linux64/AnimalGaits.so (the cdylib, linked
+#                       by zig against glibc $(FMU_GLIBC), debug info stripped) and
 #                       resources/robots/*.{urdf,toml}; the unpacked tree is kept in target/fmu/AnimalGaits.
 #   make valgrind-fmu - 100 instantiate/step/free cycles of that binary under valgrind (C harness,
 #                       tools/fmu_leak_harness); fails on definite leaks or memory errors.
+#   make check-fmu-portability - fails if the packed binary needs a glibc symbol version above
+#                       $(FMU_GLIBC) or carries .debug_* sections (tools/check_fmu_portability.py).
 FMU_DIR      := target/fmu
 FMU_STAGE    := $(FMU_DIR)/AnimalGaits
 FMU          := $(FMU_DIR)/AnimalGaits.fmu
 LEAK_HARNESS := $(FMU_DIR)/fmu_leak_harness
 
-.PHONY: fmu valgrind-fmu
+# Linked against this machine's glibc the binary would load only on systems at least as new; zig
+# links it against glibc $(FMU_GLIBC)'s symbol versions instead, so it loads on every x86-64 Linux
+# from RHEL 7 / Ubuntu 14.04 on. zig is the ziglang wheel in the venv (make setup); cargo-zigbuild is
+# built from crates.io into target/tools on first use. The zig build has its own target directory,
+# target/$(FMU_RUST_TARGET)/release, and keeps its debug info there: only the packed copy is stripped.
+FMU_GLIBC              := 2.17
+FMU_RUST_TARGET        := x86_64-unknown-linux-gnu
+FMU_LINUX64_LIB        := target/$(FMU_RUST_TARGET)/release/libanimal_gaits_fmu.so
+CARGO_ZIGBUILD_VERSION := 0.25.0
+CARGO_ZIGBUILD_ROOT    := target/tools/cargo-zigbuild-$(CARGO_ZIGBUILD_VERSION)
+CARGO_ZIGBUILD         := $(CARGO_ZIGBUILD_ROOT)/bin/cargo-zigbuild
+# objcopy strips the packed binary, objdump checks it.
+FMU_DEBIAN_PACKAGES    := binutils
 
-fmu:
+.PHONY: fmu valgrind-fmu check-fmu-portability fmu-deps
+
+$(CARGO_ZIGBUILD):
+	$(CARGO) install --locked --quiet cargo-zigbuild@$(CARGO_ZIGBUILD_VERSION) --root $(CARGO_ZIGBUILD_ROOT)
+
+fmu-deps:
+	@if ! command -v dpkg >/dev/null 2>&1; then \
+	  echo "make fmu-deps: not a Debian system; install the equivalents of: $(FMU_DEBIAN_PACKAGES)" >&2; exit 0; fi; \
+	missing=""; for p in $(FMU_DEBIAN_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  sudo=""; [ "$$(id -u)" = 0 ] || sudo=sudo; \
+	  echo "make fmu-deps: installing$$missing"; \
+	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+fmu: setup fmu-deps $(CARGO_ZIGBUILD)
 	$(CARGO) build --release -p animal_gaits_fmu --lib --bin gen_model_description
+	CARGO_ZIGBUILD_PYTHON_PATH=$(abspath $(PY)) $(CARGO_ZIGBUILD) zigbuild --release -p animal_gaits_fmu --lib --target $(FMU_RUST_TARGET).$(FMU_GLIBC)
 	rm -rf $(FMU_STAGE) $(FMU)
 	mkdir -p $(FMU_STAGE)/binaries/linux64 $(FMU_STAGE)/resources/robots $(FMU_STAGE)/resources/motion
 	target/release/gen_model_description $(FMU_STAGE)/modelDescription.xml
 	@cmp -s $(FMU_STAGE)/modelDescription.xml modelDescription.xml || echo "make fmu: warning: ./modelDescription.xml differs from the generated one (the cargo test fails until it is regenerated): target/release/gen_model_description modelDescription.xml" >&2
-	cp target/release/libanimal_gaits_fmu.so $(FMU_STAGE)/binaries/linux64/AnimalGaits.so
+	objcopy --strip-debug $(FMU_LINUX64_LIB) $(FMU_STAGE)/binaries/linux64/AnimalGaits.so
 	cp robots/*.urdf robots/*.toml $(FMU_STAGE)/resources/robots/
 	$(CARGO) build --release -p animal_gaits --bin gaits
 	target/release/gaits database --mocap data --out $(FMU_STAGE)/resources/motion/default.agdb
@@ -98,6 +130,9 @@ fmu:
 valgrind-fmu: fmu
 	$(CC) -std=c11 -O1 -g -Wall -Wextra -Werror -o $(LEAK_HARNESS) tools/fmu_leak_harness/fmu_leak_harness.c -ldl -lm
 	valgrind --leak-check=full --show-leak-kinds=definite,indirect,possible --errors-for-leak-kinds=definite --error-exitcode=1 $(LEAK_HARNESS) $(FMU_STAGE) 100
+
+check-fmu-portability: fmu
+	python3 tools/check_fmu_portability.py $(FMU) --max-glibc $(FMU_GLIBC)
 
 # The FMU tests (Rust import test, pytest) need the packed FMU.
 cargo-test pytest: fmu
