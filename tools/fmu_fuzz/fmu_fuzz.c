@@ -1022,7 +1022,7 @@ static const char *string_value(const Var *v, int hostile) {
     if (!hostile || chance(0.3)) {
         if (strcmp(v->name, "robot") == 0 && n_robots > 0 && chance(0.8)) return robots[below((unsigned)n_robots)].name;
         if (strcmp(v->name, "gait") == 0 && chance(0.8)) /* motion_matching is the slow one */
-            return chance(0.15) ? "motion_matching" : chance(0.5) ? "stand" : "trot";
+            return chance(0.05) ? "motion_matching" : chance(0.5) ? "stand" : "trot";
         return v->start ? v->start : "";
     }
     if (writes) {
@@ -1527,7 +1527,7 @@ static void op_set_operating_point(Sequence *q, Instance *in) {
 }
 
 /* Robot and gait for an initialization that is cheap enough to do often: mostly the stand and
- * trot gaits (the default motion_matching reads the motion database). */
+ * trot gaits (1-2 ms; the default motion_matching reads the motion database, 25-40 ms). */
 static void op_set_parameters(Sequence *q, Instance *in) {
     (void)q;
     const Var *robot = var_named("robot"), *gait = var_named("gait");
@@ -1537,7 +1537,7 @@ static void op_set_parameters(Sequence *q, Instance *in) {
     int chosen = n_robots > 0 ? (int)below((unsigned)n_robots) : -1;
     if (robot && robot->type == T_STRING && chosen >= 0) vr[n] = robot->vr, values[n++] = robots[chosen].name;
     double r = unit();
-    if (gait && gait->type == T_STRING && r < 0.9) vr[n] = gait->vr, values[n++] = r < 0.6 ? "stand" : "trot";
+    if (gait && gait->type == T_STRING && r < 0.97) vr[n] = gait->vr, values[n++] = r < 0.6 ? "stand" : "trot";
     in->model.params_set = 1;
     if (n == 0) return;
     char a[100], b[200], s0[64], s1[64];
