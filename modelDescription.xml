@@ -3,10 +3,11 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{a25d3bda-ae8b-8822-b381-d3c2ce774ac7}"
-  description="Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet."
+  guid="{0a8357ff-fa5c-82ad-a412-c20d81b42bbf}"
+  description="Animal Gaits quadruped controller (Unitree A1, Aliengo, Laikago) after Kang, Zimmermann and Coros (IROS 2021). Inputs: a velocity command and the robot's measured state; outputs: joint torques and diagnostics. It rises from the measured pose to the standing pose, then walks with gaits from dog motion capture (motion matching) or a fixed trot: a 30 Hz single-rigid-body MPC plans the ground reaction forces and a 120 Hz whole-body QP turns them into torques. Outside its envelope (a joint past its limit, the trunk tilted beyond 30 degrees, no foot on the ground) it holds and reports `fault`, then rises again."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
+  generationDateAndTime="2026-12-17T06:00:00Z"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
   <CoSimulation
@@ -32,6 +33,7 @@
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
     <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="1/kg2"><BaseUnit kg="-2"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle events: instantiation, robot loaded, reset, terminate"/>
@@ -65,7 +67,7 @@
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="base.p[3]" valueReference="5" description="Trunk origin position, world frame: z" causality="input" variability="continuous">
-      <Real unit="m" start="0"/>
+      <Real unit="m" start="0.14612894495810747"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="base.quat[1]" valueReference="6" description="Trunk orientation as a unit quaternion (w, x, y, z), rotating base to world: w" causality="input" variability="continuous">
@@ -113,11 +115,11 @@
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="q[2]" valueReference="17" description="Measured joint angle: FR_thigh_joint" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" start="1.25"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="q[3]" valueReference="18" description="Measured joint angle: FR_calf_joint" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" start="-2.5"/>
     </ScalarVariable>
     <!-- index 20 -->
     <ScalarVariable name="q[4]" valueReference="19" description="Measured joint angle: FL_hip_joint" causality="input" variability="continuous">
@@ -125,11 +127,11 @@
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="q[5]" valueReference="20" description="Measured joint angle: FL_thigh_joint" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" start="1.25"/>
     </ScalarVariable>
     <!-- index 22 -->
     <ScalarVariable name="q[6]" valueReference="21" description="Measured joint angle: FL_calf_joint" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" start="-2.5"/>
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="q[7]" valueReference="22" description="Measured joint angle: RR_hip_joint" causality="input" variability="continuous">
@@ -137,11 +139,11 @@
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable name="q[8]" valueReference="23" description="Measured joint angle: RR_thigh_joint" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" start="1.25"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="q[9]" valueReference="24" description="Measured joint angle: RR_calf_joint" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" start="-2.5"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="q[10]" valueReference="25" description="Measured joint angle: RL_hip_joint" causality="input" variability="continuous">
@@ -149,11 +151,11 @@
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="q[11]" valueReference="26" description="Measured joint angle: RL_thigh_joint" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" start="1.25"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="q[12]" valueReference="27" description="Measured joint angle: RL_calf_joint" causality="input" variability="continuous">
-      <Real unit="rad" start="0"/>
+      <Real unit="rad" start="-2.5"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="qd[1]" valueReference="28" description="Measured joint rate: FR_hip_joint" causality="input" variability="continuous">
@@ -252,11 +254,11 @@
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="stand.kp" valueReference="52" description="Standing controller: joint PD stiffness" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="stand.kp" valueReference="52" description="Standing controller: joint PD stiffness" causality="parameter" variability="tunable" initial="exact">
       <Real unit="N.m/rad" min="0" max="500" start="80"/>
     </ScalarVariable>
     <!-- index 54 -->
-    <ScalarVariable name="stand.kd" valueReference="53" description="Standing controller: joint PD damping" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="stand.kd" valueReference="53" description="Standing controller: joint PD damping" causality="parameter" variability="tunable" initial="exact">
       <Real unit="N.m.s/rad" min="0" max="50" start="2"/>
     </ScalarVariable>
     <!-- index 55 -->
@@ -352,80 +354,100 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 78 -->
-    <ScalarVariable name="mpc.status" valueReference="77" description="Status of the last MPC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet" causality="output" variability="discrete" initial="calculated">
-      <Real unit="1"/>
+    <ScalarVariable name="mpc.solve_time" valueReference="77" description="Wall-clock time of the last MPC solve; 0 unless report_solve_times is true (wall-clock times differ between identical runs)" causality="output" variability="discrete" initial="calculated">
+      <Real unit="s"/>
     </ScalarVariable>
     <!-- index 79 -->
-    <ScalarVariable name="mpc.iterations" valueReference="78" description="Interior-point iterations of the last MPC solve" causality="output" variability="discrete" initial="calculated">
-      <Real unit="1"/>
+    <ScalarVariable name="wbc.solve_time" valueReference="78" description="Wall-clock time of the last WBC solve; 0 unless report_solve_times is true" causality="output" variability="discrete" initial="calculated">
+      <Real unit="s"/>
     </ScalarVariable>
     <!-- index 80 -->
-    <ScalarVariable name="mpc.solve_time" valueReference="79" description="Wall-clock time of the last MPC solve" causality="output" variability="discrete" initial="calculated">
-      <Real unit="s"/>
+    <ScalarVariable name="mm.v[1]" valueReference="79" description="Planner speed in force now, base frame: vx" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 81 -->
-    <ScalarVariable name="wbc.status" valueReference="80" description="Status of the last WBC solve (codes as mpc.status)" causality="output" variability="discrete" initial="calculated">
-      <Real unit="1"/>
+    <ScalarVariable name="mm.v[2]" valueReference="80" description="Planner speed in force now, base frame: vy" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 82 -->
-    <ScalarVariable name="wbc.iterations" valueReference="81" description="Iterations of the last WBC solve" causality="output" variability="discrete" initial="calculated">
-      <Real unit="1"/>
+    <ScalarVariable name="mm.v[3]" valueReference="81" description="Planner speed in force now, base frame: wz" causality="output" variability="discrete" initial="calculated">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 83 -->
-    <ScalarVariable name="wbc.solve_time" valueReference="82" description="Wall-clock time of the last WBC solve" causality="output" variability="discrete" initial="calculated">
-      <Real unit="s"/>
-    </ScalarVariable>
-    <!-- index 84 -->
-    <ScalarVariable name="fallbacks" valueReference="83" description="MPC and WBC solves that failed and used the fallback (previous plan or torques), since initialization" causality="output" variability="discrete" initial="calculated">
-      <Real unit="1"/>
-    </ScalarVariable>
-    <!-- index 85 -->
-    <ScalarVariable name="mm.v[1]" valueReference="84" description="Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame: vx (m/s)" causality="output" variability="discrete" initial="calculated">
-      <Real unit="1"/>
-    </ScalarVariable>
-    <!-- index 86 -->
-    <ScalarVariable name="mm.v[2]" valueReference="85" description="Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame: vy (m/s)" causality="output" variability="discrete" initial="calculated">
-      <Real unit="1"/>
-    </ScalarVariable>
-    <!-- index 87 -->
-    <ScalarVariable name="mm.v[3]" valueReference="86" description="Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame: wz (rad/s)" causality="output" variability="discrete" initial="calculated">
-      <Real unit="1"/>
-    </ScalarVariable>
-    <!-- index 88 -->
-    <ScalarVariable name="locomotion.start_delay" valueReference="87" description="Time after the rise (stand.rise_time) before the gait source starts walking" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="locomotion.start_delay" valueReference="82" description="Time after the rise (stand.rise_time) before the gait source starts walking" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" max="10" start="0.5"/>
     </ScalarVariable>
-    <!-- index 89 -->
+    <!-- index 84 -->
+    <ScalarVariable name="wbc.weight_base" valueReference="83" description="Whole-body QP: weight of the base (trunk) acceleration task (tunable)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1" min="0.001" max="50" start="1"/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="wbc.weight_swing" valueReference="84" description="Whole-body QP: weight of the swing-foot acceleration task (tunable)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1" min="0.001" max="50" start="10"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="wbc.weight_force" valueReference="85" description="Whole-body QP: weight of tracking the MPC's ground reaction forces (tunable)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1/kg2" min="0.001" max="50" start="1"/>
+    </ScalarVariable>
+    <!-- index 87 -->
     <ScalarVariable name="robot" valueReference="0" description="Robot to control: a1, aliengo or laikago (its files are packed in resources/robots/&lt;robot&gt;.toml and .urdf)" causality="parameter" variability="fixed" initial="exact">
       <String start="a1"/>
     </ScalarVariable>
-    <!-- index 90 -->
+    <!-- index 88 -->
     <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: motion_matching (gaits from dog motion capture, the default), trot (fixed-period trot) or stand (hold the standing pose)" causality="parameter" variability="fixed" initial="exact">
       <String start="motion_matching"/>
     </ScalarVariable>
-    <!-- index 91 -->
+    <!-- index 89 -->
     <ScalarVariable name="joint_output" valueReference="2" description="Joint command between WBC solves: held (the WBC torque) or pd (WBC torque plus a joint PD on the WBC's integrated accelerations)" causality="parameter" variability="fixed" initial="exact">
       <String start="held"/>
     </ScalarVariable>
-    <!-- index 92 -->
+    <!-- index 90 -->
     <ScalarVariable name="qp_dump_dir" valueReference="3" description="Folder to write every MPC and WBC QP to (mpc.jsonl, wbc.jsonl; schema animal_gaits.qp_dump.v1); empty: no dumps" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 93 -->
+    <!-- index 91 -->
     <ScalarVariable name="mocap_dir" valueReference="4" description="BVH clip folder (or a database file saved by gaits database) for the motion-matching gait source; empty: the default synthetic motion packed in resources/motion/" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 94 -->
+    <!-- index 92 -->
     <ScalarVariable name="wbc_solver" valueReference="5" description="QP solver of the whole-body controller: active_set (dense Goldfarb-Idnani, the fast path) or clarabel (the reference path)" causality="parameter" variability="fixed" initial="exact">
       <String start="active_set"/>
     </ScalarVariable>
-    <!-- index 95 -->
+    <!-- index 93 -->
     <ScalarVariable name="mocap_manifest" valueReference="6" description="Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: every clip whole" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 96 -->
+    <!-- index 94 -->
     <ScalarVariable name="mpc_solver" valueReference="7" description="QP solver of the MPC: riccati (interior point with a Riccati recursion over the horizon, the fast path) or clarabel (sparse, the reference path)" causality="parameter" variability="fixed" initial="exact">
       <String start="riccati"/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="mpc.status" valueReference="0" description="Status of the last MPC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="mpc.iterations" valueReference="1" description="Interior-point iterations of the last MPC solve" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 97 -->
+    <ScalarVariable name="wbc.status" valueReference="2" description="Status of the last WBC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 98 -->
+    <ScalarVariable name="wbc.iterations" valueReference="3" description="Iterations of the last WBC solve" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 99 -->
+    <ScalarVariable name="fallbacks" valueReference="4" description="MPC and WBC solves that failed and used the fallback (previous plan or torques), since the last rise" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="fault" valueReference="5" description="Why the controller holds instead of walking (fmi2DoStep returns fmi2Warning while it is not 0): 0 none: inside the controller's envelope; 1 a joint is outside its URDF limits by more than 0.2 rad: damped hold, then rise again; 2 the trunk is tilted beyond the MPC's 30 degree roll/pitch bound: damped hold, then rise again; 3 no foot has been on the ground for 0.5 s (lifted or falling): damped hold, then rise again" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="report_solve_times" valueReference="0" description="Write the MPC's and WBC's wall-clock solve times to mpc.solve_time and wbc.solve_time; false (the default) writes 0, so identical runs give bit-identical outputs" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -469,11 +491,12 @@
       <Unknown index="80" dependencies=""/>
       <Unknown index="81" dependencies=""/>
       <Unknown index="82" dependencies=""/>
-      <Unknown index="83" dependencies=""/>
-      <Unknown index="84" dependencies=""/>
-      <Unknown index="85" dependencies=""/>
-      <Unknown index="86" dependencies=""/>
-      <Unknown index="87" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
+      <Unknown index="96" dependencies=""/>
+      <Unknown index="97" dependencies=""/>
+      <Unknown index="98" dependencies=""/>
+      <Unknown index="99" dependencies=""/>
+      <Unknown index="100" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="41" dependencies=""/>
@@ -515,11 +538,12 @@
       <Unknown index="80" dependencies=""/>
       <Unknown index="81" dependencies=""/>
       <Unknown index="82" dependencies=""/>
-      <Unknown index="83" dependencies=""/>
-      <Unknown index="84" dependencies=""/>
-      <Unknown index="85" dependencies=""/>
-      <Unknown index="86" dependencies=""/>
-      <Unknown index="87" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
+      <Unknown index="96" dependencies=""/>
+      <Unknown index="97" dependencies=""/>
+      <Unknown index="98" dependencies=""/>
+      <Unknown index="99" dependencies=""/>
+      <Unknown index="100" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

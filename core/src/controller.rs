@@ -1,10 +1,16 @@
 //! The controller behind the FMU: sensors and command in, joint torques out.
 //!
-//! This issue's controller stands the robot up: a joint PD to the standing pose of
-//! `robots/<name>.toml`, reached along a smooth (quintic, zero velocity and acceleration at both
-//! ends) path from the pose measured at the first step, plus gravity compensation from the Rust
-//! dynamics with the weight shared by the four stance feet.
+//! It first stands the robot up: a joint PD to the standing pose of `robots/<name>.toml`, reached
+//! along a smooth (quintic, zero velocity and acceleration at both ends) path from the pose
+//! measured at the first step, plus gravity compensation from the Rust dynamics with the weight
+//! shared by the four stance feet. Then the locomotion pipeline (`locomotion.rs`) walks.
+//!
+//! Inputs are admitted in three grades: non-finite numbers and quaternions that are no rotation
+//! are errors; commands outside their range are clamped and quaternions slightly off unit norm
+//! are normalised (both reported in [`StepHealth`]); physically possible states outside the
+//! controller's envelope put it in the safe hold of `fault.rs`, from which it rises again.
 
+use crate::fault::{Fault, FaultMonitor, Verdict};
 use crate::gait::trot::TrotGait;
 use crate::locomotion::{Diagnostics, Gait, JointOutput, Locomotion};
 use crate::params::{self, RealParam};
@@ -202,6 +208,23 @@ pub struct Controller {
     start: Option<(f64, [f64; NUM_JOINTS])>,
     last_time: Option<f64>,
     tau: [f64; NUM_JOINTS],
+    fault: FaultMonitor,
+    health: StepHealth,
+}
+
+/// What the last [`Controller::step`] admitted short of an error, and the controller's fault.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepHealth {
+    /// The fault the controller holds for ([`Fault::None`] while it controls as usual).
+    pub fault: Fault,
+    /// The hold began at this step.
+    pub fault_entered: bool,
+    /// The controller left a hold at this step and rises again.
+    pub recovered: bool,
+    /// The commands that were clamped into their range (vx, vy, wz).
+    pub command_clamped: [bool; 3],
+    /// The measured quaternion's norm, when it was normalised (off unit by more than rounding).
+    pub quaternion_normalised: Option<f64>,
 }
 
 fn check_setting(p: &RealParam, value: f64) -> Result<(), ControllerError> {
@@ -217,19 +240,17 @@ fn check_setting(p: &RealParam, value: f64) -> Result<(), ControllerError> {
     }
 }
 
-fn check_input(p: &RealParam, value: f64) -> Result<(), ControllerError> {
-    if p.accepts(value) {
-        Ok(())
-    } else {
-        Err(ControllerError::BadInput {
+/// A finite command inside its range, clamped into it if outside (`None`: it was inside).
+fn clamp_command(p: &RealParam, value: f64) -> Result<(f64, bool), ControllerError> {
+    if !value.is_finite() {
+        return Err(ControllerError::BadInput {
             name: p.name.to_string(),
             value,
-            reason: format!(
-                "expected a finite value in [{}, {}] {}",
-                p.min, p.max, p.unit
-            ),
-        })
+            reason: "not a finite number".into(),
+        });
     }
+    let clamped = value.clamp(p.min, p.max);
+    Ok((clamped, clamped != value))
 }
 
 /// Quintic smoothstep s(x) on [0, 1]: s(0)=0, s(1)=1, zero first and second derivatives at both ends.
@@ -276,6 +297,8 @@ impl Controller {
             start: None,
             last_time: None,
             tau: [0.0; NUM_JOINTS],
+            fault: FaultMonitor::default(),
+            health: StepHealth::default(),
         })
     }
 
@@ -377,6 +400,8 @@ impl Controller {
         self.last_time = None;
         self.tau = [0.0; NUM_JOINTS];
         self.locomotion_started = false;
+        self.fault = FaultMonitor::default();
+        self.health = StepHealth::default();
         // Fresh solvers, so a run after a reset repeats the first bit for bit.
         if let Ok(l) = Self::build_locomotion(
             &self.model,
@@ -388,11 +413,20 @@ impl Controller {
         }
     }
 
-    /// Reject non-finite or out-of-range inputs, naming the offending one.
-    pub fn validate(&self, sensors: &Sensors, command: &Command) -> Result<(), ControllerError> {
-        check_input(&params::COMMAND_VX, command.vx)?;
-        check_input(&params::COMMAND_VY, command.vy)?;
-        check_input(&params::COMMAND_WZ, command.wz)?;
+    /// The admitted inputs: non-finite values and quaternions that are no rotation are errors
+    /// (naming the input); commands are clamped into their ranges and the quaternion normalised,
+    /// each recorded in `health`. Joint angles outside their limits are admitted: they are a
+    /// state ([`Fault::JointBeyondLimit`]), not a wrong input.
+    pub fn admit(
+        &self,
+        sensors: &Sensors,
+        command: &Command,
+        health: &mut StepHealth,
+    ) -> Result<(Sensors, Command), ControllerError> {
+        let (vx, cx) = clamp_command(&params::COMMAND_VX, command.vx)?;
+        let (vy, cy) = clamp_command(&params::COMMAND_VY, command.vy)?;
+        let (wz, cz) = clamp_command(&params::COMMAND_WZ, command.wz)?;
+        health.command_clamped = [cx, cy, cz];
         let groups: [(&str, &[f64]); 6] = [
             ("base.p", &sensors.base_position_world),
             ("base.quat", &sensors.base_quat_wxyz),
@@ -423,24 +457,47 @@ impl Controller {
                 name: "base.quat".into(),
                 value: n,
                 reason: format!(
-                    "expected a unit quaternion (w, x, y, z); norm is off by more than {}",
+                    "expected a unit quaternion (w, x, y, z); its norm is off by more than {} and \
+                     it is not taken for a rotation",
                     params::QUATERNION_NORM_TOLERANCE
                 ),
             });
         }
-        for (j, &x) in sensors.q.iter().enumerate() {
-            let l = &self.model.limits[j];
-            let tol = params::JOINT_LIMIT_TOLERANCE;
-            if x < l.lower - tol || x > l.upper + tol {
-                return Err(ControllerError::BadInput {
-                    name: format!("q[{}]", j + 1),
-                    value: x,
-                    reason: format!(
-                        "{} is outside its limits [{}, {}] by more than {tol} rad",
-                        self.model.joint_names[j], l.lower, l.upper
-                    ),
-                });
-            }
+        let mut admitted = *sensors;
+        if (n - 1.0).abs() > params::QUATERNION_ROUNDING {
+            health.quaternion_normalised = Some(n);
+        }
+        for x in admitted.base_quat_wxyz.iter_mut() {
+            *x /= n;
+        }
+        Ok((admitted, Command { vx, vy, wz }))
+    }
+
+    /// What the last step admitted short of an error, and the fault the controller holds for.
+    pub fn health(&self) -> &StepHealth {
+        &self.health
+    }
+
+    /// The standing and hold gains: tunable during a run (they act from the next step).
+    pub fn set_stand_gains(&mut self, kp: f64, kd: f64) -> Result<(), ControllerError> {
+        check_setting(&params::STAND_KP, kp)?;
+        check_setting(&params::STAND_KD, kd)?;
+        self.settings.kp = kp;
+        self.settings.kd = kd;
+        self.full_settings.stand = self.settings;
+        Ok(())
+    }
+
+    /// The WBC's task weights: tunable during a run (they act from the next WBC solve).
+    pub fn set_wbc_weights(
+        &mut self,
+        weights: crate::wbc::WbcWeights,
+    ) -> Result<(), ControllerError> {
+        check_setting(&params::WBC_WEIGHT_BASE, weights.base)?;
+        check_setting(&params::WBC_WEIGHT_SWING, weights.swing)?;
+        check_setting(&params::WBC_WEIGHT_FORCE, weights.force)?;
+        if let Some(l) = self.locomotion.as_mut() {
+            l.set_wbc_weights(weights);
         }
         Ok(())
     }
@@ -452,18 +509,51 @@ impl Controller {
         sensors: &Sensors,
         command: &Command,
     ) -> Result<&[f64; NUM_JOINTS], ControllerError> {
-        self.validate(sensors, command)?;
+        if !t.is_finite() {
+            return Err(ControllerError::BadInput {
+                name: "time".into(),
+                value: t,
+                reason: "not a finite number".into(),
+            });
+        }
+        let mut health = StepHealth::default();
+        let (admitted, command) = self.admit(sensors, command, &mut health)?;
+        let sensors = &admitted;
+        let command = &command;
         if let Some(previous) = self.last_time {
-            if t.partial_cmp(&previous) == Some(std::cmp::Ordering::Less) || t.is_nan() {
+            if t < previous {
                 return Err(ControllerError::TimeWentBack { t, previous });
             }
         }
         self.last_time = Some(t);
+        match self
+            .fault
+            .check(&self.model, &sensors.q, &sensors.base_quat_wxyz, t)
+        {
+            Verdict::Control => {}
+            Verdict::Hold { fault, entered } => {
+                health.fault = fault;
+                health.fault_entered = entered;
+                self.health = health;
+                self.hold(sensors);
+                return Ok(&self.tau);
+            }
+            Verdict::Recover => {
+                // Rise again from where the robot is, then walk after the usual delay.
+                health.recovered = true;
+                self.start = Some((t, sensors.q));
+                self.locomotion_started = false;
+            }
+        }
+        self.health = health;
         let (t0, q0) = *self.start.get_or_insert((t, sensors.q));
         // Once walking, the standing law is not needed: skip its dynamics (hot path).
         if self.locomotion_started {
             if let Some(loco) = self.locomotion.as_mut() {
                 self.tau = *loco.step(&self.model, &mut self.workspace, t, sensors, command);
+                if loco.kinematics_updated_this_tick() {
+                    self.observe_feet(t, sensors);
+                }
                 return Ok(&self.tau);
             }
         }
@@ -492,6 +582,7 @@ impl Controller {
             stand_tau[j] = tau.clamp(-effort, effort);
         }
         self.tau = stand_tau;
+        self.observe_feet(t, sensors);
         if let Some(loco) = self.locomotion.as_mut() {
             if t - t0 >= self.settings.rise_time + self.settings.start_delay {
                 loco.reset(stand_tau);
@@ -500,6 +591,31 @@ impl Controller {
             }
         }
         Ok(&self.tau)
+    }
+
+    /// The safe hold of `fault.rs`. Walking stops; it restarts after the next rise.
+    fn hold(&mut self, sensors: &Sensors) {
+        self.locomotion_started = false;
+        let (q, v) = sensors.state_vectors();
+        self.workspace.kinematics.update(&self.model, &q, &v);
+        self.workspace.compute_feet(&self.model);
+        self.observe_feet(self.last_time.unwrap_or(0.0), sensors);
+        self.tau = self.fault.hold_torques(
+            &self.model,
+            &sensors.q,
+            &sensors.qd,
+            self.settings.kp,
+            self.settings.kd,
+        );
+    }
+
+    /// Feed the feet of this step's forward kinematics (the workspace is up to date) to the
+    /// fault monitor.
+    fn observe_feet(&mut self, t: f64, sensors: &Sensors) {
+        let (_, v) = sensors.state_vectors();
+        let ws = &self.workspace;
+        let velocity = std::array::from_fn(|l| ws.foot_jacobian[l] * v);
+        self.fault.observe_feet(t, &velocity);
     }
 }
 

@@ -20,6 +20,7 @@ pub use robot::config::RobotConfig;
 pub use robot::dynamics::{DynamicsWorkspace, NQ, NV};
 pub use robot::model::RobotModel;
 pub mod controller;
+pub mod fault;
 pub mod gait;
 pub mod locomotion;
 pub mod mocap;

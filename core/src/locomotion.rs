@@ -302,6 +302,16 @@ impl Locomotion {
         &self.tau_out
     }
 
+    /// Whether the last [`Self::step`] updated the workspace's kinematics and feet (a WBC tick).
+    pub fn kinematics_updated_this_tick(&self) -> bool {
+        self.ticks >= 1 && (self.ticks - 1).is_multiple_of(TICKS_PER_WBC)
+    }
+
+    /// The WBC's task weights, from the next solve on.
+    pub fn set_wbc_weights(&mut self, weights: crate::wbc::WbcWeights) {
+        self.wbc_inputs.weights = weights;
+    }
+
     fn update_feet(&mut self, t: f64, ws: &DynamicsWorkspace) {
         let plan = self.gait.plan();
         let frame = plan.at(t);

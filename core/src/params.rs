@@ -86,8 +86,15 @@ pub const COMMAND_WZ: RealParam = RealParam {
 /// rejected as out of range: simulators let joints overshoot their limits slightly.
 pub const JOINT_LIMIT_TOLERANCE: f64 = 0.2;
 
-/// How far the measured base quaternion's norm may be from 1 before it is rejected.
-pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-3;
+/// How far the measured base quaternion's norm may be from 1 and still be taken for a rotation
+/// (it is then normalised, with a warning). 1 % covers single-precision sensors and filters
+/// that normalise loosely; a quaternion further off is not a measured orientation but a wrong
+/// input (unconnected, wrong order or units), and is rejected.
+pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-2;
+
+/// Norm error of a unit quaternion that is rounding, not a fault worth a warning: a
+/// single-precision quaternion is unit to about 1e-7.
+pub const QUATERNION_ROUNDING: f64 = 1e-6;
 
 // ---------------------------------------------------------------------------------------------
 // Locomotion: the paper's Table I values and our controller tuning, each written once.
@@ -144,14 +151,38 @@ pub const WBC_SWING_KP: f64 = 1000.0;
 pub const WBC_SWING_KD: f64 = 60.0;
 /// Depth below the ground (m) at which the swing trajectory ends (see locomotion.rs).
 pub const SWING_LANDING_DEPTH: f64 = 0.01;
-/// Whole-body task weights, each the factor of ½‖A x − b‖² (applied once, never squared).
-pub const WBC_WEIGHT_BASE: f64 = 1.0;
-pub const WBC_WEIGHT_SWING: f64 = 10.0;
+/// Whole-body task weights, each the factor of ½‖A x − b‖² (applied once, never squared). The
+/// base, swing and force weights are tunable FMU parameters (they enter the QP's cost afresh at
+/// every solve); the ranges keep every weight positive, below the stance task's 100, which must
+/// win (a stance foot that accelerates slips).
+pub const WBC_WEIGHT_BASE: RealParam = RealParam {
+    name: "wbc.weight_base",
+    unit: "1",
+    description: "Whole-body QP: weight of the base (trunk) acceleration task (tunable)",
+    default: 1.0,
+    min: 1e-3,
+    max: 50.0,
+};
+pub const WBC_WEIGHT_SWING: RealParam = RealParam {
+    name: "wbc.weight_swing",
+    unit: "1",
+    description: "Whole-body QP: weight of the swing-foot acceleration task (tunable)",
+    default: 10.0,
+    min: 1e-3,
+    max: 50.0,
+};
 pub const WBC_WEIGHT_STANCE: f64 = 100.0;
 /// Force tracking weight, (m/s²)²/N²: a newton off the MPC force costs like 1 m/s² of task
 /// error. Measured: at 1e-3 the WBC traded the MPC's tangential forces for its own base task and
 /// A1 turned at 0.30 of 0.5 rad/s; at 1.0 it turns at 0.42 and steps sideways at 0.178 of 0.2 m/s.
-pub const WBC_WEIGHT_FORCE: f64 = 1.0;
+pub const WBC_WEIGHT_FORCE: RealParam = RealParam {
+    name: "wbc.weight_force",
+    unit: "1/kg2",
+    description: "Whole-body QP: weight of tracking the MPC's ground reaction forces (tunable)",
+    default: 1.0,
+    min: 1e-3,
+    max: 50.0,
+};
 /// Generalized-acceleration regularization.
 pub const WBC_WEIGHT_REGULARIZATION: f64 = 1e-4;
 /// Joint PD around the WBC's integrated accelerations at the 480 Hz output (joint_output = pd).

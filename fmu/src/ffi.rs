@@ -174,11 +174,12 @@ pub unsafe extern "C" fn fmi2_set_debug_logging(
     unsafe {
         guarded(c, Call::SetDebugLogging, |i| {
             let pointers = slice(categories, n_categories, "categories")?;
-            let mut names = Vec::with_capacity(pointers.len());
+            // Grown as the names are read, not sized by the caller's count up front.
+            let mut names = Vec::new();
             for (k, &p) in pointers.iter().enumerate() {
                 names.push(c_str(p, &format!("categories[{k}]"))?);
             }
-            ok(i.set_debug_logging(logging_on != fmi2False, &names))
+            i.set_debug_logging(logging_on != fmi2False, &names)
         })
     }
 }
@@ -353,9 +354,9 @@ pub unsafe extern "C" fn fmi2_get_integer(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        guarded(c, Call::GetInteger, |_| {
-            let (vr, _) = (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?);
-            ok(Instance::no_such_variables("Integer", vr))
+        guarded(c, Call::GetInteger, |i| {
+            let (vr, value) = (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?);
+            ok(i.get_integer(vr, value))
         })
     }
 }
@@ -368,9 +369,17 @@ pub unsafe extern "C" fn fmi2_get_boolean(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        guarded(c, Call::GetBoolean, |_| {
-            let (vr, _) = (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?);
-            ok(Instance::no_such_variables("Boolean", vr))
+        guarded(c, Call::GetBoolean, |i| {
+            let (vr, value) = (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?);
+            let mut read = [false; crate::variables::vr::N_BOOLEANS];
+            // Read into a fixed buffer a chunk at a time: fmi2Boolean is a C int, not a bool.
+            for (vrs, out) in vr.chunks(read.len()).zip(value.chunks_mut(read.len())) {
+                i.get_boolean(vrs, &mut read[..vrs.len()])?;
+                for (o, &b) in out.iter_mut().zip(&read) {
+                    *o = if b { fmi2True } else { fmi2False };
+                }
+            }
+            Ok(Status::Ok)
         })
     }
 }
@@ -400,7 +409,7 @@ pub unsafe extern "C" fn fmi2_set_real(
     unsafe {
         guarded(c, Call::SetReal, |i| {
             let (vr, value) = (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?);
-            ok(i.set_real(vr, value))
+            i.set_real(vr, value)
         })
     }
 }
@@ -413,9 +422,9 @@ pub unsafe extern "C" fn fmi2_set_integer(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        guarded(c, Call::SetInteger, |_| {
+        guarded(c, Call::SetInteger, |i| {
             let (vr, _) = (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?);
-            ok(Instance::no_such_variables("Integer", vr))
+            ok(i.set_integer(vr))
         })
     }
 }
@@ -428,9 +437,16 @@ pub unsafe extern "C" fn fmi2_set_boolean(
     value: *const fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        guarded(c, Call::SetBoolean, |_| {
-            let (vr, _) = (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?);
-            ok(Instance::no_such_variables("Boolean", vr))
+        guarded(c, Call::SetBoolean, |i| {
+            let (vr, value) = (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?);
+            let mut set = [false; crate::variables::vr::N_BOOLEANS];
+            for (vrs, values) in vr.chunks(set.len()).zip(value.chunks(set.len())) {
+                for (b, &v) in set.iter_mut().zip(values) {
+                    *b = v != fmi2False;
+                }
+                i.set_boolean(vrs, &set[..vrs.len()])?;
+            }
+            Ok(Status::Ok)
         })
     }
 }
@@ -445,7 +461,10 @@ pub unsafe extern "C" fn fmi2_set_string(
     unsafe {
         guarded(c, Call::SetString, |i| {
             let (vr, pointers) = (slice(vr, nvr, "vr")?, slice(value, nvr, "value")?);
-            let mut strings = Vec::with_capacity(pointers.len());
+            // The references first, and no slot before its string is read: a call with an
+            // unknown reference or a NULL string costs nothing, whatever nvr says.
+            i.check_string_references(vr)?;
+            let mut strings = Vec::new();
             for (k, &p) in pointers.iter().enumerate() {
                 strings.push(c_str(p, &format!("value[{k}]"))?);
             }
@@ -583,7 +602,7 @@ pub unsafe extern "C" fn fmi2_do_step(
 ) -> fmi2Status {
     unsafe {
         guarded(c, Call::DoStep, |i| {
-            ok(i.do_step(current_communication_point, communication_step_size))
+            i.do_step(current_communication_point, communication_step_size)
         })
     }
 }

@@ -5,13 +5,22 @@
 //! section 4.2.4), and [`Instance::finish`], which logs a failure and moves to the *error*
 //! state whenever a call returns `fmi2Error`. The per-variable conditions of the table (which
 //! variables may be set or read in which state) are checked by `check_set` / `check_get`.
+//!
+//! Strict where it matters, lenient where it is harmless: three call orders that the standard
+//! forbids but many importers make cannot give a wrong result here, because no output depends
+//! directly on an input (every output is computed by fmi2DoStep). They are accepted with
+//! fmi2OK and a warning logged the first time each occurs ([`Leniency`]): inputs set in
+//! *instantiated* (kept and used), inputs and parameters read in *initialization mode*, and a
+//! get after a set without a step in between (the last step's outputs, the values just set).
+//! Whatever could lose data or give a wrong result stays fmi2Error.
 
 use crate::ffi::types::fmi2String;
 use crate::logging::Logger;
 use crate::model_description::CAPABILITIES;
 use crate::resources;
-use crate::variables::{self, vr, Causality, Initial, RealScalar};
+use crate::variables::{self, vr, Causality, Initial, RealScalar, Variability};
 use animal_gaits::controller::MotionData;
+use animal_gaits::controller::StepHealth;
 use animal_gaits::locomotion::JointOutput;
 use animal_gaits::mpc::MpcSolver;
 use animal_gaits::wbc::WbcSolver;
@@ -243,6 +252,12 @@ struct Simulation {
     state: State,
     /// Real values indexed by value reference.
     reals: [f64; vr::N_REALS],
+    /// Integer values (outputs) indexed by value reference.
+    integers: [i32; vr::N_INTEGERS],
+    /// Boolean values (parameters) indexed by value reference.
+    booleans: [bool; vr::N_BOOLEANS],
+    /// A tunable parameter was set since the controller last took them.
+    tunables_changed: bool,
     /// String values indexed by value reference (robot, gait, joint_output, qp_dump_dir, mocap_dir).
     strings: [CString; vr::N_STRINGS],
     experiment: Option<Experiment>,
@@ -259,6 +274,9 @@ impl Simulation {
         Simulation {
             state: State::Instantiated,
             reals: variables::real_start_values(),
+            integers: variables::INTEGER_VARIABLES.map(|v| v.initial_value),
+            booleans: variables::BOOLEAN_VARIABLES.map(|v| v.start),
+            tunables_changed: false,
             strings: variables::STRING_VARIABLES.map(|v| CString::new(v.start).unwrap_or_default()),
             experiment: None,
             time: 0.0,
@@ -273,9 +291,25 @@ impl Simulation {
 /// 0.009999999999999998 for 0.01), never by 1e-9 of the time.
 const TIME_TOLERANCE: f64 = 1e-9;
 
+/// Whether two finite times are equal up to [`TIME_TOLERANCE`] (never true for a non-finite one:
+/// |inf - inf| is NaN, and inf is within any relative tolerance of itself).
 fn times_match(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_TOLERANCE * a.abs().max(b.abs()).max(1.0)
+    a.is_finite()
+        && b.is_finite()
+        && (a - b).abs() <= TIME_TOLERANCE * a.abs().max(b.abs()).max(1.0)
 }
+
+/// The harmless call orders that are accepted (see the module doc), each warned about once per
+/// instance. Not part of the FMU state: it is about the importer, not the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+struct Leniency {
+    input_set_when_instantiated: bool,
+    read_in_initialization_mode: bool,
+    get_after_set: bool,
+}
+
+/// Commands set out of their range, warned about once per variable (then silently clamped).
+const N_COMMANDS: usize = 3;
 
 pub struct Instance {
     logger: Logger,
@@ -285,6 +319,10 @@ pub struct Instance {
     sim: Simulation,
     /// FMU states handed out by fmi2GetFMUstate and not freed yet (freed with the instance).
     saved_states: Vec<*mut Simulation>,
+    leniency: Leniency,
+    command_clamp_warned: [bool; N_COMMANDS],
+    /// The fault last reported, so entering and leaving a hold are logged once each.
+    reported_fault: animal_gaits::fault::Fault,
 }
 
 impl Instance {
@@ -294,6 +332,9 @@ impl Instance {
             resources,
             sim: Simulation::new(),
             saved_states: Vec::new(),
+            leniency: Leniency::default(),
+            command_clamp_warned: [false; N_COMMANDS],
+            reported_fault: animal_gaits::fault::Fault::None,
         };
         match &instance.resources {
             Some(dir) => {
@@ -365,10 +406,30 @@ impl Instance {
 
     // ---- logging -------------------------------------------------------------------------------
 
-    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&CStr]) -> CallResult {
-        self.logger
-            .set_debug_logging(logging_on, categories)
-            .map_err(Failure::error)
+    /// Unknown category names are ignored with fmi2Warning (the known ones still apply).
+    pub fn set_debug_logging(
+        &mut self,
+        logging_on: bool,
+        categories: &[&CStr],
+    ) -> CallResult<Status> {
+        let unknown = self.logger.set_debug_logging(logging_on, categories);
+        if unknown.is_empty() {
+            return Ok(Status::Ok);
+        }
+        self.logger.log(
+            Status::Warning,
+            &format!(
+                "fmi2SetDebugLogging: unknown log categor{} {} ignored (declared: {})",
+                if unknown.len() == 1 { "y" } else { "ies" },
+                unknown
+                    .iter()
+                    .map(|n| format!("\"{n}\""))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                Logger::declared_categories()
+            ),
+        );
+        Ok(Status::Warning)
     }
 
     // ---- life cycle -----------------------------------------------------------------------------
@@ -385,15 +446,26 @@ impl Instance {
             )));
         }
         if let Some(stop) = stop_time {
-            // Also refuses a NaN stop time.
-            if stop.partial_cmp(&start_time).is_none_or(|o| o.is_lt()) {
+            if !stop.is_finite() {
+                return Err(Failure::error(format!(
+                    "stopTime = {stop} is not finite (pass stopTimeDefined = fmi2False for an open end)"
+                )));
+            }
+            if stop < start_time {
                 return Err(Failure::error(format!(
                     "stopTime = {stop} is before startTime = {start_time}"
                 )));
             }
         }
-        // A co-simulation FMU may ignore the tolerance: the controller has no error control.
-        let _ = tolerance;
+        // A co-simulation FMU may ignore the tolerance (the controller has no error control),
+        // but a tolerance that is no number is a wrong call.
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol >= 0.0) {
+                return Err(Failure::error(format!(
+                    "tolerance = {tol}: must be finite and not negative"
+                )));
+            }
+        }
         self.sim.experiment = Some(Experiment {
             start_time,
             stop_time,
@@ -479,12 +551,13 @@ impl Instance {
             qp_dump_dir,
             motion,
         };
-        let controller =
+        let mut controller =
             Controller::load_with_settings(&robots_dir, &robot, full).map_err(|e| {
                 Failure::error(format!(
                     "cannot build the controller for robot \"{robot}\": {e}"
                 ))
             })?;
+        apply_tunables(&mut controller, &self.sim.reals)?;
         self.log_event(&format!(
             "robot {robot} loaded from {}",
             robots_dir.display()
@@ -496,6 +569,7 @@ impl Instance {
         self.sim.controller = Some(controller);
         self.sim.time = experiment.start_time;
         self.sim.set_since_step = false;
+        self.sim.tunables_changed = false;
         self.sim.state = State::StepComplete;
         Ok(())
     }
@@ -533,23 +607,44 @@ impl Instance {
 
     // ---- values ---------------------------------------------------------------------------------
 
-    /// The table's per-variable condition for fmi2SetXXX in the current state.
-    fn check_set(&self, name: &dyn Fn() -> String, causality: Causality) -> CallResult {
+    /// The table's per-variable condition for fmi2SetXXX in the current state, with the
+    /// lenient exception for inputs in *instantiated*.
+    fn check_set(
+        &mut self,
+        name: &dyn Fn() -> String,
+        causality: Causality,
+        variability: Variability,
+    ) -> CallResult {
         let initial = Initial::of(causality);
         let allowed = match self.sim.state {
-            // (1) variability != constant and initial exact or approx: the parameters.
-            State::Instantiated => initial == Initial::Exact,
+            // (1) variability != constant and initial exact or approx: the parameters. Inputs
+            // too (leniently): they are kept and are the inputs of the first step.
+            State::Instantiated => {
+                if causality == Causality::Input {
+                    self.warn_once_input_set_when_instantiated(&name());
+                }
+                initial == Initial::Exact || causality == Causality::Input
+            }
             // (3) initial exact, or causality input.
             State::InitializationMode => initial == Initial::Exact || causality == Causality::Input,
-            // (6) causality input, or a tunable parameter (this FMU has none).
-            State::StepComplete => causality == Causality::Input,
+            // (6) causality input, or a tunable parameter.
+            State::StepComplete => {
+                causality == Causality::Input
+                    || (causality == Causality::Parameter && variability == Variability::Tunable)
+            }
             _ => false,
         };
         if allowed {
             Ok(())
         } else {
+            let why = if self.sim.state == State::StepComplete && causality == Causality::Parameter
+            {
+                " (a fixed parameter: it chose what the controller was built from)"
+            } else {
+                ""
+            };
             Err(Failure::error(format!(
-                "{} ({}) cannot be set in state {:?}",
+                "{} ({}) cannot be set in state {:?}{why}",
                 name(),
                 causality.as_str(),
                 self.sim.state
@@ -557,20 +652,49 @@ impl Instance {
         }
     }
 
-    /// The table's per-variable condition for fmi2GetXXX in the current state, and the
-    /// Co-Simulation rule that no fmi2GetXXX may follow an fmi2SetXXX without an fmi2DoStep.
-    fn check_get(&self, name: &dyn Fn() -> String, causality: Causality) -> CallResult {
+    fn warn_once_input_set_when_instantiated(&mut self, name: &str) {
+        if !self.leniency.input_set_when_instantiated {
+            self.leniency.input_set_when_instantiated = true;
+            self.logger.log(
+                Status::Warning,
+                &format!(
+                    "input {name} set in state Instantiated (FMI 2.0 allows it from Initialization Mode on): \
+                     accepted, the value is kept and used (warned once)"
+                ),
+            );
+        }
+    }
+
+    /// The table's per-variable condition for fmi2GetXXX in the current state. Two exceptions
+    /// are lenient: inputs and parameters read in initialization mode (their values are what
+    /// was set), and a get after a set without fmi2DoStep (no output depends directly on an
+    /// input, so the last step's outputs are still right).
+    fn check_get(&mut self, name: &dyn Fn() -> String, causality: Causality) {
         match self.sim.state {
-            // (2) outputs (all of them are InitialUnknowns).
-            State::InitializationMode if causality != Causality::Output => Err(Failure::error(format!(
-                "{} ({}) cannot be read in initialization mode (only outputs can)",
-                name(),
-                causality.as_str()
-            ))),
-            State::StepComplete if self.sim.set_since_step => Err(Failure::error(
-                "fmi2GetXXX after fmi2SetXXX without fmi2DoStep in between is not allowed in Co-Simulation",
-            )),
-            _ => Ok(()),
+            State::InitializationMode
+                if causality != Causality::Output && !self.leniency.read_in_initialization_mode =>
+            {
+                self.leniency.read_in_initialization_mode = true;
+                self.logger.log(
+                        Status::Warning,
+                        &format!(
+                            "{} ({}) read in Initialization Mode (FMI 2.0 allows outputs only): accepted, \
+                             the value is the one set (warned once)",
+                            name(),
+                            causality.as_str()
+                        ),
+                    );
+            }
+            State::StepComplete if self.sim.set_since_step && !self.leniency.get_after_set => {
+                self.leniency.get_after_set = true;
+                self.logger.log(
+                    Status::Warning,
+                    "fmi2GetXXX after fmi2SetXXX without fmi2DoStep in between (FMI 2.0 Co-Simulation forbids it): \
+                     accepted, outputs are the last step's (none depends directly on an input), inputs the values \
+                     just set (warned once)",
+                );
+            }
+            _ => {}
         }
     }
 
@@ -585,46 +709,143 @@ impl Instance {
             .ok_or_else(|| Failure::error(format!("unknown Real value reference {vr}")))
     }
 
-    pub fn get_real(&self, vrs: &[u32], values: &mut [f64]) -> CallResult {
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+    /// All references are checked before any value is written.
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        for &vr in vrs {
             let s = Self::real_scalar(vr)?;
-            self.check_get(&|| s.name(), s.group.causality)?;
+            self.check_get(&|| s.name(), s.group.causality);
+        }
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
             *value = self.sim.reals[vr as usize];
         }
         Ok(())
     }
 
     /// All values are checked before any is stored, so a rejected call changes nothing.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+    /// Non-finite values and parameters outside their range are errors; commands (inputs with
+    /// a declared range) outside it are clamped into it, with fmi2Warning.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult<Status> {
         for (&vr, &value) in vrs.iter().zip(values) {
             let s = Self::real_scalar(vr)?;
-            self.check_set(&|| s.name(), s.group.causality)?;
-            s.check(value).map_err(Failure::error)?;
+            self.check_set(&|| s.name(), s.group.causality, s.group.variability)?;
+            match s.check(value) {
+                Ok(()) => {}
+                Err(_) if value.is_finite() && s.group.causality == Causality::Input => {}
+                Err(why) => return Err(Failure::error(why)),
+            }
+        }
+        let mut status = Status::Ok;
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let Some(s) = variables::real(vr) else {
+                continue;
+            };
+            let (min, max) = (
+                s.group.min.unwrap_or(f64::NEG_INFINITY),
+                s.group.max.unwrap_or(f64::INFINITY),
+            );
+            let clamped = value.clamp(min, max);
+            if clamped != value {
+                status = Status::Warning;
+                let k = (vr - vr::CMD_VX) as usize;
+                if k < N_COMMANDS && !self.command_clamp_warned[k] {
+                    self.command_clamp_warned[k] = true;
+                    self.logger.log(
+                        Status::Warning,
+                        &format!(
+                            "fmi2SetReal: {} = {value} is outside its declared range [{min}, {max}] {}: clamped to \
+                             {clamped} (warned once for this input; every clamp returns fmi2Warning)",
+                            s.name(),
+                            s.unit()
+                        ),
+                    );
+                }
+            }
+            self.sim.reals[vr as usize] = clamped;
+            if s.group.variability == Variability::Tunable {
+                self.sim.tunables_changed = true;
+            }
+        }
+        self.mark_set();
+        Ok(status)
+    }
+
+    /// The Integer outputs (status codes, counters, `fault`).
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
+        for &vr in vrs {
+            let v = variables::integer(vr)
+                .ok_or_else(|| Failure::error(format!("unknown Integer value reference {vr}")))?;
+            self.check_get(&|| v.name.to_string(), Causality::Output);
+        }
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            *value = self.sim.integers[vr as usize];
+        }
+        Ok(())
+    }
+
+    /// Every Integer variable is an output: none can be set.
+    pub fn set_integer(&mut self, vrs: &[u32]) -> CallResult {
+        match vrs.first() {
+            None => Ok(()),
+            Some(&vr) => {
+                let v = variables::integer(vr).ok_or_else(|| {
+                    Failure::error(format!("unknown Integer value reference {vr}"))
+                })?;
+                Err(Failure::error(format!("{} (output) cannot be set", v.name)))
+            }
+        }
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> CallResult {
+        for &vr in vrs {
+            let v = variables::boolean(vr)
+                .ok_or_else(|| Failure::error(format!("unknown Boolean value reference {vr}")))?;
+            self.check_get(&|| v.name.to_string(), Causality::Parameter);
+        }
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            *value = self.sim.booleans[vr as usize];
+        }
+        Ok(())
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
+        for &vr in vrs {
+            let v = variables::boolean(vr)
+                .ok_or_else(|| Failure::error(format!("unknown Boolean value reference {vr}")))?;
+            self.check_set(
+                &|| v.name.to_string(),
+                Causality::Parameter,
+                Variability::Fixed,
+            )?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
-            self.sim.reals[vr as usize] = value;
+            self.sim.booleans[vr as usize] = value;
         }
         self.mark_set();
         Ok(())
     }
 
-    /// This FMU has no Integer or Boolean variables: any value reference is unknown.
-    pub fn no_such_variables(kind: &str, vrs: &[u32]) -> CallResult {
-        match vrs.first() {
-            Some(vr) => Err(Failure::error(format!(
-                "unknown {kind} value reference {vr} (this FMU has no {kind} variables)"
-            ))),
-            None => Ok(()),
+    /// The returned pointers stay valid until the string is set again (or the instance freed).
+    pub fn get_string(&mut self, vrs: &[u32], values: &mut [fmi2String]) -> CallResult {
+        self.check_string_references(vrs)?;
+        for &vr in vrs {
+            if let Some(s) = variables::string(vr) {
+                self.check_get(&|| s.name.to_string(), s.causality);
+            }
         }
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            *value = self.sim.strings[vr as usize].as_ptr();
+        }
+        Ok(())
     }
 
-    /// The returned pointers stay valid until the string is set again (or the instance freed).
-    pub fn get_string(&self, vrs: &[u32], values: &mut [fmi2String]) -> CallResult {
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            let s = variables::string(vr)
-                .ok_or_else(|| Failure::error(format!("unknown String value reference {vr}")))?;
-            self.check_get(&|| s.name.to_string(), s.causality)?;
-            *value = self.sim.strings[vr as usize].as_ptr();
+    /// Every reference is a String variable (checked before any value is touched).
+    pub fn check_string_references(&self, vrs: &[u32]) -> CallResult {
+        for &vr in vrs {
+            if variables::string(vr).is_none() {
+                return Err(Failure::error(format!(
+                    "unknown String value reference {vr}"
+                )));
+            }
         }
         Ok(())
     }
@@ -633,7 +854,7 @@ impl Instance {
         for (&vr, value) in vrs.iter().zip(values) {
             let s = variables::string(vr)
                 .ok_or_else(|| Failure::error(format!("unknown String value reference {vr}")))?;
-            self.check_set(&|| s.name.to_string(), s.causality)?;
+            self.check_set(&|| s.name.to_string(), s.causality, s.variability)?;
             if vr == vr::ROBOT {
                 self.check_robot(value)?;
             }
@@ -708,17 +929,29 @@ impl Instance {
     // ---- stepping -------------------------------------------------------------------------------
 
     /// One communication step: the controller runs once on the inputs of
-    /// `current_communication_point`, and its torques are the outputs at `tc + h`.
-    /// Allocates nothing unless it fails.
+    /// `current_communication_point`, and its torques are the outputs at `tc + h`. fmi2Warning
+    /// while the controller holds for a fault, or when it normalised the quaternion.
+    /// Allocates nothing unless it logs or fails.
     pub fn do_step(
         &mut self,
         current_communication_point: f64,
         communication_step_size: f64,
-    ) -> CallResult {
+    ) -> CallResult<Status> {
         let (tc, h) = (current_communication_point, communication_step_size);
+        if !tc.is_finite() {
+            return Err(Failure::error(format!(
+                "currentCommunicationPoint = {tc}: must be finite"
+            )));
+        }
         if !(h > 0.0 && h.is_finite()) {
             return Err(Failure::error(format!(
                 "communicationStepSize = {h}: must be positive and finite"
+            )));
+        }
+        let end = tc + h;
+        if !end.is_finite() {
+            return Err(Failure::error(format!(
+                "currentCommunicationPoint + communicationStepSize = {tc} + {h} is not finite"
             )));
         }
         if !times_match(tc, self.sim.time) {
@@ -728,7 +961,6 @@ impl Instance {
                 self.sim.time
             )));
         }
-        let end = tc + h;
         if let Some(stop) = self.sim.experiment.and_then(|e| e.stop_time) {
             if end > stop && !times_match(end, stop) {
                 return Err(Failure::error(format!(
@@ -766,11 +998,25 @@ impl Instance {
                 "no controller (fmi2ExitInitializationMode did not succeed)",
             ));
         };
+        if self.sim.tunables_changed {
+            apply_tunables(controller, &self.sim.reals)?;
+            self.sim.tunables_changed = false;
+        }
         let tau = controller
             .step(tc, &sensors, &command)
             .map_err(|e| Failure::error(format!("step at t = {tc}: {e}")))?;
+        // The controller never emits a non-finite torque; if it ever did, refuse the step
+        // rather than hand it to a plant.
+        if let Some(j) = tau.iter().position(|x| !x.is_finite()) {
+            return Err(Failure::error(format!(
+                "step at t = {tc}: internal error, torque {} is not finite; outputs unchanged",
+                j + 1
+            )));
+        }
         self.sim.reals[vr::TAU as usize..vr::TAU as usize + 12].copy_from_slice(tau);
         let d = controller.diagnostics();
+        let health = *controller.health();
+        let report_times = self.sim.booleans[vr::REPORT_SOLVE_TIMES as usize];
         let out = &mut self.sim.reals;
         for (k, &c) in d.contact.iter().enumerate() {
             out[vr::CONTACT as usize + k] = if c { 1.0 } else { 0.0 };
@@ -778,18 +1024,57 @@ impl Instance {
         out[vr::F_MPC as usize..vr::F_MPC as usize + 12].copy_from_slice(&d.f_mpc);
         out[vr::REF_P as usize..vr::REF_P as usize + 3].copy_from_slice(&d.ref_position);
         out[vr::REF_V as usize..vr::REF_V as usize + 3].copy_from_slice(&d.ref_velocity);
-        out[vr::MPC_STATUS as usize] = d.mpc.status.code() as f64;
-        out[vr::MPC_ITERATIONS as usize] = d.mpc.iterations as f64;
-        out[vr::MPC_SOLVE_TIME as usize] = d.mpc.solve_time;
-        out[vr::WBC_STATUS as usize] = d.wbc.status.code() as f64;
-        out[vr::WBC_ITERATIONS as usize] = d.wbc.iterations as f64;
-        out[vr::WBC_SOLVE_TIME as usize] = d.wbc.solve_time;
-        out[vr::FALLBACKS as usize] = d.fallbacks as f64;
+        out[vr::MPC_SOLVE_TIME as usize] = if report_times { d.mpc.solve_time } else { 0.0 };
+        out[vr::WBC_SOLVE_TIME as usize] = if report_times { d.wbc.solve_time } else { 0.0 };
         out[vr::MM_V as usize..vr::MM_V as usize + 3].copy_from_slice(&d.planned_speed);
+        let ints = &mut self.sim.integers;
+        ints[vr::MPC_STATUS as usize] = d.mpc.status.code();
+        ints[vr::MPC_ITERATIONS as usize] = saturating_i32(u64::from(d.mpc.iterations));
+        ints[vr::WBC_STATUS as usize] = d.wbc.status.code();
+        ints[vr::WBC_ITERATIONS as usize] = saturating_i32(u64::from(d.wbc.iterations));
+        ints[vr::FALLBACKS as usize] = saturating_i32(d.fallbacks);
+        ints[vr::FAULT as usize] = health.fault.code();
         // Anchor on the master's time, never accumulate: no drift over long runs.
         self.sim.time = end;
         self.sim.set_since_step = false;
-        Ok(())
+        Ok(self.report_health(tc, &health))
+    }
+
+    /// Log what the step admitted short of an error: a hold entered or left, a normalised
+    /// quaternion. The status is fmi2Warning while holding or normalising.
+    fn report_health(&mut self, t: f64, health: &StepHealth) -> Status {
+        use animal_gaits::fault::Fault;
+        let mut status = Status::Ok;
+        if health.fault != self.reported_fault && health.fault != Fault::None {
+            self.logger.log(
+                Status::Warning,
+                &format!(
+                    "fmi2DoStep at t = {t}: fault {} ({}); the torques are the hold's until the state is back inside \
+                     the envelope for {} s",
+                    health.fault.code(),
+                    health.fault.description(),
+                    animal_gaits::fault::RECOVERY_TIME
+                ),
+            );
+        }
+        if health.recovered {
+            self.logger.log(
+                Status::Ok,
+                &format!("fmi2DoStep at t = {t}: back inside the envelope; rising again from the current pose"),
+            );
+        }
+        if health.fault != Fault::None {
+            status = Status::Warning;
+        }
+        self.reported_fault = health.fault;
+        if let Some(norm) = health.quaternion_normalised {
+            status = Status::Warning;
+            self.logger.log(
+                Status::Warning,
+                &format!("fmi2DoStep at t = {t}: base.quat has norm {norm}; normalised"),
+            );
+        }
+        status
     }
 
     pub fn cancel_step(&mut self) -> CallResult {
@@ -922,6 +1207,26 @@ impl Drop for Instance {
     }
 }
 
+/// The tunable parameters' values handed to the controller (checked against their ranges there).
+fn apply_tunables(controller: &mut Controller, reals: &[f64; vr::N_REALS]) -> CallResult {
+    let at = |v: u32| reals[v as usize];
+    controller
+        .set_stand_gains(at(vr::STAND_KP), at(vr::STAND_KD))
+        .map_err(|e| Failure::error(e.to_string()))?;
+    controller
+        .set_wbc_weights(animal_gaits::wbc::WbcWeights {
+            base: at(vr::WBC_WEIGHT_BASE),
+            swing: at(vr::WBC_WEIGHT_SWING),
+            force: at(vr::WBC_WEIGHT_FORCE),
+            ..Default::default()
+        })
+        .map_err(|e| Failure::error(e.to_string()))
+}
+
+fn saturating_i32(x: u64) -> i32 {
+    i32::try_from(x).unwrap_or(i32::MAX)
+}
+
 /// The choice that `value` names among `choices` (name, value), or an error naming the parameter
 /// and what it accepts: `name = "value": expected a or b`.
 fn parse_choice<T: Copy>(name: &str, value: &str, choices: &[(&str, T)]) -> Result<T, Failure> {
@@ -1013,7 +1318,7 @@ mod tests {
     fn a_full_run_and_the_error_state() {
         let mut i = instance();
         assert_eq!(
-            run(&mut i, Call::DoStep, |i| i.do_step(0.0, 0.01)),
+            run(&mut i, Call::DoStep, |i| i.do_step(0.0, 0.01).map(drop)),
             Status::Error,
             "doStep before init"
         );
@@ -1062,7 +1367,9 @@ mod tests {
         .crouch_joint_angles;
         let q_vrs: Vec<u32> = (vr::Q..vr::Q + 12).collect();
         assert_eq!(
-            run(&mut i, Call::SetReal, |i| i.set_real(&q_vrs, &stand)),
+            run(&mut i, Call::SetReal, |i| i
+                .set_real(&q_vrs, &stand)
+                .map(drop)),
             Status::Ok
         );
         assert_eq!(
@@ -1073,7 +1380,7 @@ mod tests {
         for n in 0..5 {
             let t = n as f64 * 0.01;
             assert_eq!(
-                run(&mut i, Call::DoStep, |i| i.do_step(t, 0.01)),
+                run(&mut i, Call::DoStep, |i| i.do_step(t, 0.01).map(drop)),
                 Status::Ok,
                 "step {n}"
             );
@@ -1086,7 +1393,7 @@ mod tests {
         );
         assert!(tau.iter().any(|&t| t != 0.0));
         assert_eq!(
-            run(&mut i, Call::DoStep, |i| i.do_step(0.05, 0.01)),
+            run(&mut i, Call::DoStep, |i| i.do_step(0.05, 0.01).map(drop)),
             Status::Error,
             "past stopTime"
         );

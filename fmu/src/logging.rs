@@ -122,39 +122,45 @@ impl Logger {
     /// `fmi2SetDebugLogging`: with no categories, debug logging and every category follow
     /// `logging_on`; otherwise only the named ones do (and `logging_on` also switches debug logging
     /// on). An unknown name is an error and changes nothing.
-    pub fn set_debug_logging(
-        &mut self,
-        logging_on: bool,
-        categories: &[&CStr],
-    ) -> Result<(), String> {
-        let mut wanted = Vec::with_capacity(categories.len());
+    /// Switch debug logging and categories. Unknown category names are ignored (the others
+    /// still apply); the returned list names them, for the caller's warning.
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&CStr]) -> Vec<String> {
+        let mut unknown = Vec::new();
+        let mut any_known = false;
+        let mut all = categories.is_empty();
+        let mut enabled = self.enabled;
         for name in categories {
             match Category::from_name(name.to_bytes()) {
-                Some(c) => wanted.push(c),
-                None => {
-                    let known: Vec<_> = CATEGORIES
-                        .iter()
-                        .map(|(_, n, _)| n.to_string_lossy())
-                        .collect();
-                    return Err(format!(
-                        "unknown log category \"{}\" (declared: {})",
-                        name.to_string_lossy(),
-                        known.join(", ")
-                    ));
+                Some(Category::All) => {
+                    all = true;
+                    any_known = true;
                 }
+                Some(c) => {
+                    enabled[c.index()] = logging_on;
+                    any_known = true;
+                }
+                None => unknown.push(name.to_string_lossy().into_owned()),
             }
         }
-        if wanted.is_empty() || wanted.contains(&Category::All) {
-            self.enabled = [logging_on; CATEGORIES.len()];
-        } else {
-            for c in wanted {
-                self.enabled[c.index()] = logging_on;
+        if all {
+            enabled = [logging_on; CATEGORIES.len()];
+        }
+        if all || any_known {
+            self.enabled = enabled;
+            if logging_on || categories.is_empty() {
+                self.debug_logging = logging_on;
             }
         }
-        if logging_on || categories.is_empty() {
-            self.debug_logging = logging_on;
-        }
-        Ok(())
+        unknown
+    }
+
+    /// The declared category names, for messages.
+    pub fn declared_categories() -> String {
+        let known: Vec<_> = CATEGORIES
+            .iter()
+            .map(|(_, n, _)| n.to_string_lossy())
+            .collect();
+        known.join(", ")
     }
 
     fn wants(&self, status: Status, category: Category) -> bool {
@@ -217,17 +223,23 @@ mod tests {
         assert!(!log.wants(Status::Ok, Category::Events));
         assert!(log.wants(Status::Error, Category::StatusError));
         assert!(log.wants(Status::Warning, Category::StatusWarning));
-        log.set_debug_logging(true, &[c"logEvents"]).unwrap();
+        assert!(log.set_debug_logging(true, &[c"logEvents"]).is_empty());
         assert!(log.wants(Status::Ok, Category::Events));
-        log.set_debug_logging(false, &[c"logStatusWarning"])
-            .unwrap();
+        assert!(log
+            .set_debug_logging(false, &[c"logStatusWarning"])
+            .is_empty());
         assert!(!log.wants(Status::Warning, Category::StatusWarning));
         assert!(
             log.wants(Status::Error, Category::StatusError),
             "errors are always reported"
         );
-        log.set_debug_logging(false, &[]).unwrap();
+        assert!(log.set_debug_logging(false, &[]).is_empty());
         assert!(!log.wants(Status::Ok, Category::Events));
-        assert!(log.set_debug_logging(true, &[c"logBogus"]).is_err());
+        // An unknown name is reported and ignored; the known ones still apply.
+        assert_eq!(
+            log.set_debug_logging(true, &[c"logBogus", c"logEvents"]),
+            ["logBogus"]
+        );
+        assert!(log.wants(Status::Ok, Category::Events));
     }
 }

@@ -11,7 +11,9 @@
 //! ModelVariables, ModelStructure`); doubles are written with Rust's shortest round-trip format.
 
 use crate::logging::CATEGORIES;
-use crate::variables::{self, Causality, Initial, STRING_VARIABLES, UNITS};
+use crate::variables::{
+    self, Causality, Initial, BOOLEAN_VARIABLES, INTEGER_VARIABLES, STRING_VARIABLES, UNITS,
+};
 use std::fmt::Write as _;
 use std::sync::OnceLock;
 
@@ -57,9 +59,17 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     provides_directional_derivative: false,
 };
 
-const DESCRIPTION: &str = "Animal Gaits quadruped controller (A1, Aliengo, Laikago). Inputs: velocity command and \
-the robot's measured state; output: joint torques. This version stands the robot up: joint PD to the standing pose \
-along a quintic rise from the measured start pose, plus gravity compensation shared by the four stance feet.";
+const DESCRIPTION: &str = "Animal Gaits quadruped controller (Unitree A1, Aliengo, Laikago) after Kang, Zimmermann \
+and Coros (IROS 2021). Inputs: a velocity command and the robot's measured state; outputs: joint torques and \
+diagnostics. It rises from the measured pose to the standing pose, then walks with gaits from dog motion capture \
+(motion matching) or a fixed trot: a 30 Hz single-rigid-body MPC plans the ground reaction forces and a 120 Hz \
+whole-body QP turns them into torques. Outside its envelope (a joint past its limit, the trunk tilted beyond 30 \
+degrees, no foot on the ground) it holds and reports `fault`, then rises again.";
+
+/// `generationDateAndTime`: when this interface (the variable table, and so the GUID) was last
+/// changed. A fixed value, not the build's clock: the XML, and so the GUID, must be the same for
+/// every build of the same source.
+pub const GENERATION_DATE_AND_TIME: &str = "2026-12-17T06:00:00Z";
 
 /// The XML text (UTF-8, LF line ends, final newline).
 pub fn xml() -> String {
@@ -140,6 +150,7 @@ fn render(guid: &str) -> String {
         env!("CARGO_PKG_NAME"),
         env!("CARGO_PKG_VERSION")
     );
+    let _ = writeln!(x, r#"  generationDateAndTime="{GENERATION_DATE_AND_TIME}""#);
     let _ = writeln!(x, r#"  variableNamingConvention="structured""#);
     let _ = writeln!(x, r#"  numberOfEventIndicators="0">"#);
 
@@ -233,7 +244,7 @@ fn render(guid: &str) -> String {
             outputs.push(index);
         }
         let mut attributes = String::new();
-        let _ = write!(attributes, r#" unit="{}""#, escape(g.unit));
+        let _ = write!(attributes, r#" unit="{}""#, escape(s.unit()));
         if let Some(min) = g.min {
             let _ = write!(attributes, r#" min="{min}""#);
         }
@@ -267,6 +278,35 @@ fn render(guid: &str) -> String {
             s.variability.as_str(),
         );
         let _ = writeln!(x, r#"      <String start="{}"/>"#, escape(s.start));
+        let _ = writeln!(x, "    </ScalarVariable>");
+    }
+    for v in &INTEGER_VARIABLES {
+        index += 1;
+        outputs.push(index);
+        scalar_variable(
+            &mut x,
+            index,
+            v.name,
+            v.vr,
+            &variables::integer_description(v),
+            Causality::Output,
+            variables::Variability::Discrete.as_str(),
+        );
+        let _ = writeln!(x, "      <Integer/>");
+        let _ = writeln!(x, "    </ScalarVariable>");
+    }
+    for v in &BOOLEAN_VARIABLES {
+        index += 1;
+        scalar_variable(
+            &mut x,
+            index,
+            v.name,
+            v.vr,
+            v.description,
+            Causality::Parameter,
+            variables::Variability::Fixed.as_str(),
+        );
+        let _ = writeln!(x, r#"      <Boolean start="{}"/>"#, flag(v.start));
         let _ = writeln!(x, "    </ScalarVariable>");
     }
     let _ = writeln!(x, "  </ModelVariables>");
@@ -374,12 +414,16 @@ mod tests {
             .descendants()
             .filter(|n| n.has_tag_name("ScalarVariable"))
             .collect();
-        assert_eq!(vars.len(), vr::N_REALS + vr::N_STRINGS);
+        assert_eq!(
+            vars.len(),
+            vr::N_REALS + vr::N_STRINGS + vr::N_INTEGERS + vr::N_BOOLEANS
+        );
         let n_outputs: usize = REAL_GROUPS
             .iter()
             .filter(|g| g.causality == Causality::Output)
             .map(|g| g.len as usize)
-            .sum();
+            .sum::<usize>()
+            + vr::N_INTEGERS;
         let outputs: Vec<usize> = doc
             .descendants()
             .filter(|n| n.has_tag_name("Outputs"))

@@ -31,11 +31,14 @@ impl Causality {
     }
 }
 
-/// `variability` of the standard. Parameters are `fixed`: they are read when the controller is
-/// built in `fmi2ExitInitializationMode` and cannot change afterwards.
+/// `variability` of the standard. Most parameters are `fixed`: they choose what the controller
+/// is built from in `fmi2ExitInitializationMode` (robot, gait, solvers, data, the rise's timing)
+/// and cannot change afterwards. `tunable` ones may be set between steps and act from the next
+/// step: gains and weights that enter the control law afresh at every evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
     Fixed,
+    Tunable,
     Discrete,
     Continuous,
 }
@@ -44,6 +47,7 @@ impl Variability {
     pub fn as_str(self) -> &'static str {
         match self {
             Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
             Variability::Discrete => "discrete",
             Variability::Continuous => "continuous",
         }
@@ -89,9 +93,12 @@ pub enum Labels {
     Feet,
     /// The 4 feet × (x, y, z): `FR x`, `FR y`, ...
     FeetXyz,
-    /// vx, vy, wz of a velocity command or plan.
+    /// vx, vy, wz of a velocity command or plan (units m/s, m/s, rad/s: see [`TWIST_UNITS`]).
     Twist,
 }
+
+/// The units of a [`Labels::Twist`] group's elements.
+pub const TWIST_UNITS: [&str; 3] = ["m/s", "m/s", "rad/s"];
 
 /// Start values of a group's elements. Outputs have none (`initial="calculated"`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,6 +106,55 @@ pub enum Start {
     Calculated,
     All(f64),
     Each(&'static [f64]),
+    /// A part of the default robot's operating point ([`OperatingPoint`]).
+    OperatingPoint(OperatingPointPart),
+}
+
+/// Which inputs of the [`OperatingPoint`] a group takes its start values from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OperatingPointPart {
+    BasePosition,
+    JointAngles,
+}
+
+/// The default robot's files, compiled in: the input start values are its crouch, the pose a
+/// robot lies in before it rises, so a master that leaves every input unconnected feeds the
+/// controller a state it can control (it holds the crouch, within the joint limits).
+const DEFAULT_ROBOT_TOML: &str = include_str!("../../robots/a1.toml");
+
+/// The input start values that describe a state: the default robot crouched on flat ground,
+/// trunk level at the origin, at rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OperatingPoint {
+    pub robot: String,
+    pub base_position_world: [f64; 3],
+    pub joint_angles: [f64; NUM_JOINTS],
+}
+
+impl OperatingPoint {
+    /// Parsed once from the compiled-in TOML (a unit test checks it names the default robot).
+    pub fn get() -> &'static OperatingPoint {
+        static POINT: std::sync::OnceLock<OperatingPoint> = std::sync::OnceLock::new();
+        POINT.get_or_init(|| {
+            let config: animal_gaits::RobotConfig = animal_gaits::RobotConfig::from_toml(
+                DEFAULT_ROBOT_TOML,
+                std::path::Path::new("robots/a1.toml (compiled in)"),
+            )
+            .expect("the compiled-in robots/a1.toml parses (its own tests check it)");
+            OperatingPoint {
+                robot: config.name.clone(),
+                base_position_world: [0.0, 0.0, config.stand.crouch_base_height],
+                joint_angles: config.stand.crouch_joint_angles,
+            }
+        })
+    }
+
+    pub fn part(&self, part: OperatingPointPart) -> &[f64] {
+        match part {
+            OperatingPointPart::BasePosition => &self.base_position_world,
+            OperatingPointPart::JointAngles => &self.joint_angles,
+        }
+    }
 }
 
 /// A group of Real scalars with the same causality, unit and description.
@@ -137,17 +193,15 @@ pub mod vr {
     pub const F_MPC: u32 = 59;
     pub const REF_P: u32 = 71;
     pub const REF_V: u32 = 74;
-    pub const MPC_STATUS: u32 = 77;
-    pub const MPC_ITERATIONS: u32 = 78;
-    pub const MPC_SOLVE_TIME: u32 = 79;
-    pub const WBC_STATUS: u32 = 80;
-    pub const WBC_ITERATIONS: u32 = 81;
-    pub const WBC_SOLVE_TIME: u32 = 82;
-    pub const FALLBACKS: u32 = 83;
-    pub const MM_V: u32 = 84;
-    pub const LOCOMOTION_START_DELAY: u32 = 87;
+    pub const MPC_SOLVE_TIME: u32 = 77;
+    pub const WBC_SOLVE_TIME: u32 = 78;
+    pub const MM_V: u32 = 79;
+    pub const LOCOMOTION_START_DELAY: u32 = 82;
+    pub const WBC_WEIGHT_BASE: u32 = 83;
+    pub const WBC_WEIGHT_SWING: u32 = 84;
+    pub const WBC_WEIGHT_FORCE: u32 = 85;
     /// Number of Real value references (0 .. N_REALS - 1).
-    pub const N_REALS: usize = 88;
+    pub const N_REALS: usize = 86;
 
     /// String value references.
     pub const ROBOT: u32 = 0;
@@ -159,6 +213,19 @@ pub mod vr {
     pub const MOCAP_MANIFEST: u32 = 6;
     pub const MPC_SOLVER: u32 = 7;
     pub const N_STRINGS: usize = 8;
+
+    // Integer value references (their own space).
+    pub const MPC_STATUS: u32 = 0;
+    pub const MPC_ITERATIONS: u32 = 1;
+    pub const WBC_STATUS: u32 = 2;
+    pub const WBC_ITERATIONS: u32 = 3;
+    pub const FALLBACKS: u32 = 4;
+    pub const FAULT: u32 = 5;
+    pub const N_INTEGERS: usize = 6;
+
+    // Boolean value references.
+    pub const REPORT_SOLVE_TIMES: u32 = 0;
+    pub const N_BOOLEANS: usize = 1;
 }
 
 const fn from_param(
@@ -234,11 +301,19 @@ const fn output(
 }
 
 /// The Real variables, in `<ModelVariables>` order.
-pub const REAL_GROUPS: [RealGroup; 26] = [
+pub const REAL_GROUPS: [RealGroup; 24] = [
     from_param(&params::COMMAND_VX, vr::CMD_VX, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_VY, vr::CMD_VY, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_WZ, vr::CMD_WZ, Causality::Input, Variability::Continuous),
-    sensor("base.p", vr::BASE_P, 3, "m", "Trunk origin position, world frame", Labels::Xyz, Start::All(0.0)),
+    sensor(
+        "base.p",
+        vr::BASE_P,
+        3,
+        "m",
+        "Trunk origin position, world frame",
+        Labels::Xyz,
+        Start::OperatingPoint(OperatingPointPart::BasePosition),
+    ),
     sensor(
         "base.quat",
         vr::BASE_QUAT,
@@ -259,7 +334,15 @@ pub const REAL_GROUPS: [RealGroup; 26] = [
         Labels::Xyz,
         Start::All(0.0),
     ),
-    sensor("q", vr::Q, N, "rad", "Measured joint angle", Labels::Joints, Start::All(0.0)),
+    sensor(
+        "q",
+        vr::Q,
+        N,
+        "rad",
+        "Measured joint angle",
+        Labels::Joints,
+        Start::OperatingPoint(OperatingPointPart::JointAngles),
+    ),
     sensor("qd", vr::QD, N, "rad/s", "Measured joint rate", Labels::Joints, Start::All(0.0)),
     RealGroup {
         name: "tau",
@@ -274,22 +357,20 @@ pub const REAL_GROUPS: [RealGroup; 26] = [
         min: None,
         max: None,
     },
-    from_param(&params::STAND_KP, vr::STAND_KP, Causality::Parameter, Variability::Fixed),
-    from_param(&params::STAND_KD, vr::STAND_KD, Causality::Parameter, Variability::Fixed),
+    from_param(&params::STAND_KP, vr::STAND_KP, Causality::Parameter, Variability::Tunable),
+    from_param(&params::STAND_KD, vr::STAND_KD, Causality::Parameter, Variability::Tunable),
     from_param(&params::STAND_RISE_TIME, vr::STAND_RISE_TIME, Causality::Parameter, Variability::Fixed),
     output("contact", vr::CONTACT, 4, Variability::Discrete, "1", "Planned contact (1 stance, 0 swing) in force now", Labels::Feet),
     output("f_mpc", vr::F_MPC, 12, Variability::Discrete, "N", "MPC ground reaction force in force now, world frame", Labels::FeetXyz),
     output("ref.p", vr::REF_P, 3, Variability::Discrete, "m", "Base (trunk origin) reference position from the MPC plan, world frame", Labels::Xyz),
     output("ref.v", vr::REF_V, 3, Variability::Discrete, "m/s", "Base (trunk origin) reference velocity from the MPC plan, world frame", Labels::Xyz),
-    output("mpc.status", vr::MPC_STATUS, 1, Variability::Discrete, "1", "Status of the last MPC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet", Labels::Scalar),
-    output("mpc.iterations", vr::MPC_ITERATIONS, 1, Variability::Discrete, "1", "Interior-point iterations of the last MPC solve", Labels::Scalar),
-    output("mpc.solve_time", vr::MPC_SOLVE_TIME, 1, Variability::Discrete, "s", "Wall-clock time of the last MPC solve", Labels::Scalar),
-    output("wbc.status", vr::WBC_STATUS, 1, Variability::Discrete, "1", "Status of the last WBC solve (codes as mpc.status)", Labels::Scalar),
-    output("wbc.iterations", vr::WBC_ITERATIONS, 1, Variability::Discrete, "1", "Iterations of the last WBC solve", Labels::Scalar),
-    output("wbc.solve_time", vr::WBC_SOLVE_TIME, 1, Variability::Discrete, "s", "Wall-clock time of the last WBC solve", Labels::Scalar),
-    output("fallbacks", vr::FALLBACKS, 1, Variability::Discrete, "1", "MPC and WBC solves that failed and used the fallback (previous plan or torques), since initialization", Labels::Scalar),
-    output("mm.v", vr::MM_V, 3, Variability::Discrete, "1", "Planner speed in force now: vx, vy (m/s), wz (rad/s), base frame", Labels::Twist),
+    output("mpc.solve_time", vr::MPC_SOLVE_TIME, 1, Variability::Discrete, "s", "Wall-clock time of the last MPC solve; 0 unless report_solve_times is true (wall-clock times differ between identical runs)", Labels::Scalar),
+    output("wbc.solve_time", vr::WBC_SOLVE_TIME, 1, Variability::Discrete, "s", "Wall-clock time of the last WBC solve; 0 unless report_solve_times is true", Labels::Scalar),
+    output("mm.v", vr::MM_V, 3, Variability::Discrete, "m/s", "Planner speed in force now, base frame", Labels::Twist),
     from_param(&params::LOCOMOTION_START_DELAY, vr::LOCOMOTION_START_DELAY, Causality::Parameter, Variability::Fixed),
+    from_param(&params::WBC_WEIGHT_BASE, vr::WBC_WEIGHT_BASE, Causality::Parameter, Variability::Tunable),
+    from_param(&params::WBC_WEIGHT_SWING, vr::WBC_WEIGHT_SWING, Causality::Parameter, Variability::Tunable),
+    from_param(&params::WBC_WEIGHT_FORCE, vr::WBC_WEIGHT_FORCE, Causality::Parameter, Variability::Tunable),
 ];
 
 /// For each Real value reference, the index of its group in [`REAL_GROUPS`]. Building it proves
@@ -340,6 +421,17 @@ impl RealScalar {
             Start::Calculated => None,
             Start::All(x) => Some(x),
             Start::Each(values) => Some(values[self.element as usize]),
+            Start::OperatingPoint(part) => {
+                Some(OperatingPoint::get().part(part)[self.element as usize])
+            }
+        }
+    }
+
+    /// The element's unit (a twist's elements differ: m/s, m/s, rad/s).
+    pub fn unit(&self) -> &'static str {
+        match self.group.labels {
+            Labels::Twist => TWIST_UNITS[self.element as usize],
+            _ => self.group.unit,
         }
     }
 
@@ -361,7 +453,7 @@ impl RealScalar {
             Labels::Joints => joint_name(e),
             Labels::Feet => LEG_NAMES[e].to_string(),
             Labels::FeetXyz => format!("{} {}", LEG_NAMES[e / 3], ["x", "y", "z"][e % 3]),
-            Labels::Twist => ["vx (m/s)", "vy (m/s)", "wz (rad/s)"][e].to_string(),
+            Labels::Twist => ["vx", "vy", "wz"][e].to_string(),
         };
         format!("{}: {label}", self.group.description)
     }
@@ -531,6 +623,106 @@ pub fn string(vr: u32) -> Option<&'static StringVariable> {
     STRING_VARIABLES.iter().find(|s| s.vr == vr)
 }
 
+/// An Integer output: status codes and counters (exact, unlike Reals).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntegerVariable {
+    pub name: &'static str,
+    pub vr: u32,
+    pub description: &'static str,
+    /// The value before the first step (what Initialization Mode reads).
+    pub initial_value: i32,
+}
+
+/// The `fault` output's description: every code with its meaning, from the core's one list.
+pub fn fault_description() -> String {
+    let codes: Vec<String> = animal_gaits::fault::Fault::ALL
+        .iter()
+        .map(|f| format!("{} {}", f.code(), f.description()))
+        .collect();
+    format!(
+        "Why the controller holds instead of walking (fmi2DoStep returns fmi2Warning while it is not 0): {}",
+        codes.join("; ")
+    )
+}
+
+/// The codes of `mpc.status` and `wbc.status` (`QpStatus::code`).
+const SOLVE_STATUS: &str = "0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, \
+5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet";
+
+pub const INTEGER_VARIABLES: [IntegerVariable; vr::N_INTEGERS] = [
+    IntegerVariable {
+        name: "mpc.status",
+        vr: vr::MPC_STATUS,
+        description: "Status of the last MPC solve",
+        initial_value: -1,
+    },
+    IntegerVariable {
+        name: "mpc.iterations",
+        vr: vr::MPC_ITERATIONS,
+        description: "Interior-point iterations of the last MPC solve",
+        initial_value: 0,
+    },
+    IntegerVariable {
+        name: "wbc.status",
+        vr: vr::WBC_STATUS,
+        description: "Status of the last WBC solve",
+        initial_value: -1,
+    },
+    IntegerVariable {
+        name: "wbc.iterations",
+        vr: vr::WBC_ITERATIONS,
+        description: "Iterations of the last WBC solve",
+        initial_value: 0,
+    },
+    IntegerVariable {
+        name: "fallbacks",
+        vr: vr::FALLBACKS,
+        description: "MPC and WBC solves that failed and used the fallback (previous plan or torques), since the last rise",
+        initial_value: 0,
+    },
+    IntegerVariable {
+        name: "fault",
+        vr: vr::FAULT,
+        description: "",
+        initial_value: 0,
+    },
+];
+
+pub fn integer(vr: u32) -> Option<&'static IntegerVariable> {
+    INTEGER_VARIABLES.get(vr as usize)
+}
+
+/// An Integer variable's description, with its codes (the fault codes come from the core).
+pub fn integer_description(v: &IntegerVariable) -> String {
+    match v.vr {
+        vr::FAULT => fault_description(),
+        vr::MPC_STATUS | vr::WBC_STATUS => format!("{}: {SOLVE_STATUS}", v.description),
+        _ => v.description.to_string(),
+    }
+}
+
+/// A Boolean parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BooleanVariable {
+    pub name: &'static str,
+    pub vr: u32,
+    pub description: &'static str,
+    pub start: bool,
+}
+
+pub const BOOLEAN_VARIABLES: [BooleanVariable; vr::N_BOOLEANS] = [BooleanVariable {
+    name: "report_solve_times",
+    vr: vr::REPORT_SOLVE_TIMES,
+    description:
+        "Write the MPC's and WBC's wall-clock solve times to mpc.solve_time and wbc.solve_time; \
+false (the default) writes 0, so identical runs give bit-identical outputs",
+    start: false,
+}];
+
+pub fn boolean(vr: u32) -> Option<&'static BooleanVariable> {
+    BOOLEAN_VARIABLES.get(vr as usize)
+}
+
 /// A unit of `<UnitDefinitions>`: its name and the exponents of its SI base units.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct UnitDefinition {
@@ -552,7 +744,7 @@ const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> UnitDefi
 }
 
 /// Every unit the table uses (a unit test checks that none is missing).
-pub const UNITS: [UnitDefinition; 10] = [
+pub const UNITS: [UnitDefinition; 11] = [
     unit("1", 0, 0, 0, 0),
     unit("N", 1, 1, -2, 0),
     unit("m", 0, 1, 0, 0),
@@ -563,6 +755,7 @@ pub const UNITS: [UnitDefinition; 10] = [
     unit("N.m", 1, 2, -2, 0),
     unit("N.m/rad", 1, 2, -2, -1),
     unit("N.m.s/rad", 1, 2, -1, -1),
+    unit("1/kg2", -2, 0, 0, 0),
 ];
 
 #[cfg(test)]
@@ -584,6 +777,11 @@ mod tests {
     fn names_are_unique_and_structured() {
         let mut names: Vec<String> = real_scalars().map(|s| s.name()).collect();
         names.extend(STRING_VARIABLES.iter().map(|s| s.name.to_string()));
+        names.extend(INTEGER_VARIABLES.iter().map(|v| v.name.to_string()));
+        names.extend(BOOLEAN_VARIABLES.iter().map(|v| v.name.to_string()));
+        for (k, v) in INTEGER_VARIABLES.iter().enumerate() {
+            assert_eq!(v.vr as usize, k, "Integer references are dense");
+        }
         let n = names.len();
         names.sort();
         names.dedup();
@@ -595,6 +793,28 @@ mod tests {
             "Measured joint angle: RL_calf_joint"
         );
         assert_eq!(real(vr::STAND_KP).unwrap().name(), params::STAND_KP.name);
+    }
+
+    #[test]
+    fn inputs_start_at_the_default_robots_crouch() {
+        let point = OperatingPoint::get();
+        assert_eq!(
+            point.robot, ROBOT.start,
+            "the compiled-in TOML is the default robot's"
+        );
+        let start = real_start_values();
+        let config = animal_gaits::RobotConfig::from_file(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/a1.toml"),
+        )
+        .unwrap();
+        assert_eq!(
+            &start[vr::Q as usize..vr::Q as usize + 12],
+            &config.stand.crouch_joint_angles
+        );
+        assert_eq!(
+            &start[vr::BASE_P as usize..vr::BASE_P as usize + 3],
+            &[0.0, 0.0, config.stand.crouch_base_height]
+        );
     }
 
     #[test]

@@ -40,11 +40,12 @@ INPUT_GROUPS = (
 TAU_GROUPS = (("tau", 12),)
 DIAGNOSTIC_GROUPS = (
     ("contact", 4), ("f_mpc", 12), ("ref.p", 3), ("ref.v", 3),
-    ("mpc.status", 1), ("mpc.iterations", 1), ("mpc.solve_time", 1),
-    ("wbc.status", 1), ("wbc.iterations", 1), ("wbc.solve_time", 1),
-    ("fallbacks", 1), ("mm.v", 3),
+    ("mpc.solve_time", 1), ("wbc.solve_time", 1), ("mm.v", 3),
 )
 OUTPUT_GROUPS = TAU_GROUPS + DIAGNOSTIC_GROUPS
+# Integer outputs: status codes (-1 not solved yet), counters and the fault code (0 none).
+INTEGER_OUTPUT_NAMES = ("mpc.status", "mpc.iterations", "wbc.status", "wbc.iterations",
+                        "fallbacks", "fault")
 
 STATUS_LABELS = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 
@@ -59,7 +60,9 @@ def scalar_names(groups) -> list[str]:
 
 
 INPUT_NAMES = scalar_names(INPUT_GROUPS)
-OUTPUT_NAMES = scalar_names(OUTPUT_GROUPS)
+REAL_OUTPUT_NAMES = scalar_names(OUTPUT_GROUPS)
+# Every output, in the order FmuController.step returns them: the Reals, then the Integers.
+OUTPUT_NAMES = REAL_OUTPUT_NAMES + list(INTEGER_OUTPUT_NAMES)
 N_TAU = 12
 
 
@@ -192,8 +195,10 @@ class FmuArchive:
 
     def controller(self, robot: str, parameters: dict[str, float] | None = None,
                    instance_name: str | None = None, logging_on: bool = False,
-                   strings: dict[str, str] | None = None) -> "FmuController":
-        return FmuController(self, robot, parameters or {}, instance_name, logging_on, strings or {})
+                   strings: dict[str, str] | None = None,
+                   booleans: dict[str, bool] | None = None) -> "FmuController":
+        return FmuController(self, robot, parameters or {}, instance_name, logging_on, strings or {},
+                             booleans)
 
     def close(self) -> None:
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
@@ -213,13 +218,18 @@ class FmuController:
     """The FMU as the controller of a plant: parameters, initialization and the step loop."""
 
     def __init__(self, archive: FmuArchive, robot: str, parameters: dict[str, float],
-                 instance_name: str | None, logging_on: bool, strings: dict[str, str] | None = None):
+                 instance_name: str | None, logging_on: bool, strings: dict[str, str] | None = None,
+                 booleans: dict[str, bool] | None = None):
         self.archive = archive
         self.robot = robot
         self.parameters = dict(parameters)
         self.strings = dict(strings or {})
+        # The co-simulation reports solve times, so it asks for them (the FMU's default is 0,
+        # which keeps its outputs bit-reproducible).
+        self.booleans = {"report_solve_times": True} if booleans is None else dict(booleans)
         self.input_vrs = archive.vrs(INPUT_NAMES)
-        self.output_vrs = archive.vrs(OUTPUT_NAMES)
+        self.output_vrs = archive.vrs(REAL_OUTPUT_NAMES)
+        self.integer_output_vrs = archive.vrs(INTEGER_OUTPUT_NAMES)
         self.fmu = archive.instantiate(instance_name, logging_on=logging_on)
         self.instance_name = self.fmu.instanceName
         self.log = log_of(self.instance_name)
@@ -243,6 +253,8 @@ class FmuController:
         self._call("set robot", fmu.setString, [self.archive.vr("robot")], [self.robot])
         for name, value in self.strings.items():
             self._call(f"set {name}", fmu.setString, [self.archive.vr(name)], [value])
+        for name, flag in self.booleans.items():
+            self._call(f"set {name}", fmu.setBoolean, [self.archive.vr(name)], [bool(flag)])
         if self.parameters:
             names = list(self.parameters)
             self._call(f"set {', '.join(names)}", fmu.setReal, self.archive.vrs(names),
@@ -257,7 +269,9 @@ class FmuController:
         fmu = self.fmu
         self._call("set inputs", fmu.setReal, self.input_vrs, list(input_vector(command, sensors)))
         self._call(f"fmi2DoStep(t={t})", fmu.doStep, t, h)
-        return np.array(self._call("get outputs", fmu.getReal, self.output_vrs))
+        reals = self._call("get outputs", fmu.getReal, self.output_vrs)
+        integers = self._call("get Integer outputs", fmu.getInteger, self.integer_output_vrs)
+        return np.array(list(reals) + list(integers), dtype=float)
 
     def close(self) -> None:
         """fmi2Terminate (if legal) and fmi2FreeInstance; safe to call twice."""

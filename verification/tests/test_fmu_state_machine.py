@@ -24,7 +24,7 @@ from animal_gaits_verify import fmu as fmu_mod
 
 from animal_gaits_verify import paths
 
-OK, DISCARD, ERROR = 0, 2, 3
+OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 H = 1.0 / 480.0
 
 
@@ -175,30 +175,72 @@ def test_every_function_of_the_table_is_exercised():
 
 @pytest.mark.parametrize("state", [I, M, C])
 def test_per_variable_rules_of_get_and_set(archive, state):
-    """Inputs can be set in init mode and stepComplete, parameters before and in init mode, and
-    in init mode only outputs can be read."""
+    """Fixed parameters can be set before and in init mode only, tunable ones also while stepping;
+    inputs in every one of these states (in instantiated leniently: FMI 2.0 allows it from init
+    mode on, and the value is kept); in init mode inputs and parameters can be read (leniently)."""
     fmu = to_state(archive, state)
-    kp, vx, tau1 = archive.vr("stand.kp"), archive.vr("cmd.vx"), archive.vr("tau[1]")
-    set_kp = status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(kp), 1, (c_double * 1)(90.0))
-    assert set_kp == (ERROR if state == C else OK)
+    delay, kp = archive.vr("locomotion.start_delay"), archive.vr("stand.kp")
+    vx, tau1 = archive.vr("cmd.vx"), archive.vr("tau[1]")
+    set_delay = status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(delay), 1, (c_double * 1)(0.7))
+    assert set_delay == (ERROR if state == C else OK)
+    if state == C:
+        assert any("locomotion.start_delay" in m and "fixed parameter" in m for m in messages(fmu)), messages(fmu)
+    fmu.freeInstance()
+    fmu = to_state(archive, state)
+    assert status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(kp), 1, (c_double * 1)(90.0)) == OK, "tunable"
     fmu.freeInstance()
     fmu = to_state(archive, state)
     set_vx = status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(vx), 1, (c_double * 1)(0.1))
-    assert set_vx == (ERROR if state == I else OK)
+    assert set_vx == OK
+    warned = [m for m in messages(fmu) if "set in state Instantiated" in m]
+    assert len(warned) == (1 if state == I else 0), messages(fmu)
     fmu.freeInstance()
     if state == M:
         fmu = to_state(archive, state)
-        assert fmu.getReal([tau1]) == [0.0]
-        assert status_of(fmu.fmi2GetReal, fmu.component, (c_uint * 1)(vx), 1, (c_double * 1)()) == ERROR
-        assert any("only outputs can" in m for m in messages(fmu))
+        assert fmu.getInteger([archive.vr("mpc.status")]) == [-1], "not solved yet"
+        fmu.setReal([vx], [0.25])
+        assert fmu.getReal([vx]) == [0.25], "an input reads back as set"
+        assert fmu.getReal([kp]) == [80.0]
+        assert sum("read in Initialization Mode" in m for m in messages(fmu)) == 1, "warned once"
         fmu.freeInstance()
 
 
-def test_no_get_after_set_without_do_step(archive):
+def test_get_after_set_without_do_step_reads_the_last_outputs(archive):
     fmu = to_state(archive, C)
+    tau = tau_vrs(archive)
+    before = fmu.getReal(tau)
+    fmu.setReal(q_vrs(archive), list(np.array(crouch()) + 0.1))
+    assert fmu.getReal(tau) == before, "outputs are the last step's"
+    assert fmu.getReal(q_vrs(archive)) == list(np.array(crouch()) + 0.1), "inputs the values just set"
     fmu.setReal(q_vrs(archive), crouch())
-    assert status_of(fmu.fmi2GetReal, fmu.component, (c_uint * 1)(archive.vr("tau[1]")), 1, (c_double * 1)()) == ERROR
-    assert any("after fmi2SetXXX without fmi2DoStep" in m for m in messages(fmu))
+    fmu.getReal(tau)
+    assert sum("after fmi2SetXXX without fmi2DoStep" in m for m in messages(fmu)) == 1, "warned once"
+    fmu.freeInstance()
+
+
+def test_an_input_set_when_instantiated_is_used(archive):
+    """The first step's torques with q set in Instantiated equal those with q set in init mode."""
+    q = list(np.array(crouch()) + 0.05)
+    runs = []
+    for set_early in (True, False):
+        fmu = archive.instantiate()
+        if set_early:
+            fmu.setReal(q_vrs(archive), q)
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        if not set_early:
+            fmu.setReal(q_vrs(archive), q)
+        fmu.exitInitializationMode()
+        fmu.doStep(0.0, H)
+        runs.append(fmu.getReal(tau_vrs(archive)))
+        fmu.freeInstance()
+    assert runs[0] == runs[1]
+    fmu = archive.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, H)
+    assert fmu.getReal(tau_vrs(archive)) != runs[0], "the default pose gives other torques"
     fmu.freeInstance()
 
 
@@ -226,7 +268,9 @@ def test_unknown_value_reference_is_an_error(archive):
     assert any("unknown Real value reference 9999" in m for m in messages(fmu))
     fmu.reset()
     assert status_of(fmu.fmi2SetInteger, fmu.component, (c_uint * 1)(0), 1, (c_int * 1)(1)) == ERROR
-    assert any("no Integer variables" in m for m in messages(fmu))
+    assert any("mpc.status (output) cannot be set" in m for m in messages(fmu))
+    assert status_of(fmu.fmi2GetInteger, fmu.component, (c_uint * 1)(77), 1, (c_int * 1)()) == ERROR
+    assert any("unknown Integer value reference 77" in m for m in messages(fmu))
     fmu.freeInstance()
 
 
@@ -384,8 +428,10 @@ def test_debug_logging_categories(archive):
     fmu.exitInitializationMode()
     events = [m for m in fmu_mod.log_of(fmu.instanceName) if m.category == "logEvents"]
     assert any("robot a1 loaded" in m.message for m in events)
-    assert status_of(fmu.fmi2SetDebugLogging, fmu.component, 1, 1, (c_char_p * 1)(b"logNoSuchThing")) == ERROR
-    assert any("unknown log category" in m for m in messages(fmu))
+    # An unknown category is ignored with a warning: the instance goes on.
+    assert status_of(fmu.fmi2SetDebugLogging, fmu.component, 1, 1, (c_char_p * 1)(b"logNoSuchThing")) == WARNING
+    assert any("unknown log category" in m and "ignored" in m for m in messages(fmu))
+    fmu.doStep(0.0, H)
     fmu.freeInstance()
 
 

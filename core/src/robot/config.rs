@@ -25,6 +25,8 @@ pub struct StandConfig {
     pub joint_angles: [f64; NUM_JOINTS],
     /// The crouched pose the standing controller rises from (rad).
     pub crouch_joint_angles: [f64; NUM_JOINTS],
+    /// Trunk-origin height above flat ground at `crouch_joint_angles`, feet touching (m).
+    pub crouch_base_height: f64,
     /// Nominal trunk-origin height above flat ground at `joint_angles` (m).
     pub base_height: f64,
 }
@@ -71,7 +73,12 @@ impl RobotConfig {
             file: path.to_path_buf(),
             source,
         })?;
-        let cfg: RobotConfig = toml::from_str(&text).map_err(|e| RobotError::Config {
+        Self::from_toml(&text, path)
+    }
+
+    /// Parse the text of a robot TOML; `path` names it in errors.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self, RobotError> {
+        let cfg: RobotConfig = toml::from_str(text).map_err(|e| RobotError::Config {
             file: path.to_path_buf(),
             message: e.to_string(),
         })?;

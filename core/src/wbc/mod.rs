@@ -10,5 +10,5 @@ pub mod qp;
 pub mod solve;
 pub mod tasks;
 
-pub use qp::{WbcInputs, N_WBC};
+pub use qp::{WbcInputs, WbcWeights, N_WBC};
 pub use solve::{Wbc, WbcSolver};

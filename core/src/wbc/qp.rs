@@ -61,10 +61,10 @@ pub struct WbcWeights {
 impl Default for WbcWeights {
     fn default() -> Self {
         WbcWeights {
-            base: params::WBC_WEIGHT_BASE,
+            base: params::WBC_WEIGHT_BASE.default,
             stance: params::WBC_WEIGHT_STANCE,
-            swing: params::WBC_WEIGHT_SWING,
-            force: params::WBC_WEIGHT_FORCE,
+            swing: params::WBC_WEIGHT_SWING.default,
+            force: params::WBC_WEIGHT_FORCE.default,
             regularization: params::WBC_WEIGHT_REGULARIZATION,
         }
     }
