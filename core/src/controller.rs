@@ -464,11 +464,13 @@ impl Controller {
             });
         }
         let mut admitted = *sensors;
+        // A quaternion unit to rounding is used as it is (dividing by its norm would change its
+        // last bits, and every result after them).
         if (n - 1.0).abs() > params::QUATERNION_ROUNDING {
             health.quaternion_normalised = Some(n);
-        }
-        for x in admitted.base_quat_wxyz.iter_mut() {
-            *x /= n;
+            for x in admitted.base_quat_wxyz.iter_mut() {
+                *x /= n;
+            }
         }
         Ok((admitted, Command { vx, vy, wz }))
     }

@@ -211,6 +211,9 @@ class CosimResult:
             "base_height_range": [float(np.min(z)), float(np.max(z))],
             "max_tilt_walking": float(np.max(tilt)),
             "fallbacks": int(self.column("fallbacks")[-1]),
+            # Steps at which the FMU held for a fault (its `fault` output non-zero), and the codes.
+            "fault_steps": int(np.count_nonzero(self.column("fault"))),
+            "fault_codes": sorted({int(c) for c in self.column("fault") if c != 0}),
             "mpc_solve_time_p50_p99": [float(np.percentile(mpc_t, 50)), float(np.percentile(mpc_t, 99))],
             "wbc_solve_time_p50_p99": [float(np.percentile(wbc_t, 50)), float(np.percentile(wbc_t, 99))],
         }
