@@ -59,7 +59,7 @@ EXPORT_HARNESS = (
     "namespace = runpy.run_path(sys.argv[1], run_name='__main__')\n"
     "np.savez(sys.argv[2], **{name: np.asarray(namespace[name]) for name in sys.argv[3:]})\n"
 )
-RECIPE_TIMEOUT = 600.0  # s: a hang, not a slow machine (each recipe took 1.3 to 2.5 s here)
+RECIPE_TIMEOUT = 600.0  # s: a hang, not a slow machine (each recipe took 1.3 to 5 s here)
 
 
 @dataclass
