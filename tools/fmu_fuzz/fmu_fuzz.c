@@ -578,17 +578,26 @@ static double now(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* Appends to the trace of the running sequence. A full buffer keeps its first TRACE_HEAD bytes
+ * and starts over after them: the calls that lead to a violation or crash are at the end. */
+#define TRACE_HEAD (TRACE_SIZE / 16)
 static void trace_append(const char *fmt, ...) {
-    if (shared->trace_len + 1 >= TRACE_SIZE) return;
+    char text[8192];
     va_list args;
     va_start(args, fmt);
-    int n = vsnprintf(shared->trace + shared->trace_len, TRACE_SIZE - shared->trace_len, fmt, args);
+    int n = vsnprintf(text, sizeof text, fmt, args);
     va_end(args);
-    if (n > 0) shared->trace_len += (size_t)n;
-    if (shared->trace_len >= TRACE_SIZE) {
-        shared->trace_len = TRACE_SIZE - 1;
-        shared->trace[shared->trace_len] = '\0';
+    if (n <= 0) return;
+    size_t len = (size_t)n < sizeof text ? (size_t)n : sizeof text - 1;
+    if (shared->trace_len + len + 1 >= TRACE_SIZE) {
+        static const char cut[] = "\n  [... the middle of the trace is cut ...]\n";
+        shared->trace_len = TRACE_HEAD;
+        memcpy(shared->trace + shared->trace_len, cut, sizeof cut - 1);
+        shared->trace_len += sizeof cut - 1;
     }
+    memcpy(shared->trace + shared->trace_len, text, len);
+    shared->trace_len += len;
+    shared->trace[shared->trace_len] = '\0';
 }
 
 static const char *signal_name(int sig) {

@@ -95,7 +95,8 @@ class FuzzRun:
             if key not in self.classes:
                 self.classes[key] = [0, int(seed)]
                 block = next((b for b in blocks if f": {key}\n" in b and "reproduce:" in b), "")
-                self.reports.append(block[:6000])
+                # The start says what and how to reproduce; the end has the calls that led to it.
+                self.reports.append(block if len(block) < 10000 else f"{block[:3000]}\n[...]\n{block[-7000:]}")
             self.classes[key][0] += int(count)
         if "Sanitizer" in err or "runtime error:" in err:  # a sanitizer's report goes to stderr
             self.sanitizer_reports.append(f"{label} stderr:\n{err[:8000]}")
