@@ -295,8 +295,13 @@ impl Locomotion {
             for j in 0..NUM_JOINTS {
                 let pd = params::JOINT_OUTPUT_KP * (self.q_des[j] - sensors.q[j])
                     + params::JOINT_OUTPUT_KD * (self.qd_des[j] - sensors.qd[j]);
-                out[j] = (out[j] + pd).clamp(-self.torque_limit[j], self.torque_limit[j]);
+                out[j] += pd;
             }
+        }
+        // The WBC bounds its torques by the limits as QP constraints, which hold to the solver's
+        // round-off (4e-14 N·m over the A1's calf limit measured): the output holds them exactly.
+        for j in 0..NUM_JOINTS {
+            out[j] = out[j].clamp(-self.torque_limit[j], self.torque_limit[j]);
         }
         self.tau_out = out;
         &self.tau_out
