@@ -20,6 +20,7 @@ use crate::robot::error::RobotError;
 use crate::robot::kinematics::{ConfigVector, VelocityVector};
 use crate::robot::model::RobotModel;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use crate::snapshot::{Reader, Snapshot, SnapshotError};
 use nalgebra::{SMatrix, SVector};
 use std::path::Path;
 
@@ -668,5 +669,124 @@ impl std::fmt::Debug for Controller {
             .field("locomotion_started", &self.locomotion_started)
             .field("tau", &self.tau)
             .finish()
+    }
+}
+
+// -------------------------------------------------------------------------------------------------
+// Run-time state as bytes (fmi2SerializeFMUstate / fmi2DeSerializeFMUstate); see `snapshot.rs`.
+// -------------------------------------------------------------------------------------------------
+
+impl Controller {
+    /// The run-time state as a blob, into `out` (replacing its contents). Allocates.
+    pub fn save_state(&self, out: &mut Vec<u8>) {
+        crate::snapshot::write_blob(out, |out| {
+            self.save_identity(out);
+            self.save_fields(out);
+        });
+    }
+
+    /// Continue from a state saved by [`Self::save_state`] of a controller with the same robot
+    /// and settings: afterwards this controller steps bit for bit as that one would have. A blob
+    /// that is truncated, corrupted, of another format version or made for another robot or
+    /// other settings is refused, and this controller is left as it was.
+    pub fn restore_state(&mut self, bytes: &[u8]) -> Result<(), SnapshotError> {
+        let mut input = crate::snapshot::open_blob(bytes)?;
+        self.check_identity(&mut input)?;
+        let mut backup = Vec::new();
+        self.save_fields(&mut backup);
+        let restored = self.restore_fields(&mut input).and_then(|_| input.finish());
+        if restored.is_err() {
+            // Cannot fail: the backup is this controller's own state.
+            let _ = self.restore_fields(&mut Reader::new(&backup));
+        }
+        restored
+    }
+
+    /// The choices the state only fits: robot, gait source, solvers, joint output.
+    fn identity_names(&self) -> [(&'static str, String); 5] {
+        let s = &self.full_settings;
+        let gait = GaitChoice::NAMES[match s.gait {
+            GaitChoice::Stand => 0,
+            GaitChoice::Trot => 1,
+            GaitChoice::MotionMatching => 2,
+        }];
+        [
+            ("robot", self.model.name.clone()),
+            ("gait", gait.to_string()),
+            ("MPC solver", format!("{:?}", s.mpc_solver)),
+            ("WBC solver", format!("{:?}", s.wbc_solver)),
+            ("joint output", format!("{:?}", s.joint_output)),
+        ]
+    }
+
+    /// The standing law's settings, which the state also only fits.
+    fn identity_values(&self) -> [(&'static str, f64); 4] {
+        let s = &self.settings;
+        [
+            ("stand kp", s.kp),
+            ("stand kd", s.kd),
+            ("rise time", s.rise_time),
+            ("start delay", s.start_delay),
+        ]
+    }
+
+    fn save_identity(&self, out: &mut Vec<u8>) {
+        for (_, name) in &self.identity_names() {
+            crate::snapshot::write_str(out, name);
+        }
+        for (_, value) in &self.identity_values() {
+            value.save(out);
+        }
+    }
+
+    fn check_identity(&self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        use crate::snapshot::expect_same;
+        for (what, name) in &self.identity_names() {
+            expect_same(what, input.str()?, name.as_str())?;
+        }
+        for (what, value) in self.identity_values() {
+            let mut saved = 0.0;
+            saved.restore(input)?;
+            expect_same(what, saved, value)?;
+        }
+        Ok(())
+    }
+
+    fn save_fields(&self, out: &mut Vec<u8>) {
+        let Controller {
+            locomotion,
+            locomotion_started,
+            start,
+            last_time,
+            tau,
+            // The robot and the settings, as built.
+            model: _,
+            config: _,
+            settings: _,
+            full_settings: _,
+            // Recomputed from the sensors at every tick before it is read.
+            workspace: _,
+        } = self;
+        locomotion.is_some().save(out);
+        if let Some(l) = locomotion {
+            l.save(out);
+        }
+        locomotion_started.save(out);
+        start.save(out);
+        last_time.save(out);
+        tau.save(out);
+    }
+
+    fn restore_fields(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        let mut has_locomotion = false;
+        has_locomotion.restore(input)?;
+        crate::snapshot::expect_same("locomotion", has_locomotion, self.locomotion.is_some())?;
+        if let Some(l) = self.locomotion.as_mut() {
+            l.restore(input)?;
+        }
+        self.locomotion_started.restore(input)?;
+        self.start.restore(input)?;
+        self.last_time.restore(input)?;
+        self.tau.restore(input)
     }
 }

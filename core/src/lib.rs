@@ -28,7 +28,9 @@ pub mod mpc;
 pub mod params;
 pub mod qp;
 pub mod reference;
+pub mod snapshot;
 
 pub use controller::{
     Command, Controller, ControllerError, ControllerSettings, GaitChoice, Sensors, StandSettings,
 };
+pub use snapshot::{SnapshotError, SNAPSHOT_FORMAT_VERSION};

@@ -21,6 +21,7 @@ use crate::robot::kinematics::{ConfigVector, VelocityVector};
 use crate::robot::model::RobotModel;
 use crate::robot::spatial::rotation_log;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use crate::snapshot::{read_tag, snapshot_fields, Reader, Snapshot, SnapshotError};
 use crate::wbc::qp::WbcWeights;
 use crate::wbc::tasks::implicit_pd_acceleration3;
 use crate::wbc::{Wbc, WbcInputs};
@@ -73,6 +74,36 @@ impl Gait {
     }
 }
 
+/// A tag byte (0 trot, 1 motion matching), then the source's state. The variant is fixed by the
+/// settings: a blob of the other one is refused.
+impl Snapshot for Gait {
+    fn save(&self, out: &mut Vec<u8>) {
+        match self {
+            Gait::Trot(g) => {
+                0u8.save(out);
+                g.save(out);
+            }
+            Gait::MotionMatching(g) => {
+                1u8.save(out);
+                g.save(out);
+            }
+        }
+    }
+    fn restore(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        const NAMES: [&str; 2] = ["trot", "motion_matching"];
+        let tag = read_tag(input, "gait source tag", 2)?;
+        match (tag, self) {
+            (0, Gait::Trot(g)) => g.restore(input),
+            (1, Gait::MotionMatching(g)) => g.restore(input),
+            (_, this) => Err(SnapshotError::Mismatch {
+                what: "gait source",
+                saved: NAMES[tag as usize].into(),
+                current: NAMES[matches!(this, Gait::MotionMatching(_)) as usize].into(),
+            }),
+        }
+    }
+}
+
 /// Diagnostics of the locomotion pipeline (FMU outputs).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Diagnostics {
@@ -90,6 +121,17 @@ pub struct Diagnostics {
     pub fallbacks: u64,
 }
 
+snapshot_fields!(Diagnostics {
+    contact,
+    f_mpc,
+    ref_position,
+    ref_velocity,
+    planned_speed,
+    mpc,
+    wbc,
+    fallbacks,
+});
+
 /// Per-foot swing bookkeeping.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct FootState {
@@ -102,6 +144,14 @@ struct FootState {
     ground_height: f64,
     foothold: Vector3<f64>,
 }
+
+snapshot_fields!(FootState {
+    in_contact,
+    lift_off_position,
+    lift_off_time,
+    ground_height,
+    foothold,
+});
 
 pub struct Locomotion {
     gait: Gait,
@@ -129,6 +179,38 @@ pub struct Locomotion {
     robot_name: String,
     fallback_tau: [f64; NUM_JOINTS],
 }
+
+snapshot_fields!(Locomotion {
+    gait,
+    mpc,
+    wbc,
+    feet,
+    ticks,
+    tau,
+    q_des,
+    qd_des,
+    qdd_des,
+    com_offset_body,
+    diagnostics,
+    fallback_tau;
+    skip:
+    // Settings and robot data, as built.
+    joint_output,
+    lift_height,
+    nominal_height,
+    nominal_feet,
+    torque_limit,
+    robot_name,
+    // Written at every MPC or WBC tick before they are read (the body mass the WBC also reads
+    // is the model's, the same at every tick).
+    base_ref,
+    mpc_inputs,
+    wbc_inputs,
+    // Written at every tick before it is returned.
+    tau_out,
+    // A file handle; a restored controller writes to its own.
+    dumper,
+});
 
 impl Clone for Locomotion {
     fn clone(&self) -> Self {

@@ -40,6 +40,7 @@ use crate::mocap::skeleton::{FkScratch, KeyPoints};
 use crate::mocap::MotionDatabase;
 use crate::robot::config::RobotConfig;
 use crate::robot::NUM_LEGS;
+use crate::snapshot::{expect_same, snapshot_fields, Reader, Snapshot, SnapshotError};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::sync::Arc;
 
@@ -255,7 +256,7 @@ impl MotionMatchingSettings {
 }
 
 /// What the last search did (diagnostics).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct MatchInfo {
     /// Search time t_n (s); the matched motion plays from t_n + t_shift.
     pub time: f64,
@@ -269,6 +270,15 @@ pub struct MatchInfo {
     pub dog_command: [f64; 3],
 }
 
+snapshot_fields!(MatchInfo {
+    time,
+    frame,
+    clip,
+    cost,
+    transition,
+    dog_command,
+});
+
 /// The inertialized character motion over one planning buffer.
 #[derive(Debug, Clone)]
 struct Blended {
@@ -276,6 +286,12 @@ struct Blended {
     rotations: Vec<UnitQuaternion<f64>>,
     keys: Vec<KeyPoints>,
 }
+
+snapshot_fields!(Blended {
+    root,
+    rotations,
+    keys,
+});
 
 impl Blended {
     fn new(len: usize, joints: usize) -> Self {
@@ -669,6 +685,100 @@ impl MotionMatching {
         self.playing = m.frame;
         self.current = next;
         self.replans += 1;
+    }
+}
+
+/// The planner's state: the blended motion, the segment and plan, the clip playing and the
+/// replan clock. Saved with the database's sizes, which it only fits.
+impl Snapshot for MotionMatching {
+    fn save(&self, out: &mut Vec<u8>) {
+        let MotionMatching {
+            buffers,
+            current,
+            segment,
+            plan,
+            playing,
+            started,
+            t0,
+            last_time,
+            replans,
+            last_match,
+            // The database, data derived from it and the settings, as built.
+            db: _,
+            index: _,
+            settings: _,
+            transfer: _,
+            dt: _,
+            context: _,
+            len: _,
+            initial_frame: _,
+            // Scratch, written before it is read at every replan: the extraction buffers, the
+            // forward kinematics, the target pose, the offsets, the new segment and the query.
+            extractor: _,
+            fk: _,
+            target_rotations: _,
+            rotation_offsets: _,
+            new_segment: _,
+            raw_query: _,
+            query: _,
+        } = self;
+        self.db.num_frames().save(out);
+        self.db.num_joints().save(out);
+        self.len.save(out);
+        current.save(out);
+        // The other buffer is overwritten in full by the next replan before it is read.
+        buffers[*current].save(out);
+        segment.save(out);
+        plan.save(out);
+        playing.save(out);
+        started.save(out);
+        t0.save(out);
+        last_time.save(out);
+        replans.save(out);
+        last_match.save(out);
+    }
+
+    fn restore(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        let nj = self.db.num_joints();
+        let mut sizes = [0usize; 3];
+        sizes.restore(input)?;
+        expect_same("motion database frames", sizes[0], self.db.num_frames())?;
+        expect_same("motion database joints", sizes[1], nj)?;
+        expect_same("motion-matching buffer length", sizes[2], self.len)?;
+        let mut current = 0usize;
+        current.restore(input)?;
+        if current > 1 {
+            return Err(SnapshotError::Invalid {
+                what: "motion-matching buffer index",
+                value: current as u64,
+            });
+        }
+        self.current = current;
+        let b = &mut self.buffers[current];
+        b.restore(input)?;
+        if b.root.len() != self.len
+            || b.keys.len() != self.len
+            || b.rotations.len() != self.len * nj
+        {
+            return Err(SnapshotError::Invalid {
+                what: "motion-matching buffer size",
+                value: b.rotations.len() as u64,
+            });
+        }
+        self.segment.restore(input)?;
+        self.plan.restore(input)?;
+        self.playing.restore(input)?;
+        if self.playing >= self.db.num_frames() {
+            return Err(SnapshotError::Invalid {
+                what: "motion database frame",
+                value: self.playing as u64,
+            });
+        }
+        self.started.restore(input)?;
+        self.t0.restore(input)?;
+        self.last_time.restore(input)?;
+        self.replans.restore(input)?;
+        self.last_match.restore(input)
     }
 }
 

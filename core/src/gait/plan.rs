@@ -5,6 +5,7 @@
 
 use crate::controller::Command;
 use crate::robot::NUM_LEGS;
+use crate::snapshot::{snapshot_fields, Reader, Snapshot, SnapshotError};
 
 /// Frame rate of gait plans in the dog's time base (the motion-capture rate); the default
 /// spacing of a plan's frames.
@@ -44,6 +45,42 @@ impl Default for GaitPlan {
             frames: [PlanFrame::default(); PLAN_CAPACITY],
             len: 0,
         }
+    }
+}
+
+snapshot_fields!(PlanFrame {
+    contact,
+    speed,
+    base_height,
+});
+
+/// The frames in use only (those past `len` are never read).
+impl Snapshot for GaitPlan {
+    fn save(&self, out: &mut Vec<u8>) {
+        let GaitPlan {
+            start_time,
+            frame_time,
+            frames: _,
+            len: _,
+        } = self;
+        start_time.save(out);
+        frame_time.save(out);
+        self.frames().to_vec().save(out);
+    }
+    fn restore(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        self.start_time.restore(input)?;
+        self.frame_time.restore(input)?;
+        let mut frames: Vec<PlanFrame> = Vec::new();
+        frames.restore(input)?;
+        if frames.len() > PLAN_CAPACITY {
+            return Err(SnapshotError::Invalid {
+                what: "gait plan length",
+                value: frames.len() as u64,
+            });
+        }
+        self.frames[..frames.len()].copy_from_slice(&frames);
+        self.len = frames.len();
+        Ok(())
     }
 }
 

@@ -8,6 +8,7 @@ const PLAN_HISTORY: f64 = 0.5;
 const PLAN_HORIZON: f64 = 1.0;
 use crate::controller::Command;
 use crate::params;
+use crate::snapshot::snapshot_fields;
 
 #[derive(Debug, Clone)]
 pub struct TrotGait {
@@ -21,6 +22,18 @@ pub struct TrotGait {
     last_update: Option<f64>,
     plan: GaitPlan,
 }
+
+snapshot_fields!(TrotGait {
+    start,
+    speed,
+    last_update,
+    plan;
+    skip:
+    // Settings.
+    period,
+    duty_factor,
+    base_height,
+});
 
 impl TrotGait {
     pub fn new(period: f64, duty_factor: f64, base_height: f64) -> Self {

@@ -94,6 +94,13 @@ pub struct KeyPoints {
     pub heading: f64,
 }
 
+crate::snapshot::snapshot_fields!(KeyPoints {
+    feet,
+    root,
+    trunk_centre,
+    heading,
+});
+
 impl Skeleton {
     /// The skeleton of a parsed file; fails if it lacks the joints the planner needs, or animates
     /// positions of a joint other than the root.

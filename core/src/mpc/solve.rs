@@ -6,6 +6,7 @@ use super::qp::{
 };
 use super::riccati::RiccatiMpcSolver;
 use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
+use crate::snapshot::snapshot_fields;
 
 /// Which solver the MPC uses. Both solve the same QP and are verified by the same suite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -40,6 +41,14 @@ impl Default for MpcPlan {
         }
     }
 }
+
+snapshot_fields!(MpcPlan {
+    start_time,
+    dt,
+    states,
+    forces,
+    valid,
+});
 
 impl MpcPlan {
     /// The state linearly interpolated at t (clamped to the horizon), as the paper does.
@@ -80,6 +89,19 @@ pub struct Mpc {
     pub last: SolveSummary,
     pub failures: u64,
 }
+
+snapshot_fields!(Mpc {
+    qp,
+    plan,
+    last,
+    failures;
+    skip:
+    // Cold-started from the inputs at every solve (no warm start): its iterates and
+    // factorisation are written before they are read.
+    riccati,
+    // A setting.
+    solver,
+});
 
 impl Mpc {
     pub fn new(inputs: &MpcInputs) -> Self {

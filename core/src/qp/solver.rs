@@ -2,6 +2,7 @@
 //! sparsity pattern, and the symbolic factorisation, stay fixed).
 
 use super::sparse::SparseMatrix;
+use crate::snapshot::{snapshot_fields, Reader, Snapshot, SnapshotError};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -71,6 +72,21 @@ pub enum QpStatus {
 }
 
 impl QpStatus {
+    /// Every status.
+    pub const ALL: [QpStatus; 11] = [
+        QpStatus::NotSolved,
+        QpStatus::Solved,
+        QpStatus::AlmostSolved,
+        QpStatus::PrimalInfeasible,
+        QpStatus::DualInfeasible,
+        QpStatus::MaxIterations,
+        QpStatus::MaxTime,
+        QpStatus::NumericalError,
+        QpStatus::InsufficientProgress,
+        QpStatus::Rejected,
+        QpStatus::NonFinite,
+    ];
+
     /// Whether the solution may be used.
     pub fn is_ok(self) -> bool {
         matches!(self, QpStatus::Solved | QpStatus::AlmostSolved)
@@ -128,6 +144,8 @@ pub struct QpSolver {
     pub m_eq: usize,
     settings: SolverSettings,
     solver: Option<DefaultSolver<f64>>,
+    /// The data `solver` was built from (see [`ClarabelData`]).
+    built_from: Option<ClarabelData>,
     /// The last solution (primal), valid when `summary.status.is_ok()`.
     pub x: Vec<f64>,
     /// The last dual solution (one per row of A).
@@ -145,8 +163,23 @@ impl std::fmt::Debug for QpSolver {
     }
 }
 
+/// The values of P, q, A and b that Clarabel was built with. Clarabel equilibrates (scales) the
+/// problem by factors computed from this data once, at construction, and keeps them through every
+/// later update, so its results depend on it: a solver rebuilt from the same data repeats the
+/// original's solves bit for bit (a clone, a restored state).
+#[derive(Debug, Clone, PartialEq, Default)]
+struct ClarabelData {
+    p: Vec<f64>,
+    q: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+snapshot_fields!(ClarabelData { p, q, a, b });
+
 impl Clone for QpSolver {
-    /// A clone rebuilds its Clarabel solver at its first solve (Clarabel's solver is not Clone).
+    /// A clone rebuilds its Clarabel solver at its first solve (Clarabel's solver is not Clone),
+    /// from the data the original was built with.
     fn clone(&self) -> Self {
         QpSolver {
             p: self.p.clone(),
@@ -156,6 +189,7 @@ impl Clone for QpSolver {
             m_eq: self.m_eq,
             settings: self.settings,
             solver: None,
+            built_from: self.built_from.clone(),
             x: self.x.clone(),
             z: self.z.clone(),
             summary: self.summary,
@@ -177,6 +211,7 @@ impl QpSolver {
             m_eq,
             settings,
             solver: None,
+            built_from: None,
             x: vec![0.0; n],
             z: vec![0.0; m],
             summary: SolveSummary::default(),
@@ -203,6 +238,11 @@ impl QpSolver {
     /// Solve with the current P, q, A, b. The first call builds Clarabel; later calls update its
     /// data in place.
     pub fn solve(&mut self) -> SolveSummary {
+        if self.solver.is_none() {
+            if let Some(data) = &self.built_from {
+                self.solver = self.build_from(data);
+            }
+        }
         let rebuilt = match self.solver.as_mut() {
             Some(s) => {
                 let updated = s
@@ -224,7 +264,15 @@ impl QpSolver {
                 &cones,
                 self.settings.clarabel(),
             ) {
-                Ok(s) => self.solver = Some(s),
+                Ok(s) => {
+                    self.solver = Some(s);
+                    self.built_from = Some(ClarabelData {
+                        p: self.p.csc.nzval.clone(),
+                        q: self.q.clone(),
+                        a: self.a.csc.nzval.clone(),
+                        b: self.b.clone(),
+                    });
+                }
                 Err(_) => {
                     self.summary = SolveSummary {
                         status: QpStatus::NumericalError,
@@ -257,5 +305,89 @@ impl QpSolver {
     /// The matrices as owned CSC copies (for dumps).
     pub fn matrices(&self) -> (&CscMatrix<f64>, &CscMatrix<f64>) {
         (&self.p.csc, &self.a.csc)
+    }
+
+    /// Clarabel on `data` in this QP's pattern; `None` if Clarabel refuses it (then the next
+    /// solve builds from the current data instead).
+    fn build_from(&self, data: &ClarabelData) -> Option<DefaultSolver<f64>> {
+        let mut p = self.p.csc.clone();
+        p.nzval.copy_from_slice(&data.p);
+        let mut a = self.a.csc.clone();
+        a.nzval.copy_from_slice(&data.a);
+        let cones = self.cones();
+        DefaultSolver::new(&p, &data.q, &a, &data.b, &cones, self.settings.clarabel()).ok()
+    }
+}
+
+/// As its [`QpStatus::code`].
+impl Snapshot for QpStatus {
+    fn save(&self, out: &mut Vec<u8>) {
+        i64::from(self.code()).save(out);
+    }
+    fn restore(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        let mut code = 0i64;
+        code.restore(input)?;
+        *self = *QpStatus::ALL
+            .iter()
+            .find(|s| i64::from(s.code()) == code)
+            .ok_or(SnapshotError::Invalid {
+                what: "QP status code",
+                value: code as u64,
+            })?;
+        Ok(())
+    }
+}
+
+snapshot_fields!(SolveSummary {
+    status,
+    iterations,
+    solve_time,
+    objective,
+});
+
+/// The solver state that outlives a solve: the summary and the data Clarabel was built from
+/// (Clarabel itself is rebuilt from it at the next solve).
+impl Snapshot for QpSolver {
+    fn save(&self, out: &mut Vec<u8>) {
+        let QpSolver {
+            summary,
+            built_from,
+            // P, q, A, b are assembled and x, z written by each solve before they are read.
+            p: _,
+            q: _,
+            a: _,
+            b: _,
+            x: _,
+            z: _,
+            // Fixed at construction.
+            m_eq: _,
+            settings: _,
+            // Rebuilt from `built_from`.
+            solver: _,
+        } = self;
+        summary.save(out);
+        built_from.save(out);
+    }
+    fn restore(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        self.summary.restore(input)?;
+        let mut built_from: Option<ClarabelData> = None;
+        built_from.restore(input)?;
+        if let Some(d) = &built_from {
+            let sizes = [
+                (d.p.len(), self.p.nnz()),
+                (d.q.len(), self.n()),
+                (d.a.len(), self.a.nnz()),
+                (d.b.len(), self.m()),
+            ];
+            if let Some(&(saved, _)) = sizes.iter().find(|(saved, own)| saved != own) {
+                return Err(SnapshotError::Invalid {
+                    what: "QP data length",
+                    value: saved as u64,
+                });
+            }
+        }
+        self.built_from = built_from;
+        self.solver = None;
+        Ok(())
     }
 }

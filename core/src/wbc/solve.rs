@@ -9,6 +9,7 @@ use crate::qp::active_set::{ActiveSetSettings, ActiveSetSolver, DenseQp};
 use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::NUM_JOINTS;
+use crate::snapshot::snapshot_fields;
 
 /// Which solver the WBC uses. Both solve the same standard-form QP; the dump and the
 /// verification see the solution of whichever ran.
@@ -35,6 +36,24 @@ pub struct Wbc {
     pub last: SolveSummary,
     pub failures: u64,
 }
+
+snapshot_fields!(Wbc {
+    qp,
+    torques,
+    accelerations,
+    forces,
+    has_solution,
+    last,
+    failures;
+    skip:
+    // A setting.
+    backend,
+    // Loaded from the assembled QP, cold-started (no warm start) and read back at every solve.
+    dense,
+    active_set,
+    // Built from the inputs at every solve.
+    cost,
+});
 
 impl Wbc {
     pub fn new(inputs: &WbcInputs, dyn_: &DynamicsWorkspace) -> Self {
