@@ -686,7 +686,8 @@ impl Controller {
     }
 
     /// Continue from a state saved by [`Self::save_state`] of a controller with the same robot
-    /// and settings: afterwards this controller steps bit for bit as that one would have. A blob
+    /// and settings: afterwards this controller steps bit for bit as that one would have (the
+    /// tunable settings, the standing gains and the WBC weights, come from the state). A blob
     /// that is truncated, corrupted, of another format version or made for another robot or
     /// other settings is refused, and this controller is left as it was.
     pub fn restore_state(&mut self, bytes: &[u8]) -> Result<(), SnapshotError> {
@@ -719,15 +720,10 @@ impl Controller {
         ]
     }
 
-    /// The standing law's settings, which the state also only fits.
-    fn identity_values(&self) -> [(&'static str, f64); 4] {
+    /// The timing of the rise and the start, which the state also only fits.
+    fn identity_values(&self) -> [(&'static str, f64); 2] {
         let s = &self.settings;
-        [
-            ("stand kp", s.kp),
-            ("stand kd", s.kd),
-            ("rise time", s.rise_time),
-            ("start delay", s.start_delay),
-        ]
+        [("rise time", s.rise_time), ("start delay", s.start_delay)]
     }
 
     fn save_identity(&self, out: &mut Vec<u8>) {
@@ -759,10 +755,11 @@ impl Controller {
             start,
             last_time,
             tau,
-            // The robot and the settings, as built.
+            // The standing gains are saved (they may be tuned while running); the rest of the
+            // settings and the robot are as built (checked by the identity).
+            settings,
             model: _,
             config: _,
-            settings: _,
             full_settings: _,
             // Recomputed from the sensors at every tick before it is read.
             workspace: _,
@@ -775,6 +772,8 @@ impl Controller {
         start.save(out);
         last_time.save(out);
         tau.save(out);
+        settings.kp.save(out);
+        settings.kd.save(out);
     }
 
     fn restore_fields(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
@@ -787,6 +786,10 @@ impl Controller {
         self.locomotion_started.restore(input)?;
         self.start.restore(input)?;
         self.last_time.restore(input)?;
-        self.tau.restore(input)
+        self.tau.restore(input)?;
+        self.settings.kp.restore(input)?;
+        self.settings.kd.restore(input)?;
+        self.full_settings.stand = self.settings;
+        Ok(())
     }
 }

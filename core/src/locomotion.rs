@@ -192,7 +192,9 @@ snapshot_fields!(Locomotion {
     qdd_des,
     com_offset_body,
     diagnostics,
-    fallback_tau;
+    fallback_tau,
+    // Its task weights (the rest is rewritten at every WBC tick).
+    wbc_inputs;
     skip:
     // Settings and robot data, as built.
     joint_output,
@@ -201,11 +203,10 @@ snapshot_fields!(Locomotion {
     nominal_feet,
     torque_limit,
     robot_name,
-    // Written at every MPC or WBC tick before they are read (the body mass the WBC also reads
-    // is the model's, the same at every tick).
+    // Written at every MPC tick before they are read (the body mass the WBC also reads is the
+    // model's, the same at every tick).
     base_ref,
     mpc_inputs,
-    wbc_inputs,
     // Written at every tick before it is returned.
     tau_out,
     // A file handle; a restored controller writes to its own.

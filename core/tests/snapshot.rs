@@ -136,13 +136,24 @@ fn check_continuation(
     save_tick: usize,
     more: usize,
 ) -> Vec<u8> {
+    check_continuation_into(robot, s, s, save_tick, more)
+}
+
+/// [`check_continuation`] with B built from `sb`.
+fn check_continuation_into(
+    robot: &str,
+    s: &ControllerSettings,
+    sb: &ControllerSettings,
+    save_tick: usize,
+    more: usize,
+) -> Vec<u8> {
     let mut a = build(robot, s);
     for k in 0..save_tick {
         step(&mut a, k);
     }
     let mut blob = Vec::new();
     a.save_state(&mut blob);
-    let mut b = build(robot, s);
+    let mut b = build(robot, sb);
     b.restore_state(&blob).unwrap();
     // A restored controller saves the same bytes.
     let mut again = Vec::new();
@@ -182,6 +193,16 @@ fn stand_continues_bit_for_bit() {
     let blob = check_continuation("aliengo", &s, 50, CONTINUE_TICKS);
     check_continuation("aliengo", &s, SAVE_TICK, CONTINUE_TICKS);
     eprintln!("stand: {} bytes", blob.len());
+}
+
+#[test]
+fn standing_gains_are_part_of_the_state() {
+    // They may be tuned while running: a controller built with others takes the saved ones.
+    let mut tuned = settings(GaitChoice::Trot);
+    tuned.stand.kp *= 1.5;
+    tuned.stand.kd *= 1.2;
+    let plain = settings(GaitChoice::Trot);
+    check_continuation_into("aliengo", &tuned, &plain, 50, CONTINUE_TICKS);
 }
 
 #[test]
@@ -340,9 +361,9 @@ fn damaged_and_foreign_blobs_are_refused_and_change_nothing() {
     let e = refuse(&foreign("aliengo", &clarabel(GaitChoice::Trot)), "solver");
     assert!(e.to_string().contains("MPC solver Clarabel"), "{e}");
     let mut slow = s.clone();
-    slow.stand.kp *= 2.0;
-    let e = refuse(&foreign("aliengo", &slow), "stand kp");
-    assert!(e.to_string().contains("stand kp"), "{e}");
+    slow.stand.rise_time *= 2.0;
+    let e = refuse(&foreign("aliengo", &slow), "rise time");
+    assert!(e.to_string().contains("rise time"), "{e}");
 
     // The controller still works, and still restores a good blob.
     b.restore_state(&blob).unwrap();

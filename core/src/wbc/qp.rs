@@ -19,6 +19,7 @@ use crate::params;
 use crate::qp::{push_contact_force_rows, Sink, CONTACT_FORCE_ROWS};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use crate::snapshot::snapshot_fields;
 use nalgebra::Vector3;
 
 pub const N_ACC: usize = 18;
@@ -48,6 +49,24 @@ pub struct WbcInputs {
     pub weights: WbcWeights,
 }
 
+snapshot_fields!(WbcInputs {
+    weights;
+    skip:
+    // Written from the state, the plan and the MPC at every WBC tick before the solve.
+    q,
+    v,
+    contact,
+    base_linear_acceleration,
+    base_angular_acceleration,
+    foot_acceleration,
+    force_reference,
+    // The robot's configuration, as built.
+    friction_coefficient,
+    force_min,
+    force_max,
+    torque_limit,
+});
+
 /// Task weights (factors of ½‖A x − b‖²).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct WbcWeights {
@@ -57,6 +76,14 @@ pub struct WbcWeights {
     pub force: f64,
     pub regularization: f64,
 }
+
+snapshot_fields!(WbcWeights {
+    base,
+    stance,
+    swing,
+    force,
+    regularization,
+});
 
 impl Default for WbcWeights {
     fn default() -> Self {
