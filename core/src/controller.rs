@@ -676,6 +676,14 @@ impl std::fmt::Debug for Controller {
 // Run-time state as bytes (fmi2SerializeFMUstate / fmi2DeSerializeFMUstate); see `snapshot.rs`.
 // -------------------------------------------------------------------------------------------------
 
+crate::snapshot::snapshot_fields!(StepHealth {
+    fault,
+    fault_entered,
+    recovered,
+    command_clamped,
+    quaternion_normalised,
+});
+
 impl Controller {
     /// The run-time state as a blob, into `out` (replacing its contents). Allocates.
     pub fn save_state(&self, out: &mut Vec<u8>) {
@@ -755,6 +763,8 @@ impl Controller {
             start,
             last_time,
             tau,
+            fault,
+            health,
             // The standing gains are saved (they may be tuned while running); the rest of the
             // settings and the robot are as built (checked by the identity).
             settings,
@@ -772,6 +782,8 @@ impl Controller {
         start.save(out);
         last_time.save(out);
         tau.save(out);
+        fault.save(out);
+        health.save(out);
         settings.kp.save(out);
         settings.kd.save(out);
     }
@@ -787,6 +799,8 @@ impl Controller {
         self.start.restore(input)?;
         self.last_time.restore(input)?;
         self.tau.restore(input)?;
+        self.fault.restore(input)?;
+        self.health.restore(input)?;
         self.settings.kp.restore(input)?;
         self.settings.kd.restore(input)?;
         self.full_settings.stand = self.settings;

@@ -242,3 +242,32 @@ impl FaultMonitor {
         })
     }
 }
+
+/// As its [`Fault::code`].
+impl crate::snapshot::Snapshot for Fault {
+    fn save(&self, out: &mut Vec<u8>) {
+        i64::from(self.code()).save(out);
+    }
+    fn restore(
+        &mut self,
+        input: &mut crate::snapshot::Reader<'_>,
+    ) -> Result<(), crate::snapshot::SnapshotError> {
+        let mut code = 0i64;
+        code.restore(input)?;
+        *self = i32::try_from(code).ok().and_then(Fault::from_code).ok_or(
+            crate::snapshot::SnapshotError::Invalid {
+                what: "fault code",
+                value: code as u64,
+            },
+        )?;
+        Ok(())
+    }
+}
+
+crate::snapshot::snapshot_fields!(FaultMonitor {
+    active,
+    clear_since,
+    no_foot_since,
+    hold_pose,
+    holds,
+});

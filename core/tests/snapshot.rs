@@ -2,7 +2,8 @@
 //! state continues bit for bit as the saved one (torques and diagnostics), for every gait source
 //! and both solver paths; damaged or foreign blobs are refused with an error and change nothing.
 
-use animal_gaits::controller::MotionData;
+use animal_gaits::controller::{MotionData, StepHealth};
+use animal_gaits::fault::Fault;
 use animal_gaits::locomotion::{Diagnostics, JointOutput};
 use animal_gaits::mpc::MpcSolver;
 use animal_gaits::qp::{QpStatus, SolveSummary};
@@ -57,9 +58,12 @@ fn build(robot: &str, s: &ControllerSettings) -> Controller {
     Controller::load_with_settings(&robots_dir(), robot, s.clone()).unwrap()
 }
 
+/// Sensors and command at a tick.
+type Inputs = fn(&Controller, usize) -> (f64, Sensors, Command);
+
 /// A robot held near its standing pose: trunk and joints follow small sinusoids (velocities
 /// consistent with them), the command changes over time. Deterministic in the tick.
-fn inputs(c: &Controller, tick: usize) -> (f64, Sensors, Command) {
+fn held(c: &Controller, tick: usize) -> (f64, Sensors, Command) {
     let t = tick as f64 / RATE_HZ;
     let w = std::f64::consts::TAU * 1.3;
     let (s, co) = (w * t).sin_cos();
@@ -87,13 +91,42 @@ fn inputs(c: &Controller, tick: usize) -> (f64, Sensors, Command) {
     (t, sensors, command)
 }
 
-fn step(c: &mut Controller, tick: usize) -> [f64; 12] {
+/// Ticks during which [`tipped`] rolls the trunk past the MPC's 30 degree bound.
+const TIPPED: std::ops::Range<usize> = 400..480;
+
+/// [`held`], with the trunk rolled by 0.8 rad during [`TIPPED`]: the controller holds, and
+/// 0.5 s after it rises again and walks.
+fn tipped(c: &Controller, tick: usize) -> (f64, Sensors, Command) {
+    let (t, mut sensors, command) = held(c, tick);
+    if TIPPED.contains(&tick) {
+        sensors.base_quat_wxyz = [0.4f64.cos(), 0.4f64.sin(), 0.0, 0.0];
+    }
+    (t, sensors, command)
+}
+
+fn step(c: &mut Controller, inputs: Inputs, tick: usize) -> [f64; 12] {
     let (t, sensors, command) = inputs(c, tick);
     *c.step(t, &sensors, &command).unwrap()
 }
 
-/// Every output bit: torques and every diagnostics field but the solvers' wall-clock times.
+/// Every output bit: torques, the step's health and every diagnostics field but the solvers'
+/// wall-clock times.
 fn outputs(c: &Controller, tau: &[f64; 12]) -> Vec<u64> {
+    let StepHealth {
+        fault,
+        fault_entered,
+        recovered,
+        command_clamped,
+        quaternion_normalised,
+    } = *c.health();
+    let health = [
+        fault.code() as u64,
+        u64::from(fault_entered),
+        u64::from(recovered),
+        quaternion_normalised.map_or(u64::MAX, f64::to_bits),
+    ]
+    .into_iter()
+    .chain(command_clamped.map(u64::from));
     let Diagnostics {
         contact,
         f_mpc,
@@ -125,6 +158,7 @@ fn outputs(c: &Controller, tau: &[f64; 12]) -> Vec<u64> {
         .chain(summary(mpc))
         .chain(summary(wbc))
         .chain([fallbacks])
+        .chain(health)
         .collect()
 }
 
@@ -136,20 +170,21 @@ fn check_continuation(
     save_tick: usize,
     more: usize,
 ) -> Vec<u8> {
-    check_continuation_into(robot, s, s, save_tick, more)
+    check_continuation_with(robot, s, s, held, save_tick, more)
 }
 
-/// [`check_continuation`] with B built from `sb`.
-fn check_continuation_into(
+/// [`check_continuation`] with B built from `sb`, both driven by `inputs`.
+fn check_continuation_with(
     robot: &str,
     s: &ControllerSettings,
     sb: &ControllerSettings,
+    inputs: Inputs,
     save_tick: usize,
     more: usize,
 ) -> Vec<u8> {
     let mut a = build(robot, s);
     for k in 0..save_tick {
-        step(&mut a, k);
+        step(&mut a, inputs, k);
     }
     let mut blob = Vec::new();
     a.save_state(&mut blob);
@@ -166,8 +201,8 @@ fn check_continuation_into(
     assert_eq!(a.torques(), b.torques());
     let mut walking = 0;
     for k in save_tick..save_tick + more {
-        let ta = step(&mut a, k);
-        let tb = step(&mut b, k);
+        let ta = step(&mut a, inputs, k);
+        let tb = step(&mut b, inputs, k);
         let (oa, ob) = (outputs(&a, &ta), outputs(&b, &tb));
         assert!(
             oa == ob,
@@ -202,7 +237,29 @@ fn standing_gains_are_part_of_the_state() {
     tuned.stand.kp *= 1.5;
     tuned.stand.kd *= 1.2;
     let plain = settings(GaitChoice::Trot);
-    check_continuation_into("aliengo", &tuned, &plain, 50, CONTINUE_TICKS);
+    check_continuation_with("aliengo", &tuned, &plain, held, 50, CONTINUE_TICKS);
+}
+
+#[test]
+fn fault_hold_and_recovery_continue_bit_for_bit() {
+    let s = settings(GaitChoice::Trot);
+    // Saved while holding, and while back inside the envelope waiting to recover.
+    for save_tick in [450, 700] {
+        check_continuation_with("aliengo", &s, &s, tipped, save_tick, CONTINUE_TICKS);
+    }
+    // The scenario does hold and recover.
+    let mut c = build("aliengo", &s);
+    let (mut held_ticks, mut recovered) = (0, false);
+    for k in 0..1100 {
+        step(&mut c, tipped, k);
+        held_ticks += usize::from(c.health().fault == Fault::TrunkTilted);
+        recovered |= c.health().recovered;
+    }
+    assert!(
+        held_ticks >= TIPPED.len() && recovered,
+        "{held_ticks} {recovered}"
+    );
+    assert_eq!(c.diagnostics().mpc.status, QpStatus::Solved);
 }
 
 #[test]
@@ -266,12 +323,12 @@ fn damaged_and_foreign_blobs_are_refused_and_change_nothing() {
     let s = settings(GaitChoice::Trot);
     let mut a = build("aliengo", &s);
     for k in 0..SAVE_TICK {
-        step(&mut a, k);
+        step(&mut a, held, k);
     }
     let blob = state(&a);
     let mut b = build("aliengo", &s);
     for k in 0..200 {
-        step(&mut b, k);
+        step(&mut b, held, k);
     }
     let before = state(&b);
     let mut refuse = |bad: &[u8], why: &str| -> SnapshotError {
@@ -350,7 +407,7 @@ fn damaged_and_foreign_blobs_are_refused_and_change_nothing() {
     let foreign = |robot: &str, s: &ControllerSettings| {
         let mut c = build(robot, s);
         for k in 0..SAVE_TICK {
-            step(&mut c, k);
+            step(&mut c, held, k);
         }
         state(&c)
     };
