@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{0a8357ff-fa5c-82ad-a412-c20d81b42bbf}"
+  guid="{3eb51349-6e45-8c39-a799-97d597121b9c}"
   description="Animal Gaits quadruped controller (Unitree A1, Aliengo, Laikago) after Kang, Zimmermann and Coros (IROS 2021). Inputs: a velocity command and the robot's measured state; outputs: joint torques and diagnostics. It rises from the measured pose to the standing pose, then walks with gaits from dog motion capture (motion matching) or a fixed trot: a 30 Hz single-rigid-body MPC plans the ground reaction forces and a 120 Hz whole-body QP turns them into torques. Outside its envelope (a joint past its limit, the trunk tilted beyond 30 degrees, no foot on the ground) it holds and reports `fault`, then rises again."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -20,7 +20,7 @@
     canBeInstantiatedOnlyOncePerProcess="false"
     canNotUseMemoryManagementFunctions="true"
     canGetAndSetFMUstate="true"
-    canSerializeFMUstate="false"
+    canSerializeFMUstate="true"
     providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit/></Unit>

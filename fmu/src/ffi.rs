@@ -518,30 +518,49 @@ pub unsafe extern "C" fn fmi2_free_fmu_state(
 #[unsafe(export_name = "fmi2SerializedFMUstateSize")]
 pub unsafe extern "C" fn fmi2_serialized_fmu_state_size(
     c: fmi2Component,
-    _fmu_state: fmi2FMUstate,
-    _size: *mut usize,
+    fmu_state: fmi2FMUstate,
+    size: *mut usize,
 ) -> fmi2Status {
-    unsafe { guarded(c, Call::SerializedFMUstateSize, |i| ok(i.serialization())) }
+    unsafe {
+        guarded(c, Call::SerializedFMUstateSize, |i| {
+            let n = i.serialized_fmu_state_size(fmu_state)?;
+            write_out(size, n, "size")
+        })
+    }
 }
 
 #[unsafe(export_name = "fmi2SerializeFMUstate")]
 pub unsafe extern "C" fn fmi2_serialize_fmu_state(
     c: fmi2Component,
-    _fmu_state: fmi2FMUstate,
-    _serialized_state: *mut fmi2Byte,
-    _size: usize,
+    fmu_state: fmi2FMUstate,
+    serialized_state: *mut fmi2Byte,
+    size: usize,
 ) -> fmi2Status {
-    unsafe { guarded(c, Call::SerializeFMUstate, |i| ok(i.serialization())) }
+    unsafe {
+        guarded(c, Call::SerializeFMUstate, |i| {
+            let out = slice_mut(serialized_state.cast::<u8>(), size, "serializedState")?;
+            ok(i.serialize_fmu_state(fmu_state, out))
+        })
+    }
 }
 
 #[unsafe(export_name = "fmi2DeSerializeFMUstate")]
 pub unsafe extern "C" fn fmi2_de_serialize_fmu_state(
     c: fmi2Component,
-    _serialized_state: *const fmi2Byte,
-    _size: usize,
-    _fmu_state: *mut fmi2FMUstate,
+    serialized_state: *const fmi2Byte,
+    size: usize,
+    fmu_state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    unsafe { guarded(c, Call::DeSerializeFMUstate, |i| ok(i.serialization())) }
+    unsafe {
+        guarded(c, Call::DeSerializeFMUstate, |i| {
+            if fmu_state.is_null() {
+                return Err(Failure::error("FMUstate is NULL"));
+            }
+            let bytes = slice(serialized_state.cast::<u8>(), size, "serializedState")?;
+            let state = i.deserialize_fmu_state(bytes)?;
+            write_out(fmu_state, state, "FMUstate")
+        })
+    }
 }
 
 #[unsafe(export_name = "fmi2GetDirectionalDerivative")]

@@ -15,6 +15,7 @@
 //! Whatever could lose data or give a wrong result stays fmi2Error.
 
 use crate::ffi::types::fmi2String;
+use crate::fmu_state;
 use crate::logging::Logger;
 use crate::model_description::CAPABILITIES;
 use crate::resources;
@@ -240,37 +241,37 @@ impl Call {
 
 /// `fmi2SetupExperiment`'s arguments.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Experiment {
-    start_time: f64,
-    stop_time: Option<f64>,
+pub(crate) struct Experiment {
+    pub(crate) start_time: f64,
+    pub(crate) stop_time: Option<f64>,
 }
 
 /// Everything an FMU state (`fmi2GetFMUstate`) captures: the whole model-side state of the
 /// instance. The logger, the resource location and the saved states themselves are not part of it.
 #[derive(Debug, Clone)]
-struct Simulation {
-    state: State,
+pub(crate) struct Simulation {
+    pub(crate) state: State,
     /// Real values indexed by value reference.
-    reals: [f64; vr::N_REALS],
+    pub(crate) reals: [f64; vr::N_REALS],
     /// Integer values (outputs) indexed by value reference.
-    integers: [i32; vr::N_INTEGERS],
+    pub(crate) integers: [i32; vr::N_INTEGERS],
     /// Boolean values (parameters) indexed by value reference.
-    booleans: [bool; vr::N_BOOLEANS],
+    pub(crate) booleans: [bool; vr::N_BOOLEANS],
     /// A tunable parameter was set since the controller last took them.
-    tunables_changed: bool,
+    pub(crate) tunables_changed: bool,
     /// String values indexed by value reference (robot, gait, joint_output, qp_dump_dir, mocap_dir).
-    strings: [CString; vr::N_STRINGS],
-    experiment: Option<Experiment>,
+    pub(crate) strings: [CString; vr::N_STRINGS],
+    pub(crate) experiment: Option<Experiment>,
     /// The time the next fmi2DoStep must start at.
-    time: f64,
+    pub(crate) time: f64,
     /// An fmi2SetXXX happened in stepComplete since the last fmi2DoStep (then fmi2GetXXX is illegal).
-    set_since_step: bool,
+    pub(crate) set_since_step: bool,
     /// Built in fmi2ExitInitializationMode from the parameters.
-    controller: Option<Controller>,
+    pub(crate) controller: Option<Controller>,
 }
 
 impl Simulation {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Simulation {
             state: State::Instantiated,
             reals: variables::real_start_values(),
@@ -485,7 +486,28 @@ impl Instance {
 
     /// Reads the robot files and builds the controller from the parameters.
     pub fn exit_initialization_mode(&mut self) -> CallResult {
-        let robot = self.string_value(vr::ROBOT).to_owned();
+        let controller = self.build_controller(&self.sim)?;
+        let robot = string_of(&self.sim, vr::ROBOT);
+        let robots_dir = self.robots_dir()?;
+        self.log_event(&format!(
+            "robot {robot} loaded from {}",
+            robots_dir.display()
+        ));
+        let experiment = self.sim.experiment.unwrap_or(Experiment {
+            start_time: 0.0,
+            stop_time: None,
+        });
+        self.sim.controller = Some(controller);
+        self.sim.time = experiment.start_time;
+        self.sim.set_since_step = false;
+        self.sim.tunables_changed = false;
+        self.sim.state = State::StepComplete;
+        Ok(())
+    }
+
+    /// The controller the parameters of `sim` describe (robot files from the resources).
+    pub(crate) fn build_controller(&self, sim: &Simulation) -> CallResult<Controller> {
+        let robot = string_of(sim, vr::ROBOT).to_owned();
         let robots_dir = self.robots_dir()?;
         if !robots_dir.join(format!("{robot}.toml")).is_file() {
             return Err(Failure::error(format!(
@@ -495,12 +517,12 @@ impl Instance {
             )));
         }
         let settings = StandSettings {
-            kp: self.sim.reals[vr::STAND_KP as usize],
-            kd: self.sim.reals[vr::STAND_KD as usize],
-            rise_time: self.sim.reals[vr::STAND_RISE_TIME as usize],
-            start_delay: self.sim.reals[vr::LOCOMOTION_START_DELAY as usize],
+            kp: sim.reals[vr::STAND_KP as usize],
+            kd: sim.reals[vr::STAND_KD as usize],
+            rise_time: sim.reals[vr::STAND_RISE_TIME as usize],
+            start_delay: sim.reals[vr::LOCOMOTION_START_DELAY as usize],
         };
-        let gait_name = self.string_value(vr::GAIT).to_owned();
+        let gait_name = string_of(sim, vr::GAIT).to_owned();
         let gait = GaitChoice::parse(&gait_name).ok_or_else(|| {
             Failure::error(format!(
                 "gait = \"{gait_name}\": expected one of {}",
@@ -509,13 +531,13 @@ impl Instance {
         })?;
         let joint_output = parse_choice(
             "joint_output",
-            self.string_value(vr::JOINT_OUTPUT),
+            string_of(sim, vr::JOINT_OUTPUT),
             &[
                 ("held", JointOutput::Held),
                 ("pd", JointOutput::IntegratedPd),
             ],
         )?;
-        let dump = self.string_value(vr::QP_DUMP_DIR);
+        let dump = string_of(sim, vr::QP_DUMP_DIR);
         let qp_dump_dir = if dump.is_empty() {
             None
         } else {
@@ -523,7 +545,7 @@ impl Instance {
         };
         let wbc_solver = parse_choice(
             "wbc_solver",
-            self.string_value(vr::WBC_SOLVER),
+            string_of(sim, vr::WBC_SOLVER),
             &[
                 ("active_set", WbcSolver::ActiveSet),
                 ("clarabel", WbcSolver::Clarabel),
@@ -531,14 +553,14 @@ impl Instance {
         )?;
         let mpc_solver = parse_choice(
             "mpc_solver",
-            self.string_value(vr::MPC_SOLVER),
+            string_of(sim, vr::MPC_SOLVER),
             &[
                 ("riccati", MpcSolver::Riccati),
                 ("clarabel", MpcSolver::Clarabel),
             ],
         )?;
         let motion = if gait == GaitChoice::MotionMatching {
-            Some(self.motion_data()?)
+            Some(self.motion_data(sim)?)
         } else {
             None
         };
@@ -557,21 +579,8 @@ impl Instance {
                     "cannot build the controller for robot \"{robot}\": {e}"
                 ))
             })?;
-        apply_tunables(&mut controller, &self.sim.reals)?;
-        self.log_event(&format!(
-            "robot {robot} loaded from {}",
-            robots_dir.display()
-        ));
-        let experiment = self.sim.experiment.unwrap_or(Experiment {
-            start_time: 0.0,
-            stop_time: None,
-        });
-        self.sim.controller = Some(controller);
-        self.sim.time = experiment.start_time;
-        self.sim.set_since_step = false;
-        self.sim.tunables_changed = false;
-        self.sim.state = State::StepComplete;
-        Ok(())
+        apply_tunables(&mut controller, &sim.reals)?;
+        Ok(controller)
     }
 
     fn robots_dir(&self) -> CallResult<PathBuf> {
@@ -868,8 +877,8 @@ impl Instance {
 
     /// The motion-matching planner's motion: `mocap_dir` (a clip folder or a saved database), or
     /// the default database packed in resources/motion/.
-    fn motion_data(&self) -> CallResult<MotionData> {
-        let dir = self.string_value(vr::MOCAP_DIR);
+    fn motion_data(&self, sim: &Simulation) -> CallResult<MotionData> {
+        let dir = string_of(sim, vr::MOCAP_DIR);
         if dir.is_empty() {
             let Some(resources) = &self.resources else {
                 return Err(Failure::error("gait motion_matching: mocap_dir is empty and there is no resource location for the packed default motion"));
@@ -892,15 +901,11 @@ impl Instance {
                 "mocap_dir = \"{dir}\": no such folder or database file"
             )));
         }
-        let manifest = self.string_value(vr::MOCAP_MANIFEST);
+        let manifest = string_of(sim, vr::MOCAP_MANIFEST);
         Ok(MotionData::Clips {
             dir: path,
             manifest: (!manifest.is_empty()).then(|| PathBuf::from(manifest)),
         })
-    }
-
-    fn string_value(&self, vr: u32) -> &str {
-        self.sim.strings[vr as usize].to_str().unwrap_or("")
     }
 
     fn check_robot(&self, value: &CStr) -> CallResult {
@@ -1148,8 +1153,41 @@ impl Instance {
         )
     }
 
-    pub fn serialization(&self) -> CallResult {
-        self.not_provided("canSerializeFMUstate", CAPABILITIES.can_serialize_fmu_state)
+    fn saved_state(&self, state: *mut c_void) -> CallResult<&Simulation> {
+        let i = self.saved_state_index(state)?;
+        // SAFETY: the pointer is one of ours (checked above), from Box::into_raw and not freed.
+        Ok(unsafe { &*self.saved_states[i] })
+    }
+
+    /// The size of the bytes of a saved FMU state.
+    pub fn serialized_fmu_state_size(&self, state: *mut c_void) -> CallResult<usize> {
+        Ok(fmu_state::serialize(self.saved_state(state)?).len())
+    }
+
+    /// The bytes of a saved FMU state into `out` (at least as long as the size said).
+    pub fn serialize_fmu_state(&self, state: *mut c_void, out: &mut [u8]) -> CallResult {
+        let bytes = fmu_state::serialize(self.saved_state(state)?);
+        if out.len() < bytes.len() {
+            return Err(Failure::error(format!(
+                "size = {}: the state needs {} bytes (fmi2SerializedFMUstateSize)",
+                out.len(),
+                bytes.len()
+            )));
+        }
+        out[..bytes.len()].copy_from_slice(&bytes);
+        Ok(())
+    }
+
+    /// A new FMU state of this instance from serialized bytes (of this or another instance or
+    /// process); its controller is rebuilt from the parameters it holds.
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> CallResult<*mut c_void> {
+        let sim = fmu_state::deserialize(bytes, |sim| {
+            self.build_controller(sim).map_err(|f| f.message)
+        })
+        .map_err(Failure::error)?;
+        let ptr = Box::into_raw(Box::new(sim));
+        self.saved_states.push(ptr);
+        Ok(ptr.cast())
     }
 
     // ---- FMU states -----------------------------------------------------------------------------
@@ -1221,6 +1259,10 @@ fn apply_tunables(controller: &mut Controller, reals: &[f64; vr::N_REALS]) -> Ca
             ..Default::default()
         })
         .map_err(|e| Failure::error(e.to_string()))
+}
+
+fn string_of(sim: &Simulation, vr: u32) -> &str {
+    sim.strings[vr as usize].to_str().unwrap_or("")
 }
 
 fn saturating_i32(x: u64) -> i32 {

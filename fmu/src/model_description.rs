@@ -54,8 +54,8 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     can_not_use_memory_management_functions: true,
     // The controller is plain data: fmi2GetFMUstate clones it.
     can_get_and_set_fmu_state: true,
-    // Would need a byte format for the controller's state; not implemented.
-    can_serialize_fmu_state: false,
+    // fmu_state.rs: the instance's values and the controller's run-time state, versioned.
+    can_serialize_fmu_state: true,
     provides_directional_derivative: false,
 };
 
