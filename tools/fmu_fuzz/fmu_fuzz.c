@@ -801,6 +801,7 @@ typedef struct {
     Instance null_instance;
     Blob blobs[MAX_BLOBS];
     int n_blobs;
+    Blob *last_blob; /* the blob the last accepted fmi2SerializeFMUstate made */
 } Sequence;
 
 static Sequence *seq; /* the running sequence, for the logger */
@@ -1699,11 +1700,13 @@ static void op_get_fmu_state(Sequence *q, Instance *in, int hostile) {
     in->saved[reuse] = (Saved){state, in->model, 0};
 }
 
-static void op_set_fmu_state(Sequence *q, Instance *in, int hostile) {
-    Saved *from = NULL;
+/* `chosen`: a state of `in` to restore, or NULL for a random choice (possibly hostile). */
+static void op_set_fmu_state(Sequence *q, Instance *in, int hostile, Saved *chosen) {
+    Saved *from = chosen;
     const char *what = "a state of this instance";
     Instance *other = other_instance(q, in);
-    if (!in->is_null && in->n_saved > 0 && !(hostile && chance(0.3))) {
+    if (from) {
+    } else if (!in->is_null && in->n_saved > 0 && !(hostile && chance(0.3))) {
         from = &in->saved[below((unsigned)in->n_saved)];
     } else if (other && chance(0.5)) {
         from = &other->saved[below((unsigned)other->n_saved)];
@@ -1739,11 +1742,14 @@ static void add_blob(Sequence *q, const unsigned char *data, size_t size, const 
     memcpy(b->data, data, size);
     b->size = size;
     b->model = *m;
+    q->last_blob = b;
 }
 
 /* fmi2SerializedFMUstateSize, then fmi2SerializeFMUstate into a buffer of that size (or a wrong
  * one). Without canSerializeFMUstate only the state table and NULL components are judged. */
 static void op_serialize(Sequence *q, Instance *in, int hostile) {
+    if (!in->is_null && in->n_saved == 0 && !hostile) op_get_fmu_state(q, in, 0);
+    if (seq->stop) return;
     int k = !in->is_null && in->n_saved > 0 ? (int)below((unsigned)in->n_saved) : -1;
     fmi2FMUstate state = k >= 0 ? in->saved[k].ptr : NULL;
     int null_size = hostile && chance(0.15);
@@ -1787,8 +1793,9 @@ static void op_serialize(Sequence *q, Instance *in, int hostile) {
     free(buffer);
 }
 
-static void op_deserialize(Sequence *q, Instance *in, int hostile) {
-    Blob *blob = q->n_blobs > 0 ? &q->blobs[below((unsigned)q->n_blobs)] : NULL;
+/* `chosen`: the blob to deserialize, or NULL for a random one (or none). */
+static void op_deserialize(Sequence *q, Instance *in, int hostile, Blob *chosen) {
+    Blob *blob = chosen ? chosen : q->n_blobs > 0 ? &q->blobs[below((unsigned)q->n_blobs)] : NULL;
     size_t size = blob ? blob->size : 64;
     unsigned char *data = malloc(size ? size : 1);
     if (!data) exit(2);
@@ -1829,6 +1836,31 @@ static void op_deserialize(Sequence *q, Instance *in, int hostile) {
         begin(F_FreeFMUstate, in, &e2, "&(the deserialized state)");
         end(F_FreeFMUstate, in, &e2, fmi.free_fmu_state(in->c, &state));
     }
+}
+
+static Instance *random_instance(Sequence *q) {
+    int alive[MAX_INSTANCES], n = 0;
+    for (int k = 0; k < MAX_INSTANCES; k++)
+        if (q->instances[k].alive) alive[n++] = k;
+    return n ? &q->instances[alive[below((unsigned)n)]] : NULL;
+}
+
+/* A state saved, serialized, deserialized into this instance or another one, and restored there:
+ * the round trip a master makes to continue a run elsewhere. */
+static void op_round_trip(Sequence *q, Instance *in) {
+    if (!md.can_serialize) return;
+    q->last_blob = NULL;
+    op_serialize(q, in, 0);
+    if (seq->stop || !q->last_blob) return;
+    Instance *to = in;
+    if (chance(0.5)) {
+        Instance *other = random_instance(q);
+        if (other) to = other;
+    }
+    int before = to->n_saved;
+    op_deserialize(q, to, 0, q->last_blob);
+    if (seq->stop || to->n_saved != before + 1) return;
+    op_set_fmu_state(q, to, 0, &to->saved[to->n_saved - 1]);
 }
 
 /* Real value references of one causality, a few of them, some unknown if hostile. */
@@ -1997,10 +2029,10 @@ static void random_op(Sequence *q, Instance *in, int hostile) {
     case F_SetBoolean:
     case F_SetString: op_set(q, in, (VarType)(f - F_SetReal), hostile); break;
     case F_GetFMUstate: op_get_fmu_state(q, in, hostile); break;
-    case F_SetFMUstate: op_set_fmu_state(q, in, hostile); break;
+    case F_SetFMUstate: op_set_fmu_state(q, in, hostile, NULL); break;
     case F_FreeFMUstate: op_free_fmu_state(q, in, hostile); break;
     case F_SerializeFMUstate: op_serialize(q, in, hostile); break;
-    case F_DeSerializeFMUstate: op_deserialize(q, in, hostile); break;
+    case F_DeSerializeFMUstate: op_deserialize(q, in, hostile, NULL); break;
     case F_GetDirectionalDerivative: op_directional_derivative(q, in, hostile); break;
     case F_SetRealInputDerivatives: op_input_derivatives(q, in, hostile, 1); break;
     case F_GetRealOutputDerivatives: op_input_derivatives(q, in, hostile, 0); break;
@@ -2034,8 +2066,9 @@ static void progress_op(Sequence *q, Instance *in) {
         else if (r < 0.62) op_set_operating_point(q, in);
         else if (r < 0.75) op_perturb_inputs(q, in, chance(0.3));
         else if (r < 0.85) op_get(q, in, T_REAL, 0);
-        else if (r < 0.92) op_get_fmu_state(q, in, 0);
-        else if (r < 0.96) op_set_fmu_state(q, in, 0);
+        else if (r < 0.90) op_get_fmu_state(q, in, 0);
+        else if (r < 0.93) op_set_fmu_state(q, in, 0, NULL);
+        else if (r < 0.96) op_round_trip(q, in);
         else if (r < 0.98) op_component_call(q, in, F_Terminate);
         else op_component_call(q, in, F_Reset);
         break;
@@ -2046,7 +2079,7 @@ static void progress_op(Sequence *q, Instance *in) {
         break;
     case S_ERROR:
         if (r < 0.5) op_component_call(q, in, F_Reset);
-        else if (r < 0.7 && in->n_saved > 0) op_set_fmu_state(q, in, 0);
+        else if (r < 0.7 && in->n_saved > 0) op_set_fmu_state(q, in, 0, NULL);
         else if (r < 0.9) op_free_instance(q, in);
         else op_get(q, in, T_REAL, 0);
         break;
@@ -2057,12 +2090,6 @@ static void progress_op(Sequence *q, Instance *in) {
     }
 }
 
-static Instance *random_instance(Sequence *q) {
-    int alive[MAX_INSTANCES], n = 0;
-    for (int k = 0; k < MAX_INSTANCES; k++)
-        if (q->instances[k].alive) alive[n++] = k;
-    return n ? &q->instances[alive[below((unsigned)n)]] : NULL;
-}
 
 static void run_sequence(long seed) {
     Sequence *q = calloc(1, sizeof *q);
