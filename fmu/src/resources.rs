@@ -9,7 +9,6 @@
 //! another scheme, a relative reference, a bad escape) is an error that names the problem.
 
 use std::ffi::OsString;
-use std::os::unix::ffi::OsStringExt;
 use std::path::{Path, PathBuf};
 
 /// Folder of `resources/` that holds `<robot>.toml` and `<robot>.urdf`.
@@ -56,7 +55,26 @@ pub fn file_uri_to_path(uri: &str) -> Result<PathBuf, UriError> {
     if bytes.contains(&0) {
         return err("the path contains an encoded NUL byte");
     }
-    Ok(PathBuf::from(OsString::from_vec(bytes)))
+    path_from_bytes(bytes).ok_or_else(|| {
+        UriError(format!(
+            "resource location \"{uri}\": the path is not UTF-8, which this platform needs"
+        ))
+    })
+}
+
+/// The path of a file URI's decoded bytes: any bytes on Unix; elsewhere UTF-8, with the leading
+/// slash of a drive path (`/C:/...`) dropped.
+#[cfg(unix)]
+fn path_from_bytes(bytes: Vec<u8>) -> Option<PathBuf> {
+    use std::os::unix::ffi::OsStringExt;
+    Some(PathBuf::from(OsString::from_vec(bytes)))
+}
+
+#[cfg(not(unix))]
+fn path_from_bytes(bytes: Vec<u8>) -> Option<PathBuf> {
+    let text = String::from_utf8(bytes).ok()?;
+    let drive = text.len() >= 3 && text.as_bytes()[2] == b':';
+    Some(PathBuf::from(if drive { &text[1..] } else { &text[..] }))
 }
 
 fn percent_decode(s: &str) -> Result<Vec<u8>, String> {
@@ -122,6 +140,7 @@ fn own_library_path() -> Option<PathBuf> {
         return None;
     }
     let name = unsafe { CStr::from_ptr(info.dli_fname) };
+    use std::os::unix::ffi::OsStringExt;
     let path = PathBuf::from(OsString::from_vec(name.to_bytes().to_vec()));
     path.is_absolute().then_some(path)
 }

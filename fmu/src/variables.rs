@@ -126,13 +126,14 @@ const DEFAULT_ROBOT_TOML: &str = include_str!("../../robots/a1.toml");
 /// trunk level at the origin, at rest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OperatingPoint {
-    pub robot: String,
     pub base_position_world: [f64; 3],
     pub joint_angles: [f64; NUM_JOINTS],
 }
 
 impl OperatingPoint {
     /// Parsed once from the compiled-in TOML (a unit test checks it names the default robot).
+    /// It holds no heap memory: a static that did would be lost when the importer unloads the
+    /// library (valgrind counts it as a leak).
     pub fn get() -> &'static OperatingPoint {
         static POINT: std::sync::OnceLock<OperatingPoint> = std::sync::OnceLock::new();
         POINT.get_or_init(|| {
@@ -142,7 +143,6 @@ impl OperatingPoint {
             )
             .expect("the compiled-in robots/a1.toml parses (its own tests check it)");
             OperatingPoint {
-                robot: config.name.clone(),
                 base_position_world: [0.0, 0.0, config.stand.crouch_base_height],
                 joint_angles: config.stand.crouch_joint_angles,
             }
@@ -797,9 +797,13 @@ mod tests {
 
     #[test]
     fn inputs_start_at_the_default_robots_crouch() {
-        let point = OperatingPoint::get();
+        let compiled_in = animal_gaits::RobotConfig::from_toml(
+            DEFAULT_ROBOT_TOML,
+            std::path::Path::new("robots/a1.toml"),
+        )
+        .unwrap();
         assert_eq!(
-            point.robot, ROBOT.start,
+            compiled_in.name, ROBOT.start,
             "the compiled-in TOML is the default robot's"
         );
         let start = real_start_values();
