@@ -428,21 +428,40 @@ impl Controller {
         let (vy, cy) = clamp_command(&params::COMMAND_VY, command.vy)?;
         let (wz, cz) = clamp_command(&params::COMMAND_WZ, command.wz)?;
         health.command_clamped = [cx, cy, cz];
-        let groups: [(&str, &[f64]); 6] = [
-            ("base.p", &sensors.base_position_world),
-            ("base.quat", &sensors.base_quat_wxyz),
-            ("base.v", &sensors.base_velocity_world),
-            ("base.w", &sensors.base_angular_velocity_body),
-            ("q", &sensors.q),
-            ("qd", &sensors.qd),
+        let groups: [(&str, &[f64], f64); 6] = [
+            (
+                "base.p",
+                &sensors.base_position_world,
+                params::BASE_POSITION_BOUND,
+            ),
+            ("base.quat", &sensors.base_quat_wxyz, 2.0),
+            (
+                "base.v",
+                &sensors.base_velocity_world,
+                params::BASE_VELOCITY_BOUND,
+            ),
+            (
+                "base.w",
+                &sensors.base_angular_velocity_body,
+                params::BASE_ANGULAR_VELOCITY_BOUND,
+            ),
+            ("q", &sensors.q, params::JOINT_ANGLE_BOUND),
+            ("qd", &sensors.qd, params::JOINT_RATE_BOUND),
         ];
-        for (name, values) in groups {
+        for (name, values, bound) in groups {
             for (i, &x) in values.iter().enumerate() {
                 if !x.is_finite() {
                     return Err(ControllerError::BadInput {
                         name: format!("{name}[{}]", i + 1),
                         value: x,
                         reason: "not a finite number".into(),
+                    });
+                }
+                if x.abs() > bound {
+                    return Err(ControllerError::BadInput {
+                        name: format!("{name}[{}]", i + 1),
+                        value: x,
+                        reason: format!("beyond {bound}, no measurement of a legged robot"),
                     });
                 }
             }

@@ -92,6 +92,17 @@ pub const JOINT_LIMIT_TOLERANCE: f64 = 0.2;
 /// input (unconnected, wrong order or units), and is rejected.
 pub const QUATERNION_NORM_TOLERANCE: f64 = 1e-2;
 
+/// Bounds on the measured state beyond which a value is no measurement of a legged robot but a
+/// wrong input (an unscaled or uninitialised signal): such inputs are rejected like NaN, because
+/// the controller's arithmetic on them overflows. Each bound is orders of magnitude beyond any
+/// state the robots reach: a base 1000 km from the origin, moving at 100 m/s or turning at
+/// 1000 rad/s, a joint 100 rad from zero or turning at 10,000 rad/s.
+pub const BASE_POSITION_BOUND: f64 = 1e6;
+pub const BASE_VELOCITY_BOUND: f64 = 100.0;
+pub const BASE_ANGULAR_VELOCITY_BOUND: f64 = 1e3;
+pub const JOINT_ANGLE_BOUND: f64 = 100.0;
+pub const JOINT_RATE_BOUND: f64 = 1e4;
+
 /// Norm error of a unit quaternion that is rounding, not a fault worth a warning: a
 /// single-precision quaternion is unit to about 1e-7.
 pub const QUATERNION_ROUNDING: f64 = 1e-6;

@@ -305,3 +305,19 @@ def test_status_codes_and_counters_are_integers_with_not_solved_yet(archive):
     fmu.enterInitializationMode()
     assert fmu.getInteger(archive.vrs(["mpc.status", "wbc.status"])) == [-1, -1]
     fmu.freeInstance()
+
+
+@pytest.mark.parametrize("name,value", [("base.p[3]", 1.7976931348623157e308), ("base.p[1]", 1e308),
+                                        ("base.v[1]", 1e308), ("qd[4]", -1e300)])
+def test_a_state_no_robot_can_be_in_is_an_error_not_a_nan(archive, name, value):
+    """Finite but absurd measurements (an unscaled signal) would overflow the controller's
+    arithmetic into NaN references: they are refused like NaN, naming the input."""
+    run = Run(archive, gait="trot", reals={"stand.rise_time": 0.1, "locomotion.start_delay": 0.0})
+    run.steps(0.2)
+    run.fmu.setReal([archive.vr(name)], [value])
+    f = run.fmu
+    assert status_of(f.fmi2DoStep, f.component, run.t, H, 1) == ERROR
+    assert any(name in m and "no measurement of a legged robot" in m for m in messages(f)), messages(f)[-3:]
+    outputs = f.getReal(archive.vrs(fmu_mod.REAL_OUTPUT_NAMES))
+    assert np.all(np.isfinite(outputs))
+    run.close()
