@@ -10,6 +10,7 @@
 //! are normalised (both reported in [`StepHealth`]); physically possible states outside the
 //! controller's envelope put it in the safe hold of `fault.rs`, from which it rises again.
 
+use crate::command::{Command, Sensors};
 use crate::fault::{Fault, FaultMonitor, Verdict};
 use crate::gait::trot::TrotGait;
 use crate::locomotion::{Diagnostics, Gait, JointOutput, Locomotion};
@@ -17,56 +18,11 @@ use crate::params::{self, RealParam};
 use crate::robot::config::{RobotConfig, RobotFiles};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::error::RobotError;
-use crate::robot::kinematics::{ConfigVector, VelocityVector};
 use crate::robot::model::RobotModel;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::snapshot::{Reader, Snapshot, SnapshotError};
 use nalgebra::{SMatrix, SVector};
 use std::path::Path;
-
-/// What the controller measures, in the FMU's conventions.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Sensors {
-    /// Trunk origin, world frame (m).
-    pub base_position_world: [f64; 3],
-    /// Trunk orientation (w, x, y, z), base -> world.
-    pub base_quat_wxyz: [f64; 4],
-    /// Trunk-origin linear velocity, world frame (m/s).
-    pub base_velocity_world: [f64; 3],
-    /// Trunk angular velocity, body frame, as a gyro measures it (rad/s).
-    pub base_angular_velocity_body: [f64; 3],
-    /// Joint angles, FR, FL, RR, RL × hip, thigh, calf (rad).
-    pub q: [f64; NUM_JOINTS],
-    /// Joint rates (rad/s).
-    pub qd: [f64; NUM_JOINTS],
-}
-
-impl Sensors {
-    /// (q, v) in the project's convention: q = [p_world, quat wxyz, joints], v = [v_world, w_body, qd].
-    pub fn state_vectors(&self) -> (ConfigVector, VelocityVector) {
-        let mut q = ConfigVector::zeros();
-        let mut v = VelocityVector::zeros();
-        q.fixed_rows_mut::<3>(0)
-            .copy_from_slice(&self.base_position_world);
-        q.fixed_rows_mut::<4>(3)
-            .copy_from_slice(&self.base_quat_wxyz);
-        q.fixed_rows_mut::<12>(7).copy_from_slice(&self.q);
-        v.fixed_rows_mut::<3>(0)
-            .copy_from_slice(&self.base_velocity_world);
-        v.fixed_rows_mut::<3>(3)
-            .copy_from_slice(&self.base_angular_velocity_body);
-        v.fixed_rows_mut::<12>(6).copy_from_slice(&self.qd);
-        (q, v)
-    }
-}
-
-/// The velocity command, base frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Command {
-    pub vx: f64,
-    pub vy: f64,
-    pub wz: f64,
-}
 
 /// Settings of the standing controller; defaults and ranges are in [`crate::params`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -19,6 +19,7 @@ pub mod wbc;
 pub use robot::config::RobotConfig;
 pub use robot::dynamics::{DynamicsWorkspace, NQ, NV};
 pub use robot::model::RobotModel;
+pub mod command;
 pub mod controller;
 pub mod fault;
 pub mod gait;
@@ -30,7 +31,6 @@ pub mod qp;
 pub mod reference;
 pub mod snapshot;
 
-pub use controller::{
-    Command, Controller, ControllerError, ControllerSettings, GaitChoice, Sensors, StandSettings,
-};
+pub use command::{Command, Sensors};
+pub use controller::{Controller, ControllerError, ControllerSettings, GaitChoice, StandSettings};
 pub use snapshot::{SnapshotError, SNAPSHOT_FORMAT_VERSION};

@@ -4,7 +4,7 @@
 //! 4 ticks (120 Hz) and the MPC every 16 (30 Hz); the gait source is updated every tick and
 //! replans when it chooses. After construction nothing here allocates (QP dumping aside).
 
-use crate::controller::{Command, Sensors};
+use crate::command::{Command, Sensors};
 use crate::gait::plan::{GaitPlan, GaitSource};
 use crate::gait::trot::TrotGait;
 use crate::mpc::model::{roll_pitch_yaw, unwrap_angle, yaw_rotation, RigidBody};

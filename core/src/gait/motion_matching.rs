@@ -30,7 +30,7 @@ use super::matching::{Match, Row, SearchIndex, SearchMethod, PADDED_DIM};
 use super::plan::{GaitPlan, GaitSource, PlanFrame, PLAN_CAPACITY, PLAN_RATE_HZ};
 use super::support::{ensure_support, MIN_FLOWN_SWING_TIME, MIN_SUPPORT_FEET, MIN_SWING_TIME};
 use super::transfer::GaitTransfer;
-use crate::controller::Command;
+use crate::command::Command;
 use crate::mocap::features::{
     character_state, command_trajectory, state_features, trajectory_features, CharacterFrame,
     CharacterState, ContactRule, FeatureGroup, FeatureScaling, FeatureWeights, Normalization,

@@ -3,7 +3,7 @@
 //! time-scales for the robot: [`super::transfer::GaitTransfer::time_scale`]); and the trait that
 //! every gait source implements.
 
-use crate::controller::Command;
+use crate::command::Command;
 use crate::robot::NUM_LEGS;
 use crate::snapshot::{snapshot_fields, Reader, Snapshot, SnapshotError};
 

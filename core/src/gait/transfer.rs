@@ -32,7 +32,7 @@
 //!   sway velocity, as much again as the nominal width in an Aliengo pace), hence the scale
 //!   below 1; robots/<name>.toml gives the measurements.
 
-use crate::controller::Command;
+use crate::command::Command;
 use crate::robot::config::RobotConfig;
 
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,7 +6,7 @@ use super::plan::{GaitPlan, GaitSource, PlanFrame, PLAN_CAPACITY, PLAN_RATE_HZ};
 /// Plan history kept behind the current time (s) and horizon ahead of it (s).
 const PLAN_HISTORY: f64 = 0.5;
 const PLAN_HORIZON: f64 = 1.0;
-use crate::controller::Command;
+use crate::command::Command;
 use crate::params;
 use crate::snapshot::snapshot_fields;
 

@@ -6,9 +6,14 @@
 //! - `qp.rs`: the QP: floating-base equations of motion, friction, force and torque limits.
 //! - `solve.rs`: the persistent solve and the fallback.
 
+/// The decision variables: the generalized accelerations q̈ (18), then the foot forces f (12).
+pub const N_ACC: usize = 18;
+pub const N_FORCE: usize = 12;
+pub const N_WBC: usize = N_ACC + N_FORCE;
+
 pub mod qp;
 pub mod solve;
 pub mod tasks;
 
-pub use qp::{WbcInputs, WbcWeights, N_WBC};
+pub use qp::{WbcInputs, WbcWeights};
 pub use solve::{Wbc, WbcSolver};

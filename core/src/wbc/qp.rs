@@ -15,6 +15,7 @@
 //! 3. torque limits (24 rows): ±(M_j q̈ − J_jᵀ f) ≤ τ_max ∓ h_j.
 
 use super::tasks::{Cost, Task};
+use super::{N_ACC, N_FORCE, N_WBC};
 use crate::params;
 use crate::qp::{push_contact_force_rows, Sink, CONTACT_FORCE_ROWS};
 use crate::robot::dynamics::DynamicsWorkspace;
@@ -22,9 +23,6 @@ use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::snapshot::snapshot_fields;
 use nalgebra::Vector3;
 
-pub const N_ACC: usize = 18;
-pub const N_FORCE: usize = 12;
-pub const N_WBC: usize = N_ACC + N_FORCE;
 pub const N_EQ: usize = 6;
 pub const N_INEQ: usize = CONTACT_FORCE_ROWS * NUM_LEGS + 2 * NUM_JOINTS;
 

@@ -4,7 +4,7 @@
 
 use nalgebra::{SMatrix, SVector, Vector3};
 
-use super::qp::N_WBC;
+use super::N_WBC;
 
 /// A weighted least-squares task of `R` rows over the WBC variables.
 #[derive(Debug, Clone, PartialEq)]

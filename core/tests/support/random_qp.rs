@@ -5,7 +5,8 @@
 #![allow(dead_code)]
 
 use animal_gaits::qp::active_set::DenseQp;
-use animal_gaits::wbc::qp::{N_EQ, N_INEQ, N_WBC};
+use animal_gaits::wbc::qp::{N_EQ, N_INEQ};
+use animal_gaits::wbc::N_WBC;
 use nalgebra::{SMatrix, SVector};
 
 /// SplitMix64 with Box–Muller normals: deterministic, dependency-free.
