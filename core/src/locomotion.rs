@@ -8,24 +8,22 @@ use crate::command::{Command, Sensors};
 use crate::gait::plan::{GaitPlan, GaitSource};
 use crate::gait::trot::TrotGait;
 use crate::mpc::model::{roll_pitch_yaw, unwrap_angle, yaw_rotation, RigidBody};
-use crate::mpc::{Mpc, MpcInputs, MpcSolver, HORIZON};
+use crate::mpc::{Mpc, MpcInputs, MpcSolver, MpcState, HORIZON};
 use crate::params;
 use crate::qp::dump::QpDumper;
 use crate::qp::SolveSummary;
 use crate::reference::base::{integrate_base_reference, BaseReferencePoint};
 use crate::reference::foothold::{raibert_foothold, FootholdInput};
-use crate::reference::swing::swing_point;
 use crate::robot::config::RobotConfig;
 use crate::robot::dynamics::{composite_body, DynamicsWorkspace};
 use crate::robot::kinematics::{ConfigVector, VelocityVector};
 use crate::robot::model::RobotModel;
-use crate::robot::spatial::rotation_log;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::snapshot::{read_tag, snapshot_fields, Reader, Snapshot, SnapshotError};
 use crate::wbc::qp::WbcWeights;
-use crate::wbc::tasks::implicit_pd_acceleration3;
+use crate::wbc::targets::{base_target, swing_foot_acceleration, BaseTargetInput, SwingFootInput};
 use crate::wbc::{Wbc, WbcInputs};
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::Vector3;
 
 /// Ticks of the plant rate per WBC and per MPC update.
 pub const TICKS_PER_WBC: u64 = (params::PLANT_RATE_HZ / params::WBC_RATE_HZ) as u64;
@@ -453,20 +451,7 @@ impl Locomotion {
             self.feet[leg].foothold = foothold;
         }
         let inputs = &mut self.mpc_inputs;
-        inputs.x0 = [
-            rpy.x,
-            rpy.y,
-            rpy.z,
-            body.com_world.x,
-            body.com_world.y,
-            body.com_world.z,
-            omega_w.x,
-            omega_w.y,
-            omega_w.z,
-            v_com.x,
-            v_com.y,
-            v_com.z,
-        ];
+        inputs.x0 = MpcState::from_parts(&rpy, &body.com_world, &omega_w, &v_com).0;
         inputs.body.mass = body.mass;
         inputs.body.inertia_body =
             std::array::from_fn(|a| std::array::from_fn(|b| body.inertia_body[(a, b)]));
@@ -476,20 +461,13 @@ impl Locomotion {
             let rz = yaw_rotation(b.yaw);
             let com = b.position + rz * c_b;
             let yaw = unwrap_angle(b.yaw, rpy.z);
-            inputs.x_ref[step] = [
-                0.0,
-                0.0,
-                yaw,
-                com.x,
-                com.y,
-                com.z,
-                0.0,
-                0.0,
-                b.yaw_rate,
-                b.velocity.x,
-                b.velocity.y,
-                b.velocity.z,
-            ];
+            inputs.x_ref[step] = MpcState::from_parts(
+                &Vector3::new(0.0, 0.0, yaw),
+                &com,
+                &Vector3::new(0.0, 0.0, b.yaw_rate),
+                &b.velocity,
+            )
+            .0;
             inputs.yaw[step] = unwrap_angle(self.base_ref[step].yaw, rpy.z);
             inputs.contact[step] = plan.at(t + step as f64 * dt).contact;
             let com_k = self.base_ref[step].position + yaw_rotation(self.base_ref[step].yaw) * c_b;
@@ -550,10 +528,10 @@ impl Locomotion {
         let mut v_touch_down = v_meas;
         if self.mpc.plan.valid {
             let x = self.mpc.plan.state_at(touch_down);
-            let com = Vector3::new(x[3], x[4], x[5]);
-            let trunk = heading.transpose() * (com - yaw_rotation(x[2]) * self.com_offset_body);
+            let trunk =
+                heading.transpose() * (x.com() - yaw_rotation(x.yaw()) * self.com_offset_body);
             hip_heading.y = trunk.y;
-            v_touch_down.y = (heading.transpose() * Vector3::new(x[9], x[10], x[11])).y;
+            v_touch_down.y = (heading.transpose() * x.com_velocity()).y;
         }
         let mut hip_base = heading * hip_heading;
         let v_touch_down = heading * v_touch_down;
@@ -591,62 +569,31 @@ impl Locomotion {
     }
 
     fn solve_wbc(&mut self, ws: &DynamicsWorkspace, t: f64, q: &ConfigVector, v: &VelocityVector) {
-        let k = &ws.kinematics;
         let dt = 1.0 / params::WBC_RATE_HZ;
         let plan = self.gait.plan();
         let frame = plan.at(t);
         let contact = frame.contact;
-        // Base reference from the MPC plan (COM -> trunk origin), with feedforward from its forces.
-        let x = self.mpc.plan.state_at(t);
         let f = if self.mpc.plan.valid {
             self.mpc.plan.force_at(t)
         } else {
             [0.0; 12]
         };
-        let r_ref = Rotation3::from_euler_angles(x[0], x[1], x[2]).into_inner();
-        let c_w = r_ref * self.com_offset_body;
-        let omega_ref = Vector3::new(x[6], x[7], x[8]);
-        let p_ref = Vector3::new(x[3], x[4], x[5]) - c_w;
-        let v_ref = Vector3::new(x[9], x[10], x[11]) - omega_ref.cross(&c_w);
-        let r = k.rotation[0];
-        let omega_w = k.angular_velocity_world[0];
-        let mass = self.mpc_inputs.body.mass;
-        let g = vec3(&self.mpc_inputs.gravity);
-        let mut total_force = Vector3::zeros();
-        for leg in 0..NUM_LEGS {
-            if contact[leg] {
-                total_force += vec3(&f[3 * leg..]);
-            }
-        }
-        let a_lin_ff = if self.mpc.plan.valid {
-            total_force / mass + g
-        } else {
-            Vector3::zeros()
-        };
-        let a_lin = implicit_pd_acceleration3(
-            &(p_ref - k.position[0]),
-            &(v_ref - k.base_linear_velocity_world),
-            &a_lin_ff,
-            &params::WBC_BASE_POSITION_KP,
-            &params::WBC_BASE_POSITION_KD,
+        let base = base_target(&BaseTargetInput {
+            plan_state: &self.mpc.plan.state_at(t),
+            plan_forces: self.mpc.plan.valid.then_some(&f),
+            contact: &contact,
+            com_offset_body: &self.com_offset_body,
+            mass: self.mpc_inputs.body.mass,
+            gravity: &vec3(&self.mpc_inputs.gravity),
+            kinematics: &ws.kinematics,
             dt,
-        );
-        let e_rot = rotation_log(&(r_ref * r.transpose()));
-        let a_ang_w = implicit_pd_acceleration3(
-            &e_rot,
-            &(omega_ref - omega_w),
-            &Vector3::zeros(),
-            &params::WBC_BASE_ORIENTATION_KP,
-            &params::WBC_BASE_ORIENTATION_KD,
-            dt,
-        );
-        let a_ang_b = r.transpose() * a_ang_w;
+        });
         let inputs = &mut self.wbc_inputs;
         inputs.q.copy_from_slice(q.as_slice());
         inputs.v.copy_from_slice(v.as_slice());
         inputs.contact = contact;
-        inputs.base_linear_acceleration = [a_lin.x, a_lin.y, a_lin.z];
-        inputs.base_angular_acceleration = [a_ang_b.x, a_ang_b.y, a_ang_b.z];
+        inputs.base_linear_acceleration = base.linear_acceleration.into();
+        inputs.base_angular_acceleration = base.angular_acceleration_body.into();
         for leg in 0..NUM_LEGS {
             let fs = &self.feet[leg];
             if contact[leg] {
@@ -655,31 +602,17 @@ impl Locomotion {
                     inputs.force_reference[3 * leg + a] = f[3 * leg + a];
                 }
             } else {
-                let w = plan
-                    .swing_window(leg, t)
-                    .unwrap_or(crate::gait::plan::SwingWindow {
-                        lift_off: t,
-                        touch_down: t + 0.25,
-                    });
-                // Aim the touch-down slightly below the ground, so a foot that lags its
-                // trajectory still reaches the ground when its stance begins.
-                let landing = fs.foothold - Vector3::new(0.0, 0.0, params::SWING_LANDING_DEPTH);
-                let sp = swing_point(
-                    &fs.lift_off_position,
-                    &landing,
-                    fs.lift_off_time,
-                    w.touch_down,
-                    self.lift_height,
-                    t + dt,
-                );
-                let p = ws.foot_position[leg];
-                let vel = ws.foot_jacobian[leg] * v;
-                let a = implicit_pd3_scalar(
-                    &(sp.position - p),
-                    &(sp.velocity - vel),
-                    &sp.acceleration,
-                    params::WBC_SWING_KP,
-                    params::WBC_SWING_KD,
+                let a = swing_foot_acceleration(
+                    &SwingFootInput {
+                        lift_off_position: fs.lift_off_position,
+                        lift_off_time: fs.lift_off_time,
+                        foothold: fs.foothold,
+                        window: plan.swing_window(leg, t),
+                        lift_height: self.lift_height,
+                        position: ws.foot_position[leg],
+                        velocity: ws.foot_jacobian[leg] * v,
+                    },
+                    t,
                     dt,
                 );
                 inputs.foot_acceleration[leg] = [a.x, a.y, a.z];
@@ -709,22 +642,11 @@ impl Locomotion {
         self.diagnostics.wbc = summary;
         self.diagnostics.contact = contact;
         self.diagnostics.f_mpc = if self.mpc.plan.valid { f } else { [0.0; 12] };
-        self.diagnostics.ref_position = [p_ref.x, p_ref.y, p_ref.z];
-        self.diagnostics.ref_velocity = [v_ref.x, v_ref.y, v_ref.z];
+        self.diagnostics.ref_position = base.position.into();
+        self.diagnostics.ref_velocity = base.velocity.into();
         self.diagnostics.planned_speed = frame.speed;
         if let Some(d) = self.dumper.as_mut().filter(|_| summary.status.is_ok()) {
             let _ = d.write("wbc", t, &self.robot_name, &self.wbc_inputs, self.wbc.qp());
         }
     }
-}
-
-fn implicit_pd3_scalar(
-    e: &Vector3<f64>,
-    ed: &Vector3<f64>,
-    a_ref: &Vector3<f64>,
-    kp: f64,
-    kd: f64,
-    dt: f64,
-) -> Vector3<f64> {
-    implicit_pd_acceleration3(e, ed, a_ref, &[kp; 3], &[kd; 3], dt)
 }

@@ -20,10 +20,10 @@
 //! and Clarabel's symbolic factorisation, never change.
 
 use super::model::{angular_input_block, world_inertia_inverse, yaw_rotation, RigidBody};
+use super::state::NX;
 use crate::qp::{push_contact_force_rows, Sink, CONTACT_FORCE_ROWS};
 use nalgebra::Vector3;
 
-pub const NX: usize = 12;
 pub const NU: usize = 12;
 pub const HORIZON: usize = crate::params::MPC_HORIZON_STEPS;
 pub const N_VARIABLES: usize = (NX + NU) * HORIZON;

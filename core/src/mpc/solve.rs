@@ -1,10 +1,11 @@
 //! The persistent MPC solve, its plan, and the fallback on failure.
 
 use super::qp::{
-    assemble_a, assemble_p, fill_b, fill_q, force_index, state_index, MpcInputs, HORIZON, NU, NX,
-    N_EQUALITIES, N_INEQUALITIES, N_VARIABLES,
+    assemble_a, assemble_p, fill_b, fill_q, force_index, state_index, MpcInputs, HORIZON, NU, N_EQUALITIES,
+    N_INEQUALITIES, N_VARIABLES,
 };
 use super::riccati::RiccatiMpcSolver;
+use super::state::{MpcState, NX};
 use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
 use crate::snapshot::snapshot_fields;
 
@@ -52,11 +53,13 @@ snapshot_fields!(MpcPlan {
 
 impl MpcPlan {
     /// The state linearly interpolated at t (clamped to the horizon), as the paper does.
-    pub fn state_at(&self, t: f64) -> [f64; NX] {
+    pub fn state_at(&self, t: f64) -> MpcState {
         let s = ((t - self.start_time) / self.dt).clamp(0.0, HORIZON as f64);
         let k = (s.floor() as usize).min(HORIZON - 1);
         let a = s - k as f64;
-        std::array::from_fn(|i| (1.0 - a) * self.states[k][i] + a * self.states[k + 1][i])
+        MpcState(std::array::from_fn(|i| {
+            (1.0 - a) * self.states[k][i] + a * self.states[k + 1][i]
+        }))
     }
     /// The largest absolute differences (forces in N, states in their units) between this plan
     /// and `other`, step by step: how far two solvers' answers to the same MPC are apart.
