@@ -3,13 +3,15 @@
 //! binary file format.
 //!
 //! Data flow: `bvh::read_bvh` -> `skeleton::Skeleton::pose_from_row` (cm, Y-up -> m, z-up) ->
-//! `database::MotionDatabase::build` (clips, usable ranges from an optional manifest, features)
-//! -> `save`/`load` (little-endian binary) -> the motion-matching gait source in
+//! `database::MotionDatabase::build` (clips, usable ranges from an optional `manifest`, features)
+//! -> `save`/`load` (the little-endian binary `format`) -> the motion-matching gait source in
 //! `crate::gait::motion_matching`.
 
 pub mod bvh;
 pub mod database;
 pub mod features;
+pub mod format;
+pub mod manifest;
 pub mod skeleton;
 
 use std::path::PathBuf;

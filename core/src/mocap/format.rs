@@ -1,0 +1,396 @@
+//! The motion database's binary file format, version 1 (all little-endian):
+//! ```text
+//! magic "AGMMDB\0\0" | u32 version | f64 frame_time | u32 joints, frames, ranges, clips, rows, feature_dim
+//! contact rule: f64 height, f64 speed, u8 swing_when | f64 reference_base_height
+//! skeleton: u32 channels | u8 has_root_pos (+3×u32) | 3×f64 root_rest | per joint: str name,
+//!           i32 parent, 3×f64 offset, u32 n (+n × (u32 channel index, u8 axis)), u8 has_site (+3×f64)
+//! clips: str name each | ranges: 5×u32 (clip, source_start, start, end, mirrored) each
+//! frames: 3×f32 root position each | 4×f32 (w,x,y,z) per joint per frame | 3×f32 (x, y, yaw) each
+//! rows: u32 frame each | 43×f32 raw feature each | 43×f64 mean | 43×f64 std | magic "AGMMEND\0"
+//! ```
+//! (`str` = u32 byte length + UTF-8.) Loading checks the magic, the version, the feature size, the
+//! counts against the file length, index bounds and finiteness, and names what is wrong.
+
+use super::bvh::Channel;
+use super::database::{FrameRange, MotionDatabase};
+use super::features::{ContactRule, SwingWhen, FEATURE_DIM};
+use super::skeleton::{Skeleton, SkeletonJoint};
+use super::MocapError;
+use nalgebra::Vector3;
+use std::path::Path;
+
+pub const MAGIC: &[u8; 8] = b"AGMMDB\0\0";
+pub const END_MAGIC: &[u8; 8] = b"AGMMEND\0";
+pub const FORMAT_VERSION: u32 = 1;
+
+impl MotionDatabase {
+    /// Save to the binary format.
+    pub fn save(&self, path: &Path) -> Result<(), MocapError> {
+        std::fs::write(path, self.to_bytes()).map_err(|source| MocapError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Load a database written by [`Self::save`].
+    pub fn load(path: &Path) -> Result<MotionDatabase, MocapError> {
+        let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let nj = self.num_joints();
+        let mut w = Vec::with_capacity(
+            128 + self.num_frames() * (24 + 16 * nj) + self.features.len() * (4 + 4 * FEATURE_DIM),
+        );
+        w.extend_from_slice(MAGIC);
+        put_u32(&mut w, FORMAT_VERSION);
+        put_f64(&mut w, self.frame_time);
+        for n in [
+            nj,
+            self.num_frames(),
+            self.ranges.len(),
+            self.clip_names.len(),
+            self.features.len(),
+            FEATURE_DIM,
+        ] {
+            put_u32(&mut w, n as u32);
+        }
+        put_f64(&mut w, self.contact_rule.height);
+        put_f64(&mut w, self.contact_rule.speed);
+        w.push(match self.contact_rule.swing_when {
+            SwingWhen::HighOrFast => 0,
+            SwingWhen::HighAndFast => 1,
+        });
+        put_f64(&mut w, self.reference_base_height);
+        let sk = &self.skeleton;
+        put_u32(&mut w, sk.num_channels as u32);
+        match sk.root_position_channels {
+            Some(c) => {
+                w.push(1);
+                c.iter().for_each(|&i| put_u32(&mut w, i as u32));
+            }
+            None => w.push(0),
+        }
+        sk.root_rest_position
+            .iter()
+            .for_each(|&x| put_f64(&mut w, x));
+        for j in &sk.joints {
+            put_str(&mut w, &j.name);
+            w.extend_from_slice(&j.parent.map_or(-1, |p| p as i32).to_le_bytes());
+            j.offset.iter().for_each(|&x| put_f64(&mut w, x));
+            put_u32(&mut w, j.rotation_channels.len() as u32);
+            for &(i, c) in &j.rotation_channels {
+                put_u32(&mut w, i as u32);
+                w.push(c.axis() as u8);
+            }
+            match j.end_site {
+                Some(s) => {
+                    w.push(1);
+                    s.iter().for_each(|&x| put_f64(&mut w, x));
+                }
+                None => w.push(0),
+            }
+        }
+        self.clip_names.iter().for_each(|c| put_str(&mut w, c));
+        for r in &self.ranges {
+            for x in [r.clip, r.source_start, r.start, r.end, r.mirrored as u32] {
+                put_u32(&mut w, x);
+            }
+        }
+        let f32s = |w: &mut Vec<u8>, xs: &[f32]| {
+            xs.iter()
+                .for_each(|x| w.extend_from_slice(&x.to_le_bytes()))
+        };
+        self.root_positions.iter().for_each(|p| f32s(&mut w, p));
+        self.rotations.iter().for_each(|q| f32s(&mut w, q));
+        self.character.iter().for_each(|c| f32s(&mut w, c));
+        self.feature_frames.iter().for_each(|&f| put_u32(&mut w, f));
+        self.features.iter().for_each(|f| f32s(&mut w, f));
+        self.feature_mean.iter().for_each(|&x| put_f64(&mut w, x));
+        self.feature_std.iter().for_each(|&x| put_f64(&mut w, x));
+        w.extend_from_slice(END_MAGIC);
+        w
+    }
+
+    /// Parse the binary format; `file` names the source in errors.
+    pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<MotionDatabase, MocapError> {
+        let mut r = Reader {
+            bytes,
+            pos: 0,
+            file,
+        };
+        if bytes.len() < 8 || &bytes[..8] != MAGIC {
+            return Err(r.err("wrong magic: expected a file written by MotionDatabase::save (starts with \"AGMMDB\")".into()));
+        }
+        r.pos = 8;
+        let version = r.u32("format version")?;
+        if version != FORMAT_VERSION {
+            return Err(r.err(format!(
+                "format version {version}, expected {FORMAT_VERSION}: rebuild the database from the BVH clips"
+            )));
+        }
+        let frame_time = r.finite("frame time")?;
+        let nj = r.u32("joint count")? as usize;
+        let nf = r.u32("frame count")? as usize;
+        let nr = r.u32("range count")? as usize;
+        let nc = r.u32("clip count")? as usize;
+        let nrows = r.u32("feature row count")? as usize;
+        let dim = r.u32("feature dimension")? as usize;
+        if dim != FEATURE_DIM {
+            return Err(r.err(format!("feature dimension {dim}, expected {FEATURE_DIM}")));
+        }
+        if nj == 0 || nf == 0 || nr == 0 || nrows == 0 || frame_time <= 0.0 {
+            return Err(r.err(format!("empty database (joints {nj}, frames {nf}, ranges {nr}, rows {nrows}) or bad frame time {frame_time}")));
+        }
+        // The frame and row sections alone must fit: reject absurd counts before allocating.
+        let needed = nf * (12 + 16 * nj + 12) + nrows * (4 + 4 * FEATURE_DIM);
+        if needed > bytes.len() {
+            return Err(r.err(format!(
+                "the counts need at least {needed} bytes, but the file has {} (truncated?)",
+                bytes.len()
+            )));
+        }
+        let contact_rule = ContactRule {
+            height: r.finite("contact height")?,
+            speed: r.finite("contact speed")?,
+            swing_when: match r.u8("contact rule kind")? {
+                0 => SwingWhen::HighOrFast,
+                1 => SwingWhen::HighAndFast,
+                k => return Err(r.err(format!("unknown contact rule kind {k}"))),
+            },
+        };
+        let reference_base_height = r.finite("reference base height")?;
+        let num_channels = r.u32("channel count")? as usize;
+        let root_position_channels = match r.u8("root position flag")? {
+            0 => None,
+            1 => Some([
+                r.index("root channel", num_channels)?,
+                r.index("root channel", num_channels)?,
+                r.index("root channel", num_channels)?,
+            ]),
+            k => return Err(r.err(format!("bad root position flag {k}"))),
+        };
+        let root_rest_position = r.vec3("root rest position")?;
+        let mut joints = Vec::with_capacity(nj);
+        for j in 0..nj {
+            let name = r.string("joint name")?;
+            let parent = i32::from_le_bytes(r.take::<4>("joint parent")?);
+            let parent = match parent {
+                -1 if j == 0 => None,
+                p if p >= 0 && (p as usize) < j => Some(p as usize),
+                p => return Err(r.err(format!("joint {j} has bad parent {p}"))),
+            };
+            let offset = r.vec3("joint offset")?;
+            let n = r.u32("rotation channel count")? as usize;
+            if n > 3 {
+                return Err(r.err(format!("joint '{name}' has {n} rotation channels")));
+            }
+            let mut rotation_channels = Vec::with_capacity(n);
+            for _ in 0..n {
+                let i = r.index("rotation channel", num_channels)?;
+                let c = match r.u8("rotation axis")? {
+                    0 => Channel::Xrotation,
+                    1 => Channel::Yrotation,
+                    2 => Channel::Zrotation,
+                    a => return Err(r.err(format!("bad rotation axis {a}"))),
+                };
+                rotation_channels.push((i, c));
+            }
+            let end_site = match r.u8("end site flag")? {
+                0 => None,
+                1 => Some(r.vec3("end site")?),
+                k => return Err(r.err(format!("bad end site flag {k}"))),
+            };
+            joints.push(SkeletonJoint {
+                name,
+                parent,
+                offset,
+                rotation_channels,
+                end_site,
+            });
+        }
+        let skeleton = Skeleton::new(
+            joints,
+            root_position_channels,
+            root_rest_position,
+            num_channels,
+            file,
+        )?;
+        let mut clip_names = Vec::with_capacity(nc);
+        for _ in 0..nc {
+            clip_names.push(r.string("clip name")?);
+        }
+        let mut ranges = Vec::with_capacity(nr);
+        let mut expect_start = 0u32;
+        for _ in 0..nr {
+            let fr = FrameRange {
+                clip: r.u32("range clip")?,
+                source_start: r.u32("range source start")?,
+                start: r.u32("range start")?,
+                end: r.u32("range end")?,
+                mirrored: match r.u32("range mirrored flag")? {
+                    0 => false,
+                    1 => true,
+                    k => return Err(r.err(format!("bad mirrored flag {k}"))),
+                },
+            };
+            if fr.clip as usize >= nc || fr.start != expect_start || fr.end <= fr.start {
+                return Err(r.err(format!("bad frame range {fr:?}")));
+            }
+            expect_start = fr.end;
+            ranges.push(fr);
+        }
+        if expect_start as usize != nf {
+            return Err(r.err(format!("ranges cover {expect_start} frames, expected {nf}")));
+        }
+        let root_positions = r.f32_arrays::<3>(nf, "root positions")?;
+        let rotations = r.f32_arrays::<4>(nf * nj, "rotations")?;
+        if rotations.iter().any(|q| {
+            let n2: f32 = q.iter().map(|x| x * x).sum();
+            (n2 - 1.0).abs() > 1e-3
+        }) {
+            return Err(r.err("a stored rotation is not a unit quaternion".into()));
+        }
+        let character = r.f32_arrays::<3>(nf, "character frames")?;
+        let mut feature_frames = Vec::with_capacity(nrows);
+        for _ in 0..nrows {
+            feature_frames.push(r.index("feature frame", nf)? as u32);
+        }
+        let features = r.f32_arrays::<FEATURE_DIM>(nrows, "features")?;
+        let mut feature_mean = [0.0; FEATURE_DIM];
+        let mut feature_std = [0.0; FEATURE_DIM];
+        for m in feature_mean.iter_mut() {
+            *m = r.finite("feature mean")?;
+        }
+        for s in feature_std.iter_mut() {
+            *s = r.finite("feature std")?;
+        }
+        if r.take::<8>("end marker")? != *END_MAGIC {
+            return Err(r.err("missing end marker (corrupt or truncated file)".into()));
+        }
+        if r.pos != bytes.len() {
+            return Err(r.err(format!(
+                "{} unexpected bytes after the end marker",
+                bytes.len() - r.pos
+            )));
+        }
+        Ok(MotionDatabase {
+            skeleton,
+            frame_time,
+            contact_rule,
+            clip_names,
+            ranges,
+            root_positions,
+            rotations,
+            character,
+            feature_frames,
+            features,
+            feature_mean,
+            feature_std,
+            reference_base_height,
+        })
+    }
+}
+
+fn put_u32(w: &mut Vec<u8>, x: u32) {
+    w.extend_from_slice(&x.to_le_bytes());
+}
+fn put_f64(w: &mut Vec<u8>, x: f64) {
+    w.extend_from_slice(&x.to_le_bytes());
+}
+fn put_str(w: &mut Vec<u8>, s: &str) {
+    put_u32(w, s.len() as u32);
+    w.extend_from_slice(s.as_bytes());
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+    file: &'a Path,
+}
+
+impl Reader<'_> {
+    fn err(&self, message: String) -> MocapError {
+        MocapError::Database {
+            file: self.file.to_path_buf(),
+            message: format!("at byte {}: {message}", self.pos),
+        }
+    }
+    fn take<const N: usize>(&mut self, what: &str) -> Result<[u8; N], MocapError> {
+        let end = self.pos + N;
+        if end > self.bytes.len() {
+            return Err(self.err(format!("file ends early: expected {what} (truncated?)")));
+        }
+        let mut b = [0u8; N];
+        b.copy_from_slice(&self.bytes[self.pos..end]);
+        self.pos = end;
+        Ok(b)
+    }
+    fn u8(&mut self, what: &str) -> Result<u8, MocapError> {
+        Ok(self.take::<1>(what)?[0])
+    }
+    fn u32(&mut self, what: &str) -> Result<u32, MocapError> {
+        Ok(u32::from_le_bytes(self.take(what)?))
+    }
+    fn index(&mut self, what: &str, bound: usize) -> Result<usize, MocapError> {
+        let i = self.u32(what)? as usize;
+        if i >= bound {
+            return Err(self.err(format!("{what} {i} out of range (< {bound} expected)")));
+        }
+        Ok(i)
+    }
+    fn finite(&mut self, what: &str) -> Result<f64, MocapError> {
+        let x = f64::from_le_bytes(self.take(what)?);
+        if !x.is_finite() {
+            return Err(self.err(format!("{what} is not finite")));
+        }
+        Ok(x)
+    }
+    fn vec3(&mut self, what: &str) -> Result<Vector3<f64>, MocapError> {
+        Ok(Vector3::new(
+            self.finite(what)?,
+            self.finite(what)?,
+            self.finite(what)?,
+        ))
+    }
+    fn string(&mut self, what: &str) -> Result<String, MocapError> {
+        let n = self.u32(what)? as usize;
+        if n > 4096 || self.pos + n > self.bytes.len() {
+            return Err(self.err(format!("bad {what} length {n}")));
+        }
+        let s = std::str::from_utf8(&self.bytes[self.pos..self.pos + n])
+            .map_err(|_| self.err(format!("{what} is not UTF-8")))?
+            .to_string();
+        self.pos += n;
+        Ok(s)
+    }
+    fn f32_arrays<const N: usize>(
+        &mut self,
+        count: usize,
+        what: &str,
+    ) -> Result<Vec<[f32; N]>, MocapError> {
+        let len = count * N * 4;
+        if self.pos + len > self.bytes.len() {
+            return Err(self.err(format!(
+                "file ends early: expected {count} {what} (truncated?)"
+            )));
+        }
+        let mut out = Vec::with_capacity(count);
+        for chunk in self.bytes[self.pos..self.pos + len].chunks_exact(N * 4) {
+            let mut a = [0f32; N];
+            for (x, b) in a.iter_mut().zip(chunk.chunks_exact(4)) {
+                *x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+            }
+            if a.iter().any(|x| !x.is_finite()) {
+                return Err(self.err(format!("non-finite value in {what}")));
+            }
+            out.push(a);
+        }
+        self.pos += len;
+        Ok(out)
+    }
+}
