@@ -3,6 +3,7 @@
 //! solve times measured inside Clarabel, then runs criterion.
 
 use animal_gaits::locomotion::JointOutput;
+use animal_gaits::params::PLANT_RATE_HZ;
 use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -52,7 +53,7 @@ fn bench(c: &mut Criterion) {
     let (mut mpc, mut wbc) = (Vec::new(), Vec::new());
     let (mut last_mpc, mut last_wbc) = (f64::NAN, f64::NAN);
     while t < 21.0 {
-        t = k as f64 / 480.0;
+        t = k as f64 / PLANT_RATE_HZ;
         ctl.step(t, &sensors, &cmd).unwrap();
         let d = ctl.diagnostics();
         if t > 1.0 {
@@ -73,7 +74,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("one_second_of_control/aliengo", |b| {
         b.iter(|| {
             for _ in 0..480 {
-                t += 1.0 / 480.0;
+                t += 1.0 / PLANT_RATE_HZ;
                 black_box(ctl.step(t, &sensors, &cmd).unwrap());
             }
         })

@@ -4,6 +4,7 @@
 
 use animal_gaits::locomotion::JointOutput;
 use animal_gaits::mpc::MpcSolver;
+use animal_gaits::params::PLANT_RATE_HZ;
 use animal_gaits::wbc::WbcSolver;
 use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
 use std::path::Path;
@@ -61,7 +62,7 @@ fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
         let limits: Vec<f64> = c.model().limits.iter().map(|l| l.effort).collect();
         let mut solved = 0;
         for k in 0..960 {
-            let t = k as f64 / 480.0;
+            let t = k as f64 / PLANT_RATE_HZ;
             let tau = *c.step(t, &sensors, &command).unwrap();
             assert!(
                 tau.iter()
@@ -119,7 +120,7 @@ fn motion_matching_gait_plugs_into_the_controller() {
     };
     let mut planned = Vec::new();
     for k in 0..1440 {
-        let t = k as f64 / 480.0;
+        let t = k as f64 / PLANT_RATE_HZ;
         let tau = *c.step(t, &sensors, &command).unwrap();
         assert!(tau.iter().all(|x| x.is_finite()));
         let d = c.diagnostics();

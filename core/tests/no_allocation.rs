@@ -1,5 +1,6 @@
 //! After initialisation the hot paths allocate nothing: counted with a wrapping global allocator.
 
+use animal_gaits::params::PLANT_RATE_HZ;
 use animal_gaits::robot::dynamics::DynamicsWorkspace;
 use animal_gaits::robot::kinematics::{ConfigVector, VelocityVector};
 use animal_gaits::{
@@ -54,7 +55,7 @@ fn hot_paths_do_not_allocate() {
     let n = allocations_during(|| {
         for k in 1..200 {
             controller
-                .step(k as f64 / 480.0, &sensors, &command)
+                .step(k as f64 / PLANT_RATE_HZ, &sensors, &command)
                 .unwrap();
         }
     });
@@ -83,13 +84,13 @@ fn hot_paths_do_not_allocate() {
         wz: 0.3,
     };
     for k in 0..480 {
-        walker.step(k as f64 / 480.0, &held, &walk).unwrap();
+        walker.step(k as f64 / PLANT_RATE_HZ, &held, &walk).unwrap();
     }
     let mut mpc_solves = 0;
     let mut last = walker.diagnostics().mpc.solve_time;
     let n = allocations_during(|| {
         for k in 480..960 {
-            walker.step(k as f64 / 480.0, &held, &walk).unwrap();
+            walker.step(k as f64 / PLANT_RATE_HZ, &held, &walk).unwrap();
             let d = walker.diagnostics();
             if d.mpc.solve_time != last && d.mpc.status.is_ok() {
                 mpc_solves += 1;

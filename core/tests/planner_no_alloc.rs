@@ -7,6 +7,7 @@ mod support;
 use animal_gaits::gait::matching::SearchMethod;
 use animal_gaits::gait::motion_matching::{MotionMatching, MotionMatchingSettings};
 use animal_gaits::gait::plan::GaitSource;
+use animal_gaits::params::PLANT_RATE_HZ;
 use animal_gaits::Command;
 
 #[path = "support/counting_allocator.rs"]
@@ -27,7 +28,7 @@ fn update_does_not_allocate() {
         .unwrap();
         let before = counting_allocator::allocations();
         for k in 0..(10 * 480) {
-            let t = k as f64 / 480.0;
+            let t = k as f64 / PLANT_RATE_HZ;
             let cmd = Command {
                 vx: 0.09 * t,
                 vy: 0.0,

@@ -8,6 +8,7 @@ mod support;
 use animal_gaits::gait::matching::SearchMethod;
 use animal_gaits::gait::motion_matching::{MotionMatching, MotionMatchingSettings};
 use animal_gaits::gait::plan::{GaitPlan, GaitSource};
+use animal_gaits::params::PLANT_RATE_HZ;
 use animal_gaits::Command;
 
 fn planner(method: SearchMethod) -> MotionMatching {
@@ -59,7 +60,7 @@ fn plan_contract_at_control_rate() {
     let mut last_search = f64::NEG_INFINITY;
     let mut searches = 0;
     for k in 0..=(20 * 480) {
-        let t = k as f64 / 480.0;
+        let t = k as f64 / PLANT_RATE_HZ;
         mm.update(t, &command(t));
         let m = *mm.last_match().unwrap();
         if m.time > last_search {

@@ -6,6 +6,7 @@ use animal_gaits::controller::{MotionData, StepHealth};
 use animal_gaits::fault::Fault;
 use animal_gaits::locomotion::{Diagnostics, JointOutput};
 use animal_gaits::mpc::MpcSolver;
+use animal_gaits::params::PLANT_RATE_HZ;
 use animal_gaits::qp::{QpStatus, SolveSummary};
 use animal_gaits::snapshot::{fnv1a64, SnapshotError};
 use animal_gaits::wbc::WbcSolver;
@@ -15,7 +16,6 @@ use animal_gaits::{
 };
 use std::path::{Path, PathBuf};
 
-const RATE_HZ: f64 = 480.0;
 /// Locomotion starts after the rise and the delay: 0.3 s, tick 144.
 const RISE_TIME: f64 = 0.2;
 const START_DELAY: f64 = 0.1;
@@ -64,7 +64,7 @@ type Inputs = fn(&Controller, usize) -> (f64, Sensors, Command);
 /// A robot held near its standing pose: trunk and joints follow small sinusoids (velocities
 /// consistent with them), the command changes over time. Deterministic in the tick.
 fn held(c: &Controller, tick: usize) -> (f64, Sensors, Command) {
-    let t = tick as f64 / RATE_HZ;
+    let t = tick as f64 / PLANT_RATE_HZ;
     let w = std::f64::consts::TAU * 1.3;
     let (s, co) = (w * t).sin_cos();
     let stand = &c.config().stand;

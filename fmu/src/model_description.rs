@@ -23,7 +23,7 @@ pub const MODEL_NAME: &str = "AnimalGaits";
 
 /// The communication step the FMU is designed for (`DefaultExperiment stepSize`): the
 /// controller's base rate, 480 Hz. Co-simulation masters should read it from the XML.
-pub const DEFAULT_STEP_SIZE: f64 = 1.0 / 480.0;
+pub const DEFAULT_STEP_SIZE: f64 = 1.0 / animal_gaits::params::PLANT_RATE_HZ;
 /// `DefaultExperiment stopTime`: long enough to rise and stand.
 pub const DEFAULT_STOP_TIME: f64 = 5.0;
 

@@ -39,9 +39,7 @@
 //! allocates nothing.
 
 use super::model::{angular_input_block, world_inertia_inverse, yaw_rotation};
-use super::qp::{
-    force_index, state_index, MpcInputs, HORIZON, NU, N_DYNAMICS_ROWS, N_EQUALITIES,
-};
+use super::qp::{force_index, state_index, MpcInputs, HORIZON, NU, N_DYNAMICS_ROWS, N_EQUALITIES};
 use super::state::NX;
 use crate::qp::{contact_force_row, QpStatus, SolveSummary, CONTACT_FORCE_ROWS};
 use nalgebra::{Matrix6, SMatrix, SVector, Vector3};

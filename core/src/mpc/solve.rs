@@ -1,8 +1,8 @@
 //! The persistent MPC solve, its plan, and the fallback on failure.
 
 use super::qp::{
-    assemble_a, assemble_p, fill_b, fill_q, force_index, state_index, MpcInputs, HORIZON, NU, N_EQUALITIES,
-    N_INEQUALITIES, N_VARIABLES,
+    assemble_a, assemble_p, fill_b, fill_q, force_index, state_index, MpcInputs, HORIZON, NU,
+    N_EQUALITIES, N_INEQUALITIES, N_VARIABLES,
 };
 use super::riccati::RiccatiMpcSolver;
 use super::state::{MpcState, NX};

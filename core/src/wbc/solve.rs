@@ -1,6 +1,8 @@
 //! The persistent WBC solve and its fallback.
 
-use super::qp::{assemble_a, assemble_p, build_cost, fill_b, joint_torques, WbcInputs, N_EQ, N_INEQ};
+use super::qp::{
+    assemble_a, assemble_p, build_cost, fill_b, joint_torques, WbcInputs, N_EQ, N_INEQ,
+};
 use super::tasks::Cost;
 use super::{N_ACC, N_WBC};
 use crate::qp::active_set::{ActiveSetSettings, ActiveSetSolver, DenseQp};

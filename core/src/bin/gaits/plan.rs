@@ -8,6 +8,7 @@ use animal_gaits::gait::plan::{GaitSource, PLAN_RATE_HZ};
 use animal_gaits::mocap::features::{ContactRule, Normalization, SwingWhen};
 use animal_gaits::mocap::{DatabaseOptions, MotionDatabase};
 use animal_gaits::robot::config::{RobotConfig, RobotFiles};
+use animal_gaits::robot::LEG_NAMES;
 use animal_gaits::Command;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -186,7 +187,7 @@ struct PlanOut {
     database: DbOut,
     tracking_rmse_vx: f64,
     tracking_window_frames: usize,
-    columns: Vec<&'static str>,
+    columns: Vec<String>,
     frames: Vec<Vec<f64>>,
     matches: Vec<MatchOut>,
 }
@@ -322,10 +323,11 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         / n as f64)
         .sqrt();
 
-    let mut columns = vec!["t", "cmd_vx", "cmd_vy", "cmd_wz", "vx", "vy", "wz"];
-    // Legs in the project's order (animal_gaits::robot::LEG_NAMES).
-    columns.extend(["contact_FR", "contact_FL", "contact_RR", "contact_RL"]);
-    columns.push("base_height");
+    let mut columns: Vec<String> = ["t", "cmd_vx", "cmd_vy", "cmd_wz", "vx", "vy", "wz"]
+        .map(String::from)
+        .into();
+    columns.extend(LEG_NAMES.map(|leg| format!("contact_{leg}")));
+    columns.push("base_height".into());
 
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("{}: cannot create: {e}", args.out.display()))?;
