@@ -4,34 +4,22 @@
 
 use animal_gaits::locomotion::JointOutput;
 use animal_gaits::params::PLANT_RATE_HZ;
-use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
+use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use std::path::Path;
+
+#[path = "../tests/support/held_robot.rs"]
+mod held_robot;
+use held_robot::{quick_rise, robots_dir, standing_sensors};
 
 fn controller(robot: &str) -> (Controller, Sensors) {
     let settings = ControllerSettings {
-        stand: StandSettings {
-            rise_time: 0.2,
-            ..Default::default()
-        },
-        gait: GaitChoice::Trot,
         joint_output: JointOutput::Held,
         qp_dump_dir: None,
-        ..Default::default()
+        ..quick_rise(GaitChoice::Trot)
     };
-    let c = Controller::load_with_settings(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots"),
-        robot,
-        settings,
-    )
-    .unwrap();
-    let s = Sensors {
-        base_position_world: [0.0, 0.0, c.config().stand.base_height],
-        base_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
-        q: c.config().stand.joint_angles,
-        ..Default::default()
-    };
+    let c = Controller::load_with_settings(&robots_dir(), robot, settings).unwrap();
+    let s = standing_sensors(&c);
     (c, s)
 }
 

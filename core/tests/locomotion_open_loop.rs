@@ -6,21 +6,12 @@ use animal_gaits::locomotion::JointOutput;
 use animal_gaits::mpc::MpcSolver;
 use animal_gaits::params::PLANT_RATE_HZ;
 use animal_gaits::wbc::WbcSolver;
-use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
+use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice};
 use std::path::Path;
 
-fn robots_dir() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
-}
-
-fn standing_sensors(c: &Controller) -> Sensors {
-    Sensors {
-        base_position_world: [0.0, 0.0, c.config().stand.base_height],
-        base_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
-        q: c.config().stand.joint_angles,
-        ..Default::default()
-    }
-}
+#[path = "support/held_robot.rs"]
+mod held_robot;
+use held_robot::{quick_rise, robots_dir, standing_sensors};
 
 #[test]
 fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
@@ -28,11 +19,6 @@ fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
     let _ = std::fs::remove_dir_all(&dump);
     for robot in ["a1", "aliengo", "laikago"] {
         let settings = ControllerSettings {
-            stand: StandSettings {
-                rise_time: 0.2,
-                ..Default::default()
-            },
-            gait: GaitChoice::Trot,
             joint_output: JointOutput::Held,
             wbc_solver: if robot == "laikago" {
                 WbcSolver::Clarabel
@@ -51,6 +37,7 @@ fn trot_pipeline_runs_on_a_held_robot_and_dumps_its_qps() {
             } else {
                 None
             },
+            ..quick_rise(GaitChoice::Trot)
         };
         let mut c = Controller::load_with_settings(&robots_dir(), robot, settings).unwrap();
         let sensors = standing_sensors(&c);
@@ -100,16 +87,11 @@ fn motion_matching_gait_plugs_into_the_controller() {
     use animal_gaits::controller::MotionData;
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
     let settings = ControllerSettings {
-        stand: StandSettings {
-            rise_time: 0.2,
-            ..Default::default()
-        },
-        gait: GaitChoice::MotionMatching,
         motion: Some(MotionData::Clips {
             dir: data,
             manifest: None,
         }),
-        ..Default::default()
+        ..quick_rise(GaitChoice::MotionMatching)
     };
     let mut c = Controller::load_with_settings(&robots_dir(), "aliengo", settings).unwrap();
     let sensors = standing_sensors(&c);

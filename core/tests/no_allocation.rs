@@ -3,17 +3,14 @@
 use animal_gaits::params::PLANT_RATE_HZ;
 use animal_gaits::robot::dynamics::DynamicsWorkspace;
 use animal_gaits::robot::kinematics::{ConfigVector, VelocityVector};
-use animal_gaits::{
-    Command, Controller, ControllerSettings, GaitChoice, RobotModel, Sensors, StandSettings,
-};
-use std::path::Path;
+use animal_gaits::{Command, Controller, GaitChoice, RobotModel, Sensors, StandSettings};
 
 #[path = "support/counting_allocator.rs"]
 mod counting_allocator;
 
-fn robots_dir() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
-}
+#[path = "support/held_robot.rs"]
+mod held_robot;
+use held_robot::{quick_rise, robots_dir, standing_sensors};
 
 /// Allocations made by `f` on this thread (the counter is per thread).
 fn allocations_during(mut f: impl FnMut()) -> usize {
@@ -63,21 +60,10 @@ fn hot_paths_do_not_allocate() {
 
     // Walking: trot with the default solvers (Riccati MPC, active-set WBC), on a held robot,
     // counted over the second second (after the rise and the gait's start).
-    let settings = ControllerSettings {
-        stand: StandSettings {
-            rise_time: 0.2,
-            ..Default::default()
-        },
-        gait: GaitChoice::Trot,
-        ..Default::default()
-    };
-    let mut walker = Controller::load_with_settings(&robots_dir(), "aliengo", settings).unwrap();
-    let held = Sensors {
-        base_position_world: [0.0, 0.0, walker.config().stand.base_height],
-        base_quat_wxyz: [1.0, 0.0, 0.0, 0.0],
-        q: walker.config().stand.joint_angles,
-        ..Default::default()
-    };
+    let mut walker =
+        Controller::load_with_settings(&robots_dir(), "aliengo", quick_rise(GaitChoice::Trot))
+            .unwrap();
+    let held = standing_sensors(&walker);
     let walk = Command {
         vx: 0.5,
         vy: 0.1,

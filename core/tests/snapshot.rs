@@ -2,13 +2,13 @@
 //! state continues bit for bit as the saved one (torques and diagnostics), for every gait source
 //! and both solver paths; damaged or foreign blobs are refused with an error and change nothing.
 
-use animal_gaits::controller::{MotionData, StepHealth};
+use animal_gaits::controller::MotionData;
 use animal_gaits::fault::Fault;
-use animal_gaits::locomotion::{Diagnostics, JointOutput};
+use animal_gaits::locomotion::JointOutput;
 use animal_gaits::mpc::MpcSolver;
 use animal_gaits::params::PLANT_RATE_HZ;
-use animal_gaits::qp::{QpStatus, SolveSummary};
-use animal_gaits::snapshot::{fnv1a64, SnapshotError};
+use animal_gaits::qp::QpStatus;
+use animal_gaits::snapshot::{fnv1a64, Snapshot, SnapshotError};
 use animal_gaits::wbc::WbcSolver;
 use animal_gaits::{
     Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings,
@@ -109,57 +109,17 @@ fn step(c: &mut Controller, inputs: Inputs, tick: usize) -> [f64; 12] {
     *c.step(t, &sensors, &command).unwrap()
 }
 
-/// Every output bit: torques, the step's health and every diagnostics field but the solvers'
-/// wall-clock times.
-fn outputs(c: &Controller, tau: &[f64; 12]) -> Vec<u64> {
-    let StepHealth {
-        fault,
-        fault_entered,
-        recovered,
-        command_clamped,
-        quaternion_normalised,
-    } = *c.health();
-    let health = [
-        fault.code() as u64,
-        u64::from(fault_entered),
-        u64::from(recovered),
-        quaternion_normalised.map_or(u64::MAX, f64::to_bits),
-    ]
-    .into_iter()
-    .chain(command_clamped.map(u64::from));
-    let Diagnostics {
-        contact,
-        f_mpc,
-        ref_position,
-        ref_velocity,
-        planned_speed,
-        mpc,
-        wbc,
-        fallbacks,
-    } = c.diagnostics();
-    let summary = |s: SolveSummary| {
-        let SolveSummary {
-            status,
-            iterations,
-            solve_time: _,
-            objective,
-        } = s;
-        [status.code() as u64, iterations as u64, objective.to_bits()]
-    };
-    let floats = tau
-        .iter()
-        .chain(&f_mpc)
-        .chain(&ref_position)
-        .chain(&ref_velocity)
-        .chain(&planned_speed);
-    floats
-        .map(|x| x.to_bits())
-        .chain(contact.map(u64::from))
-        .chain(summary(mpc))
-        .chain(summary(wbc))
-        .chain([fallbacks])
-        .chain(health)
-        .collect()
+/// Every output bit: torques, every diagnostics field but the solvers' wall-clock times, and
+/// the step's health, as their snapshot bytes (which name every field of the types).
+fn outputs(c: &Controller, tau: &[f64; 12]) -> Vec<u8> {
+    let mut diagnostics = c.diagnostics();
+    diagnostics.mpc.solve_time = 0.0;
+    diagnostics.wbc.solve_time = 0.0;
+    let mut out = Vec::new();
+    tau.save(&mut out);
+    diagnostics.save(&mut out);
+    c.health().save(&mut out);
+    out
 }
 
 /// Run A to `save_tick`, save, restore into a fresh B, then step both `more` ticks and compare
