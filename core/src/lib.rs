@@ -9,6 +9,21 @@
 //!   (MuJoCo's free-joint convention; a gyro measures the body-frame angular velocity).
 //! - Legs FR, FL, RR, RL; joints hip, thigh, calf within each leg.
 //! - SI units throughout.
+//!
+//! Module layers, bottom to top; a module uses only modules below it, and no two modules use
+//! each other, directly or through others (a parent's `pub use` of its children only re-exports):
+//! 1. `params` (the parameter table), `snapshot` (the state format): nothing of the crate;
+//! 2. `robot`: model, kinematics, dynamics, configuration;
+//! 3. `command`: the controller's inputs (sensors, velocity command);
+//! 4. `qp`: the QP standard form and solvers;
+//! 5. `mocap`: BVH, skeleton, features, the motion database;
+//! 6. `fault`: the envelope monitor;
+//! 7. `mpc`: the single-rigid-body MPC;
+//! 8. `gait`: the gait plan and its sources (trot, motion matching);
+//! 9. `reference`: base, foothold and swing references from the plan;
+//! 10. `wbc`: the whole-body QP and its task targets (from the MPC plan and the swing curves);
+//! 11. `locomotion`: the multi-rate pipeline gait -> references -> MPC -> WBC;
+//! 12. `controller`: standing, the fault hold and locomotion behind one `step`.
 
 // Index loops mirror the maths (rows, joints, legs) and are kept on purpose.
 #![allow(clippy::needless_range_loop)]

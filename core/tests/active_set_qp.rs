@@ -48,6 +48,17 @@ struct Reference {
     objective: f64,
 }
 
+/// Clarabel found `case` infeasible (primal infeasible, or almost).
+fn assert_clarabel_infeasible(status: &SolverStatus, case: impl std::fmt::Display) {
+    assert!(
+        matches!(
+            status,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible
+        ),
+        "case {case}: Clarabel {status:?}"
+    );
+}
+
 fn clarabel_csc<const R: usize, const C: usize>(
     m: &SMatrix<f64, R, C>,
     upper_only: bool,
@@ -228,15 +239,25 @@ fn run_family(family: Family, count: usize, seed: u64, x_tol: f64, kkt_tol: f64)
 // ---------------------------------------------------------------------------------------------
 // 1. Tiny QPs with closed-form solutions.
 
+/// The rows of the box ‖x‖∞ ≤ r as A x ≤ r: x_i ≤ r (rows 0..N), then −x_i ≤ r (rows N..2N).
+fn box_rows<const N: usize, const I: usize>() -> SMatrix<f64, I, N> {
+    assert_eq!(I, 2 * N);
+    SMatrix::from_fn(|r, c| {
+        if r == c {
+            1.0
+        } else if r == N + c {
+            -1.0
+        } else {
+            0.0
+        }
+    })
+}
+
 #[test]
 fn box_constrained() {
     // min ½‖x − c‖² s.t. −1 ≤ x ≤ 1, c = (2, −0.5, −3): x = clamp(c) = (1, −0.5, −1).
     let c = SVector::<f64, 3>::new(2.0, -0.5, -3.0);
-    let mut a_in = SMatrix::<f64, 6, 3>::zeros();
-    for i in 0..3 {
-        a_in[(i, i)] = 1.0;
-        a_in[(3 + i, i)] = -1.0;
-    }
+    let a_in = box_rows::<3, 6>();
     let qp = DenseQp::<3, 0, 6>::new(
         SMatrix::identity(),
         -c,
@@ -292,11 +313,7 @@ fn equality_constrained_projection() {
     let z = (a * a.transpose()).try_inverse().unwrap() * (a * c - b);
     let x = c - a.transpose() * z;
     // Inactive inequalities too: ‖x‖∞ ≤ 100.
-    let mut a_in = SMatrix::<f64, 10, 5>::zeros();
-    for i in 0..5 {
-        a_in[(i, i)] = 1.0;
-        a_in[(5 + i, i)] = -1.0;
-    }
+    let a_in = box_rows::<5, 10>();
     let qp = DenseQp::<5, 2, 10>::new(
         SMatrix::identity(),
         -c,
@@ -533,14 +550,7 @@ fn real_wbc_qps_match_clarabel() {
         if reference.status != SolverStatus::Solved {
             // Clarabel reports infeasibility (e.g. no stance foot cannot hold the base): the
             // active-set solver must agree.
-            assert!(
-                matches!(
-                    reference.status,
-                    SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible
-                ),
-                "case {case}: Clarabel {:?}",
-                reference.status
-            );
+            assert_clarabel_infeasible(&reference.status, case);
             assert_eq!(sol.status, ActiveSetStatus::Infeasible, "case {case}");
             continue;
         }
@@ -642,14 +652,7 @@ fn infeasible_wbc_size_qps() {
         assert_eq!(sol.status, ActiveSetStatus::Infeasible, "case {k}");
         assert!(sol.x.iter().all(|v| v.is_finite()) && sol.objective.is_finite());
         let reference = clarabel_solve(&*qp);
-        assert!(
-            matches!(
-                reference.status,
-                SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible
-            ),
-            "case {k}: Clarabel says {:?}",
-            reference.status
-        );
+        assert_clarabel_infeasible(&reference.status, k);
     }
 }
 

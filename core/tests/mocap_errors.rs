@@ -12,6 +12,13 @@ fn build(dir: &std::path::Path, manifest: Option<&std::path::Path>) -> Result<()
     MotionDatabase::build(dir, manifest, &DatabaseOptions::default()).map(|_| ())
 }
 
+/// The error of reading `text` as the BVH file `name` in the fresh scratch folder `folder`.
+fn bvh_error(folder: &str, name: &str, text: &str) -> String {
+    let file = support::scratch_dir(folder).join(name);
+    std::fs::write(&file, text).unwrap();
+    read_bvh(&file).unwrap_err().to_string()
+}
+
 #[test]
 fn truncated_bvh_mid_row_names_file_line_and_expectation() {
     let text = support::synthetic_clip_text();
@@ -38,10 +45,11 @@ fn truncated_bvh_mid_row_names_file_line_and_expectation() {
 fn truncated_bvh_missing_rows_says_how_many() {
     let text = support::synthetic_clip_text();
     let keep: Vec<&str> = text.split_inclusive('\n').collect();
-    let dir = support::scratch_dir("truncated_rows");
-    let file = dir.join("short.bvh");
-    std::fs::write(&file, keep[..keep.len() - 100].concat()).unwrap();
-    let e = read_bvh(&file).unwrap_err().to_string();
+    let e = bvh_error(
+        "truncated_rows",
+        "short.bvh",
+        &keep[..keep.len() - 100].concat(),
+    );
     assert!(e.contains("short.bvh:"), "{e}");
     assert!(
         e.contains("1081 motion rows") && e.contains("after 981 rows"),
@@ -53,20 +61,14 @@ fn truncated_bvh_missing_rows_says_how_many() {
 fn truncated_bvh_in_the_hierarchy_says_end_of_file() {
     let text = support::synthetic_clip_text();
     let cut = text.find("JOINT LeftUpLeg").unwrap();
-    let dir = support::scratch_dir("truncated_hierarchy");
-    let file = dir.join("head.bvh");
-    std::fs::write(&file, &text[..cut + 10]).unwrap();
-    let e = read_bvh(&file).unwrap_err().to_string();
+    let e = bvh_error("truncated_hierarchy", "head.bvh", &text[..cut + 10]);
     assert!(e.contains("head.bvh:") && e.contains("end of file"), "{e}");
 }
 
 #[test]
 fn bad_number_names_the_channel() {
     let text = support::synthetic_clip_text().replacen("\r\n0 44 0 ", "\r\n0 4x4 0 ", 1);
-    let dir = support::scratch_dir("bad_number");
-    let file = dir.join("nan.bvh");
-    std::fs::write(&file, text).unwrap();
-    let e = read_bvh(&file).unwrap_err().to_string();
+    let e = bvh_error("bad_number", "nan.bvh", &text);
     assert!(
         e.contains("'4x4'") && e.contains("channel 2 of frame 1"),
         "{e}"

@@ -4,7 +4,7 @@
 const SOLVERS: [MpcSolver; 2] = [MpcSolver::Riccati, MpcSolver::Clarabel];
 
 use animal_gaits::mpc::{Mpc, MpcInputs, MpcSolver, HORIZON};
-use animal_gaits::qp::QpStatus;
+use animal_gaits::qp::{QpStatus, SolveSummary};
 
 #[path = "support/mpc_inputs.rs"]
 mod mpc_inputs;
@@ -60,18 +60,30 @@ fn no_stance_foot_is_rejected_and_the_plan_is_kept() {
     }
 }
 
-fn no_stance_foot_is_rejected_and_the_plan_is_kept_on(solver: MpcSolver) {
+/// Solve the standing MPC, then `failing(standing inputs)` one step later, and check that the
+/// first solve's plan stays in force. Returns the MPC and the second solve's summary.
+fn fail_after_standing(
+    solver: MpcSolver,
+    failing: impl FnOnce(MpcInputs) -> MpcInputs,
+) -> (Mpc, SolveSummary) {
     let inputs = standing_inputs();
     let mut mpc = Mpc::with_solver(&inputs, solver);
     mpc.solve(0.0, &inputs);
     let before = mpc.plan.clone();
-    let flying = MpcInputs {
+    let s = mpc.solve(1.0 / 30.0, &failing(inputs));
+    assert_eq!(
+        mpc.plan, before,
+        "{solver:?}: the previous plan stays in force"
+    );
+    (mpc, s)
+}
+
+fn no_stance_foot_is_rejected_and_the_plan_is_kept_on(solver: MpcSolver) {
+    let (mpc, s) = fail_after_standing(solver, |inputs| MpcInputs {
         contact: [[false; 4]; HORIZON],
-        ..inputs.clone()
-    };
-    let s = mpc.solve(1.0 / 30.0, &flying);
+        ..inputs
+    });
     assert_eq!(s.status, QpStatus::Rejected);
-    assert_eq!(mpc.plan, before, "the previous plan stays in force");
     assert!(mpc.plan.force_at(0.1).iter().all(|v| v.is_finite()));
     assert_eq!(mpc.failures, 1);
 }
@@ -84,17 +96,11 @@ fn infeasible_force_bound_is_reported_and_the_plan_is_kept() {
 }
 
 fn infeasible_force_bound_is_reported_and_the_plan_is_kept_on(solver: MpcSolver) {
-    let inputs = standing_inputs();
-    let mut mpc = Mpc::with_solver(&inputs, solver);
-    mpc.solve(0.0, &inputs);
-    let before = mpc.plan.clone();
-    let bad = MpcInputs {
+    let (mpc, s) = fail_after_standing(solver, |inputs| MpcInputs {
         force_min: 700.0,
         force_max: 650.0,
         ..inputs
-    };
-    let s = mpc.solve(1.0 / 30.0, &bad);
+    });
     assert!(!s.status.is_ok(), "{solver:?}: {s:?}");
-    assert_eq!(mpc.plan, before);
     assert!(mpc.plan.force_at(0.05).iter().all(|v| v.is_finite()));
 }
