@@ -100,17 +100,11 @@ pub enum GaitChoice {
     MotionMatching,
 }
 
-impl GaitChoice {
-    pub const NAMES: [&'static str; 3] = ["stand", "trot", "motion_matching"];
-    pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "stand" => Some(GaitChoice::Stand),
-            "trot" => Some(GaitChoice::Trot),
-            "motion_matching" => Some(GaitChoice::MotionMatching),
-            _ => None,
-        }
-    }
-}
+crate::choice::named_choices!(GaitChoice {
+    Stand => "stand",
+    Trot => "trot",
+    MotionMatching => "motion_matching",
+});
 
 /// Where the motion-matching planner's motion comes from.
 #[derive(Debug, Clone, PartialEq)]

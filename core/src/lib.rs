@@ -13,6 +13,7 @@
 // Index loops mirror the maths (rows, joints, legs) and are kept on purpose.
 #![allow(clippy::needless_range_loop)]
 
+mod choice;
 pub mod robot;
 pub mod wbc;
 

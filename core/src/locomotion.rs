@@ -46,6 +46,11 @@ pub enum JointOutput {
     IntegratedPd,
 }
 
+crate::choice::named_choices!(JointOutput {
+    Held => "held",
+    IntegratedPd => "pd",
+});
+
 /// The selectable gait sources.
 #[derive(Debug, Clone)]
 pub enum Gait {
@@ -90,7 +95,10 @@ impl Snapshot for Gait {
         }
     }
     fn restore(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
-        const NAMES: [&str; 2] = ["trot", "motion_matching"];
+        const NAMES: [&str; 2] = [
+            crate::controller::GaitChoice::Trot.name(),
+            crate::controller::GaitChoice::MotionMatching.name(),
+        ];
         let tag = read_tag(input, "gait source tag", 2)?;
         match (tag, self) {
             (0, Gait::Trot(g)) => g.restore(input),

@@ -18,12 +18,17 @@
 // The contract is the standard's and the same for all 34 functions: stated once above.
 #![allow(clippy::missing_safety_doc)]
 
+pub mod importer_logger;
 pub mod types;
 
-use crate::instance::{Call, CallResult, Failure, Instance, Status};
+use crate::instance::Instance;
 use crate::logging::Logger;
 use crate::model_description;
 use crate::resources;
+use crate::saved_states::FmuStateId;
+use crate::state_machine::Call;
+use crate::status::{CallResult, Failure, Status, StatusKind};
+use importer_logger::ImporterLogger;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use types::*;
@@ -152,6 +157,21 @@ fn ok(result: CallResult) -> CallResult<Status> {
     result.map(|()| Status::Ok)
 }
 
+/// The handle the importer holds for an FMU state: its id as an address, never dereferenced.
+fn state_handle(id: FmuStateId) -> fmi2FMUstate {
+    std::ptr::without_provenance_mut(id.get())
+}
+
+/// The id behind a handle from [`state_handle`]; None for NULL. Whether the id is one of this
+/// instance's is the instance's check.
+fn state_id(handle: fmi2FMUstate) -> Option<FmuStateId> {
+    FmuStateId::new(handle.addr())
+}
+
+fn required_state_id(handle: fmi2FMUstate) -> CallResult<FmuStateId> {
+    state_id(handle).ok_or_else(|| Failure::error("FMUstate is NULL"))
+}
+
 // ---- inquiry ----------------------------------------------------------------------------------
 
 #[unsafe(export_name = "fmi2GetTypesPlatform")]
@@ -206,7 +226,7 @@ pub unsafe extern "C" fn fmi2_instantiate(
             Some(unsafe { CStr::from_ptr(instance_name) }.to_owned())
         };
         let logger = Logger::new(
-            callbacks.as_ref(),
+            ImporterLogger::from_callbacks(callbacks.as_ref()),
             name.clone().unwrap_or_default(),
             logging_on != fmi2False,
         );
@@ -394,7 +414,11 @@ pub unsafe extern "C" fn fmi2_get_string(
     unsafe {
         guarded(c, Call::GetString, |i| {
             let (vr, value) = (slice(vr, nvr, "vr")?, slice_mut(value, nvr, "value")?);
-            ok(i.get_string(vr, value))
+            let strings = i.get_string(vr)?;
+            for (&r, v) in vr.iter().zip(value.iter_mut()) {
+                *v = strings[r as usize].as_ptr();
+            }
+            Ok(Status::Ok)
         })
     }
 }
@@ -485,8 +509,8 @@ pub unsafe extern "C" fn fmi2_get_fmu_state(
             if fmu_state.is_null() {
                 return Err(Failure::error("FMUstate is NULL"));
             }
-            let state = i.get_fmu_state(fmu_state.read())?;
-            write_out(fmu_state, state, "FMUstate")
+            let state = i.get_fmu_state(state_id(fmu_state.read()))?;
+            write_out(fmu_state, state_handle(state), "FMUstate")
         })
     }
 }
@@ -496,7 +520,11 @@ pub unsafe extern "C" fn fmi2_set_fmu_state(
     c: fmi2Component,
     fmu_state: fmi2FMUstate,
 ) -> fmi2Status {
-    unsafe { guarded(c, Call::SetFMUstate, |i| ok(i.set_fmu_state(fmu_state))) }
+    unsafe {
+        guarded(c, Call::SetFMUstate, |i| {
+            ok(i.set_fmu_state(required_state_id(fmu_state)?))
+        })
+    }
 }
 
 #[unsafe(export_name = "fmi2FreeFMUstate")]
@@ -509,7 +537,7 @@ pub unsafe extern "C" fn fmi2_free_fmu_state(
             if fmu_state.is_null() {
                 return Err(Failure::error("FMUstate is NULL"));
             }
-            i.free_fmu_state(fmu_state.read())?;
+            i.free_fmu_state(state_id(fmu_state.read()))?;
             write_out(fmu_state, std::ptr::null_mut(), "FMUstate")
         })
     }
@@ -523,7 +551,7 @@ pub unsafe extern "C" fn fmi2_serialized_fmu_state_size(
 ) -> fmi2Status {
     unsafe {
         guarded(c, Call::SerializedFMUstateSize, |i| {
-            let n = i.serialized_fmu_state_size(fmu_state)?;
+            let n = i.serialized_fmu_state_size(required_state_id(fmu_state)?)?;
             write_out(size, n, "size")
         })
     }
@@ -539,7 +567,7 @@ pub unsafe extern "C" fn fmi2_serialize_fmu_state(
     unsafe {
         guarded(c, Call::SerializeFMUstate, |i| {
             let out = slice_mut(serialized_state.cast::<u8>(), size, "serializedState")?;
-            ok(i.serialize_fmu_state(fmu_state, out))
+            ok(i.serialize_fmu_state(required_state_id(fmu_state)?, out))
         })
     }
 }
@@ -558,7 +586,7 @@ pub unsafe extern "C" fn fmi2_de_serialize_fmu_state(
             }
             let bytes = slice(serialized_state.cast::<u8>(), size, "serializedState")?;
             let state = i.deserialize_fmu_state(bytes)?;
-            write_out(fmu_state, state, "FMUstate")
+            write_out(fmu_state, state_handle(state), "FMUstate")
         })
     }
 }
@@ -639,7 +667,7 @@ pub unsafe extern "C" fn fmi2_get_status(
 ) -> fmi2Status {
     unsafe {
         guarded(c, Call::GetStatus, |i| {
-            let status = i.get_status(kind)?;
+            let status = i.get_status(StatusKind::from_code(kind))?;
             write_out(value, status.code(), "value")
         })
     }
@@ -653,7 +681,11 @@ pub unsafe extern "C" fn fmi2_get_real_status(
 ) -> fmi2Status {
     unsafe {
         guarded(c, Call::GetRealStatus, |i| {
-            write_out(value, i.get_real_status(kind)?, "value")
+            write_out(
+                value,
+                i.get_real_status(StatusKind::from_code(kind))?,
+                "value",
+            )
         })
     }
 }
@@ -666,7 +698,11 @@ pub unsafe extern "C" fn fmi2_get_integer_status(
 ) -> fmi2Status {
     unsafe {
         guarded(c, Call::GetIntegerStatus, |i| {
-            write_out(value, i.get_integer_status(kind)?, "value")
+            write_out(
+                value,
+                i.get_integer_status(StatusKind::from_code(kind))?,
+                "value",
+            )
         })
     }
 }
@@ -679,7 +715,7 @@ pub unsafe extern "C" fn fmi2_get_boolean_status(
 ) -> fmi2Status {
     unsafe {
         guarded(c, Call::GetBooleanStatus, |i| {
-            let b = if i.get_boolean_status(kind)? {
+            let b = if i.get_boolean_status(StatusKind::from_code(kind))? {
                 fmi2True
             } else {
                 fmi2False
@@ -697,7 +733,8 @@ pub unsafe extern "C" fn fmi2_get_string_status(
 ) -> fmi2Status {
     unsafe {
         guarded(c, Call::GetStringStatus, |i| {
-            write_out(value, i.get_string_status(kind)?, "value")
+            let text = i.get_string_status(StatusKind::from_code(kind))?;
+            write_out(value, text.as_ptr(), "value")
         })
     }
 }

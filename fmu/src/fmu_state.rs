@@ -11,8 +11,9 @@
 //! A truncated or corrupted blob, one of another format version or one made by an FMU with another
 //! GUID (another interface) is refused with the reason, never with a panic.
 
-use crate::instance::{Experiment, Simulation, State};
 use crate::model_description;
+use crate::simulation::{Experiment, Simulation};
+use crate::state_machine::State;
 use crate::variables::vr;
 use animal_gaits::snapshot::{self, read_tag, Reader, Snapshot, SnapshotError};
 use animal_gaits::Controller;

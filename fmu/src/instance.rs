@@ -14,278 +14,19 @@
 //! get after a set without a step in between (the last step's outputs, the values just set).
 //! Whatever could lose data or give a wrong result stays fmi2Error.
 
-use crate::ffi::types::fmi2String;
 use crate::fmu_state;
 use crate::logging::Logger;
 use crate::model_description::CAPABILITIES;
-use crate::resources;
+use crate::saved_states::{FmuStateId, SavedStates};
+use crate::settings;
+use crate::simulation::{Experiment, Simulation};
+use crate::state_machine::{Call, State};
+use crate::status::{CallResult, Failure, Status, StatusKind};
 use crate::variables::{self, vr, Causality, Initial, RealScalar, Variability};
-use animal_gaits::controller::MotionData;
 use animal_gaits::controller::StepHealth;
-use animal_gaits::locomotion::JointOutput;
-use animal_gaits::mpc::MpcSolver;
-use animal_gaits::wbc::WbcSolver;
-use animal_gaits::{Command, Controller, ControllerSettings, GaitChoice, Sensors, StandSettings};
-use std::ffi::{c_void, CStr, CString};
+use animal_gaits::{Command, Controller, Sensors};
+use std::ffi::{CStr, CString};
 use std::path::PathBuf;
-
-/// The status a call returns (`fmi2Status` without `fmi2Pending`, which needs asynchronous steps).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-}
-
-impl Status {
-    /// The `fmi2Status` value.
-    pub fn code(self) -> u32 {
-        match self {
-            Status::Ok => 0,
-            Status::Warning => 1,
-            Status::Discard => 2,
-            Status::Error => 3,
-            Status::Fatal => 4,
-        }
-    }
-}
-
-/// A call that did not succeed: the status to return and why (logged by [`Instance::finish`]).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Failure {
-    pub status: Status,
-    pub message: String,
-}
-
-impl Failure {
-    pub fn error(message: impl Into<String>) -> Self {
-        Failure {
-            status: Status::Error,
-            message: message.into(),
-        }
-    }
-    pub fn discard(message: impl Into<String>) -> Self {
-        Failure {
-            status: Status::Discard,
-            message: message.into(),
-        }
-    }
-}
-
-pub type CallResult<T = ()> = Result<T, Failure>;
-
-/// The states of the Co-Simulation state machine that this FMU can be in. *stepInProgress*,
-/// *stepFailed* and *stepCanceled* are never entered: `fmi2DoStep` is synchronous and never
-/// returns `fmi2Discard` or `fmi2Pending` (they still appear in the table, [`StateSet`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum State {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    Terminated,
-    Error,
-    Fatal,
-}
-
-/// A set of the standard's Co-Simulation states (one bit each), for the allowed-call table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StateSet(u16);
-
-impl StateSet {
-    pub const INSTANTIATED: StateSet = StateSet(1 << 0);
-    pub const INITIALIZATION_MODE: StateSet = StateSet(1 << 1);
-    pub const STEP_COMPLETE: StateSet = StateSet(1 << 2);
-    pub const STEP_IN_PROGRESS: StateSet = StateSet(1 << 3);
-    pub const STEP_FAILED: StateSet = StateSet(1 << 4);
-    pub const STEP_CANCELED: StateSet = StateSet(1 << 5);
-    pub const TERMINATED: StateSet = StateSet(1 << 6);
-    pub const ERROR: StateSet = StateSet(1 << 7);
-    pub const FATAL: StateSet = StateSet(1 << 8);
-
-    const fn or(self, other: StateSet) -> StateSet {
-        StateSet(self.0 | other.0)
-    }
-
-    pub const fn of(state: State) -> StateSet {
-        match state {
-            State::Instantiated => StateSet::INSTANTIATED,
-            State::InitializationMode => StateSet::INITIALIZATION_MODE,
-            State::StepComplete => StateSet::STEP_COMPLETE,
-            State::Terminated => StateSet::TERMINATED,
-            State::Error => StateSet::ERROR,
-            State::Fatal => StateSet::FATAL,
-        }
-    }
-
-    pub const fn contains(self, state: State) -> bool {
-        self.0 & StateSet::of(state).0 != 0
-    }
-}
-
-/// The fmi2 functions that take an instance (the other three, `fmi2GetTypesPlatform`,
-/// `fmi2GetVersion` and `fmi2Instantiate`, are allowed without one).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Call {
-    SetDebugLogging,
-    FreeInstance,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal,
-    GetInteger,
-    GetBoolean,
-    GetString,
-    SetReal,
-    SetInteger,
-    SetBoolean,
-    SetString,
-    GetFMUstate,
-    SetFMUstate,
-    FreeFMUstate,
-    SerializedFMUstateSize,
-    SerializeFMUstate,
-    DeSerializeFMUstate,
-    GetDirectionalDerivative,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    GetRealStatus,
-    GetIntegerStatus,
-    GetBooleanStatus,
-    GetStringStatus,
-}
-
-impl Call {
-    pub fn name(self) -> &'static str {
-        match self {
-            Call::SetDebugLogging => "fmi2SetDebugLogging",
-            Call::FreeInstance => "fmi2FreeInstance",
-            Call::SetupExperiment => "fmi2SetupExperiment",
-            Call::EnterInitializationMode => "fmi2EnterInitializationMode",
-            Call::ExitInitializationMode => "fmi2ExitInitializationMode",
-            Call::Terminate => "fmi2Terminate",
-            Call::Reset => "fmi2Reset",
-            Call::GetReal => "fmi2GetReal",
-            Call::GetInteger => "fmi2GetInteger",
-            Call::GetBoolean => "fmi2GetBoolean",
-            Call::GetString => "fmi2GetString",
-            Call::SetReal => "fmi2SetReal",
-            Call::SetInteger => "fmi2SetInteger",
-            Call::SetBoolean => "fmi2SetBoolean",
-            Call::SetString => "fmi2SetString",
-            Call::GetFMUstate => "fmi2GetFMUstate",
-            Call::SetFMUstate => "fmi2SetFMUstate",
-            Call::FreeFMUstate => "fmi2FreeFMUstate",
-            Call::SerializedFMUstateSize => "fmi2SerializedFMUstateSize",
-            Call::SerializeFMUstate => "fmi2SerializeFMUstate",
-            Call::DeSerializeFMUstate => "fmi2DeSerializeFMUstate",
-            Call::GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
-            Call::SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
-            Call::GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
-            Call::DoStep => "fmi2DoStep",
-            Call::CancelStep => "fmi2CancelStep",
-            Call::GetStatus => "fmi2GetStatus",
-            Call::GetRealStatus => "fmi2GetRealStatus",
-            Call::GetIntegerStatus => "fmi2GetIntegerStatus",
-            Call::GetBooleanStatus => "fmi2GetBooleanStatus",
-            Call::GetStringStatus => "fmi2GetStringStatus",
-        }
-    }
-
-    /// The states in which the call is allowed: the Co-Simulation column of the standard's
-    /// table, row by row. Per-variable conditions of the get/set rows are checked separately.
-    pub const fn allowed_states(self) -> StateSet {
-        const I: StateSet = StateSet::INSTANTIATED;
-        const M: StateSet = StateSet::INITIALIZATION_MODE;
-        const C: StateSet = StateSet::STEP_COMPLETE;
-        const P: StateSet = StateSet::STEP_IN_PROGRESS;
-        const F: StateSet = StateSet::STEP_FAILED;
-        const X: StateSet = StateSet::STEP_CANCELED;
-        const T: StateSet = StateSet::TERMINATED;
-        const E: StateSet = StateSet::ERROR;
-        match self {
-            Call::SetDebugLogging => I.or(M).or(C).or(P).or(F).or(X).or(T).or(E),
-            Call::FreeInstance | Call::Reset => I.or(M).or(C).or(F).or(X).or(T).or(E),
-            Call::SetupExperiment | Call::EnterInitializationMode => I,
-            Call::ExitInitializationMode => M,
-            Call::Terminate => C.or(F),
-            Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => {
-                M.or(C).or(F).or(X).or(T).or(E)
-            }
-            Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => I.or(M).or(C),
-            Call::GetFMUstate
-            | Call::SetFMUstate
-            | Call::FreeFMUstate
-            | Call::SerializedFMUstateSize
-            | Call::SerializeFMUstate
-            | Call::DeSerializeFMUstate => I.or(M).or(C).or(F).or(X).or(T).or(E),
-            Call::GetDirectionalDerivative => M.or(C).or(F).or(X).or(T).or(E),
-            Call::SetRealInputDerivatives => I.or(M).or(C),
-            Call::GetRealOutputDerivatives => C.or(F).or(X).or(T).or(E),
-            Call::DoStep => C,
-            Call::CancelStep => P,
-            Call::GetStatus
-            | Call::GetRealStatus
-            | Call::GetIntegerStatus
-            | Call::GetBooleanStatus
-            | Call::GetStringStatus => C.or(P).or(F).or(T),
-        }
-    }
-}
-
-/// `fmi2SetupExperiment`'s arguments.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Experiment {
-    pub(crate) start_time: f64,
-    pub(crate) stop_time: Option<f64>,
-}
-
-/// Everything an FMU state (`fmi2GetFMUstate`) captures: the whole model-side state of the
-/// instance. The logger, the resource location and the saved states themselves are not part of it.
-#[derive(Debug, Clone)]
-pub(crate) struct Simulation {
-    pub(crate) state: State,
-    /// Real values indexed by value reference.
-    pub(crate) reals: [f64; vr::N_REALS],
-    /// Integer values (outputs) indexed by value reference.
-    pub(crate) integers: [i32; vr::N_INTEGERS],
-    /// Boolean values (parameters) indexed by value reference.
-    pub(crate) booleans: [bool; vr::N_BOOLEANS],
-    /// A tunable parameter was set since the controller last took them.
-    pub(crate) tunables_changed: bool,
-    /// String values indexed by value reference (robot, gait, joint_output, qp_dump_dir, mocap_dir).
-    pub(crate) strings: [CString; vr::N_STRINGS],
-    pub(crate) experiment: Option<Experiment>,
-    /// The time the next fmi2DoStep must start at.
-    pub(crate) time: f64,
-    /// An fmi2SetXXX happened in stepComplete since the last fmi2DoStep (then fmi2GetXXX is illegal).
-    pub(crate) set_since_step: bool,
-    /// Built in fmi2ExitInitializationMode from the parameters.
-    pub(crate) controller: Option<Controller>,
-}
-
-impl Simulation {
-    pub(crate) fn new() -> Self {
-        Simulation {
-            state: State::Instantiated,
-            reals: variables::real_start_values(),
-            integers: variables::INTEGER_VARIABLES.map(|v| v.initial_value),
-            booleans: variables::BOOLEAN_VARIABLES.map(|v| v.start),
-            tunables_changed: false,
-            strings: variables::STRING_VARIABLES.map(|v| CString::new(v.start).unwrap_or_default()),
-            experiment: None,
-            time: 0.0,
-            set_since_step: false,
-            controller: None,
-        }
-    }
-}
 
 /// Relative tolerance for comparing communication points: masters compute `t0 + n h` or
 /// accumulate `t += h`, which differ from the FMU's `tc + h` by a few ulp (fmpy steps of
@@ -319,7 +60,7 @@ pub struct Instance {
     resources: Option<PathBuf>,
     sim: Simulation,
     /// FMU states handed out by fmi2GetFMUstate and not freed yet (freed with the instance).
-    saved_states: Vec<*mut Simulation>,
+    saved_states: SavedStates,
     leniency: Leniency,
     command_clamp_warned: [bool; N_COMMANDS],
     /// The fault last reported, so entering and leaving a hold are logged once each.
@@ -332,7 +73,7 @@ impl Instance {
             logger,
             resources,
             sim: Simulation::new(),
-            saved_states: Vec::new(),
+            saved_states: SavedStates::default(),
             leniency: Leniency::default(),
             command_clamp_warned: [false; N_COMMANDS],
             reported_fault: animal_gaits::fault::Fault::None,
@@ -487,8 +228,8 @@ impl Instance {
     /// Reads the robot files and builds the controller from the parameters.
     pub fn exit_initialization_mode(&mut self) -> CallResult {
         let controller = self.build_controller(&self.sim)?;
-        let robot = string_of(&self.sim, vr::ROBOT);
-        let robots_dir = self.robots_dir()?;
+        let robot = self.sim.string(vr::ROBOT);
+        let robots_dir = settings::robots_dir(self.resources.as_deref())?;
         self.log_event(&format!(
             "robot {robot} loaded from {}",
             robots_dir.display()
@@ -507,97 +248,7 @@ impl Instance {
 
     /// The controller the parameters of `sim` describe (robot files from the resources).
     pub(crate) fn build_controller(&self, sim: &Simulation) -> CallResult<Controller> {
-        let robot = string_of(sim, vr::ROBOT).to_owned();
-        let robots_dir = self.robots_dir()?;
-        if !robots_dir.join(format!("{robot}.toml")).is_file() {
-            return Err(Failure::error(format!(
-                "robot \"{robot}\" not found in {} (available: {})",
-                robots_dir.display(),
-                resources::available_robots(&robots_dir).join(", ")
-            )));
-        }
-        let settings = StandSettings {
-            kp: sim.reals[vr::STAND_KP as usize],
-            kd: sim.reals[vr::STAND_KD as usize],
-            rise_time: sim.reals[vr::STAND_RISE_TIME as usize],
-            start_delay: sim.reals[vr::LOCOMOTION_START_DELAY as usize],
-        };
-        let gait_name = string_of(sim, vr::GAIT).to_owned();
-        let gait = GaitChoice::parse(&gait_name).ok_or_else(|| {
-            Failure::error(format!(
-                "gait = \"{gait_name}\": expected one of {}",
-                GaitChoice::NAMES.join(", ")
-            ))
-        })?;
-        let joint_output = parse_choice(
-            "joint_output",
-            string_of(sim, vr::JOINT_OUTPUT),
-            &[
-                ("held", JointOutput::Held),
-                ("pd", JointOutput::IntegratedPd),
-            ],
-        )?;
-        let dump = string_of(sim, vr::QP_DUMP_DIR);
-        let qp_dump_dir = if dump.is_empty() {
-            None
-        } else {
-            Some(PathBuf::from(dump))
-        };
-        let wbc_solver = parse_choice(
-            "wbc_solver",
-            string_of(sim, vr::WBC_SOLVER),
-            &[
-                ("active_set", WbcSolver::ActiveSet),
-                ("clarabel", WbcSolver::Clarabel),
-            ],
-        )?;
-        let mpc_solver = parse_choice(
-            "mpc_solver",
-            string_of(sim, vr::MPC_SOLVER),
-            &[
-                ("riccati", MpcSolver::Riccati),
-                ("clarabel", MpcSolver::Clarabel),
-            ],
-        )?;
-        let motion = if gait == GaitChoice::MotionMatching {
-            Some(self.motion_data(sim)?)
-        } else {
-            None
-        };
-        let full = ControllerSettings {
-            stand: settings,
-            gait,
-            joint_output,
-            wbc_solver,
-            mpc_solver,
-            qp_dump_dir,
-            motion,
-        };
-        let mut controller =
-            Controller::load_with_settings(&robots_dir, &robot, full).map_err(|e| {
-                Failure::error(format!(
-                    "cannot build the controller for robot \"{robot}\": {e}"
-                ))
-            })?;
-        apply_tunables(&mut controller, &sim.reals)?;
-        Ok(controller)
-    }
-
-    fn robots_dir(&self) -> CallResult<PathBuf> {
-        let Some(resources) = &self.resources else {
-            return Err(Failure::error(
-                "no resource location: fmi2Instantiate got NULL for fmuResourceLocation and there is no resources \
-                 folder next to the binary, so the robot files cannot be found",
-            ));
-        };
-        let dir = resources::robots_dir(resources);
-        if !dir.is_dir() {
-            return Err(Failure::error(format!(
-                "the robot files are missing: {} is not a folder",
-                dir.display()
-            )));
-        }
-        Ok(dir)
+        settings::build_controller(sim, self.resources.as_deref())
     }
 
     pub fn terminate(&mut self) -> CallResult {
@@ -833,18 +484,16 @@ impl Instance {
         Ok(())
     }
 
-    /// The returned pointers stay valid until the string is set again (or the instance freed).
-    pub fn get_string(&mut self, vrs: &[u32], values: &mut [fmi2String]) -> CallResult {
+    /// The String values, indexed by value reference, once every reference in `vrs` is checked.
+    /// They stay where they are until the string is set again (or the instance freed).
+    pub fn get_string(&mut self, vrs: &[u32]) -> CallResult<&[CString; vr::N_STRINGS]> {
         self.check_string_references(vrs)?;
         for &vr in vrs {
             if let Some(s) = variables::string(vr) {
                 self.check_get(&|| s.name.to_string(), s.causality);
             }
         }
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            *value = self.sim.strings[vr as usize].as_ptr();
-        }
-        Ok(())
+        Ok(&self.sim.strings)
     }
 
     /// Every reference is a String variable (checked before any value is touched).
@@ -865,69 +514,13 @@ impl Instance {
                 .ok_or_else(|| Failure::error(format!("unknown String value reference {vr}")))?;
             self.check_set(&|| s.name.to_string(), s.causality, s.variability)?;
             if vr == vr::ROBOT {
-                self.check_robot(value)?;
+                settings::check_robot(value, self.resources.as_deref())?;
             }
         }
         for (&vr, value) in vrs.iter().zip(values) {
             self.sim.strings[vr as usize] = (*value).to_owned();
         }
         self.mark_set();
-        Ok(())
-    }
-
-    /// The motion-matching planner's motion: `mocap_dir` (a clip folder or a saved database), or
-    /// the default database packed in resources/motion/.
-    fn motion_data(&self, sim: &Simulation) -> CallResult<MotionData> {
-        let dir = string_of(sim, vr::MOCAP_DIR);
-        if dir.is_empty() {
-            let Some(resources) = &self.resources else {
-                return Err(Failure::error("gait motion_matching: mocap_dir is empty and there is no resource location for the packed default motion"));
-            };
-            let db = resources::default_motion_database(resources);
-            if !db.is_file() {
-                return Err(Failure::error(format!(
-                    "gait motion_matching: the packed default motion {} is missing",
-                    db.display()
-                )));
-            }
-            return Ok(MotionData::Database(db));
-        }
-        let path = PathBuf::from(dir);
-        if path.is_file() {
-            return Ok(MotionData::Database(path));
-        }
-        if !path.is_dir() {
-            return Err(Failure::error(format!(
-                "mocap_dir = \"{dir}\": no such folder or database file"
-            )));
-        }
-        let manifest = string_of(sim, vr::MOCAP_MANIFEST);
-        Ok(MotionData::Clips {
-            dir: path,
-            manifest: (!manifest.is_empty()).then(|| PathBuf::from(manifest)),
-        })
-    }
-
-    fn check_robot(&self, value: &CStr) -> CallResult {
-        let name = value.to_str().unwrap_or("");
-        if !resources::is_valid_robot_name(name) {
-            return Err(Failure::error(format!(
-                "robot = \"{}\" rejected: expected a robot name (letters, digits, '_', '-')",
-                value.to_string_lossy()
-            )));
-        }
-        // Check against the packed files now if they can be found; otherwise at initialization.
-        if let Some(resources) = &self.resources {
-            let dir = resources::robots_dir(resources);
-            let available = resources::available_robots(&dir);
-            if dir.is_dir() && !available.iter().any(|r| r == name) {
-                return Err(Failure::error(format!(
-                    "robot = \"{name}\" rejected: no such robot in {} (available: {})",
-                    dir.display(),
-                    available.join(", ")
-                )));
-            }
-        }
         Ok(())
     }
 
@@ -1004,7 +597,7 @@ impl Instance {
             ));
         };
         if self.sim.tunables_changed {
-            apply_tunables(controller, &self.sim.reals)?;
+            settings::apply_tunables(controller, &self.sim.reals)?;
             self.sim.tunables_changed = false;
         }
         let tau = controller
@@ -1089,40 +682,45 @@ impl Instance {
         ))
     }
 
-    pub fn get_status(&self, kind: u32) -> CallResult<Status> {
+    pub fn get_status(&self, kind: StatusKind) -> CallResult<Status> {
         Err(Failure::discard(format!(
-            "status kind {kind} is not available: fmi2DoStep never returns fmi2Pending (canRunAsynchronuously=\"false\")"
+            "status kind {} is not available: fmi2DoStep never returns fmi2Pending (canRunAsynchronuously=\"false\")",
+            kind.code()
         )))
     }
 
-    pub fn get_real_status(&self, kind: u32) -> CallResult<f64> {
+    pub fn get_real_status(&self, kind: StatusKind) -> CallResult<f64> {
         match kind {
-            crate::ffi::types::fmi2LastSuccessfulTime => Ok(self.sim.time),
+            StatusKind::LastSuccessfulTime => Ok(self.sim.time),
             _ => Err(Failure::discard(format!(
-                "Real status kind {kind} is not available (only fmi2LastSuccessfulTime)"
+                "Real status kind {} is not available (only fmi2LastSuccessfulTime)",
+                kind.code()
             ))),
         }
     }
 
-    pub fn get_integer_status(&self, kind: u32) -> CallResult<i32> {
+    pub fn get_integer_status(&self, kind: StatusKind) -> CallResult<i32> {
         Err(Failure::discard(format!(
-            "Integer status kind {kind} is not available (FMI 2.0 defines none)"
+            "Integer status kind {} is not available (FMI 2.0 defines none)",
+            kind.code()
         )))
     }
 
-    pub fn get_boolean_status(&self, kind: u32) -> CallResult<bool> {
+    pub fn get_boolean_status(&self, kind: StatusKind) -> CallResult<bool> {
         match kind {
             // This FMU never asks the master to stop.
-            crate::ffi::types::fmi2Terminated => Ok(false),
+            StatusKind::Terminated => Ok(false),
             _ => Err(Failure::discard(format!(
-                "Boolean status kind {kind} is not available (only fmi2Terminated)"
+                "Boolean status kind {} is not available (only fmi2Terminated)",
+                kind.code()
             ))),
         }
     }
 
-    pub fn get_string_status(&self, kind: u32) -> CallResult<fmi2String> {
+    pub fn get_string_status(&self, kind: StatusKind) -> CallResult<&'static CStr> {
         Err(Failure::discard(format!(
-            "String status kind {kind} is not available: fmi2DoStep never returns fmi2Pending"
+            "String status kind {} is not available: fmi2DoStep never returns fmi2Pending",
+            kind.code()
         )))
     }
 
@@ -1153,20 +751,16 @@ impl Instance {
         )
     }
 
-    fn saved_state(&self, state: *mut c_void) -> CallResult<&Simulation> {
-        let i = self.saved_state_index(state)?;
-        // SAFETY: the pointer is one of ours (checked above), from Box::into_raw and not freed.
-        Ok(unsafe { &*self.saved_states[i] })
-    }
+    // ---- FMU states -----------------------------------------------------------------------------
 
     /// The size of the bytes of a saved FMU state.
-    pub fn serialized_fmu_state_size(&self, state: *mut c_void) -> CallResult<usize> {
-        Ok(fmu_state::serialize(self.saved_state(state)?).len())
+    pub fn serialized_fmu_state_size(&self, state: FmuStateId) -> CallResult<usize> {
+        Ok(fmu_state::serialize(self.saved_states.get(state)?).len())
     }
 
     /// The bytes of a saved FMU state into `out` (at least as long as the size said).
-    pub fn serialize_fmu_state(&self, state: *mut c_void, out: &mut [u8]) -> CallResult {
-        let bytes = fmu_state::serialize(self.saved_state(state)?);
+    pub fn serialize_fmu_state(&self, state: FmuStateId, out: &mut [u8]) -> CallResult {
+        let bytes = fmu_state::serialize(self.saved_states.get(state)?);
         if out.len() < bytes.len() {
             return Err(Failure::error(format!(
                 "size = {}: the state needs {} bytes (fmi2SerializedFMUstateSize)",
@@ -1180,159 +774,47 @@ impl Instance {
 
     /// A new FMU state of this instance from serialized bytes (of this or another instance or
     /// process); its controller is rebuilt from the parameters it holds.
-    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> CallResult<*mut c_void> {
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> CallResult<FmuStateId> {
         let sim = fmu_state::deserialize(bytes, |sim| {
             self.build_controller(sim).map_err(|f| f.message)
         })
         .map_err(Failure::error)?;
-        let ptr = Box::into_raw(Box::new(sim));
-        self.saved_states.push(ptr);
-        Ok(ptr.cast())
+        Ok(self.saved_states.insert(sim))
     }
 
-    // ---- FMU states -----------------------------------------------------------------------------
-
-    fn saved_state_index(&self, state: *mut c_void) -> CallResult<usize> {
-        self.saved_states
-            .iter()
-            .position(|&p| p.cast::<c_void>() == state)
-            .ok_or_else(|| {
-                Failure::error(format!(
-                    "{state:p} is not an FMU state of this instance (or was freed)"
-                ))
-            })
-    }
-
-    /// A copy of the model state. `existing`, if not NULL, must be a state of this instance; it
-    /// is overwritten and returned (the standard's reuse of `*FMUstate`).
-    pub fn get_fmu_state(&mut self, existing: *mut c_void) -> CallResult<*mut c_void> {
-        if existing.is_null() {
-            let ptr = Box::into_raw(Box::new(self.sim.clone()));
-            self.saved_states.push(ptr);
-            return Ok(ptr.cast());
+    /// A copy of the model state. `existing`, if given, must be a state of this instance; it is
+    /// overwritten and returned (the standard's reuse of `*FMUstate`).
+    pub fn get_fmu_state(&mut self, existing: Option<FmuStateId>) -> CallResult<FmuStateId> {
+        match existing {
+            None => Ok(self.saved_states.insert(self.sim.clone())),
+            Some(id) => {
+                *self.saved_states.get_mut(id)? = self.sim.clone();
+                Ok(id)
+            }
         }
-        let i = self.saved_state_index(existing)?;
-        // SAFETY: the pointer is one of ours (checked above), from Box::into_raw and not freed.
-        unsafe { *self.saved_states[i] = self.sim.clone() };
-        Ok(existing)
     }
 
-    pub fn set_fmu_state(&mut self, state: *mut c_void) -> CallResult {
-        let i = self.saved_state_index(state)?;
-        // SAFETY: as in get_fmu_state.
-        self.sim = unsafe { (*self.saved_states[i]).clone() };
+    pub fn set_fmu_state(&mut self, state: FmuStateId) -> CallResult {
+        self.sim = self.saved_states.get(state)?.clone();
         Ok(())
     }
 
-    pub fn free_fmu_state(&mut self, state: *mut c_void) -> CallResult {
-        if state.is_null() {
-            return Ok(());
-        }
-        let i = self.saved_state_index(state)?;
-        let ptr = self.saved_states.swap_remove(i);
-        // SAFETY: from Box::into_raw, removed from the list, so freed exactly once.
-        drop(unsafe { Box::from_raw(ptr) });
-        Ok(())
-    }
-}
-
-impl Drop for Instance {
-    fn drop(&mut self) {
-        for ptr in self.saved_states.drain(..) {
-            // SAFETY: every pointer in the list came from Box::into_raw and was not freed.
-            drop(unsafe { Box::from_raw(ptr) });
+    /// `None` (NULL) is no state: nothing to free.
+    pub fn free_fmu_state(&mut self, state: Option<FmuStateId>) -> CallResult {
+        match state {
+            None => Ok(()),
+            Some(id) => self.saved_states.remove(id),
         }
     }
-}
-
-/// The tunable parameters' values handed to the controller (checked against their ranges there).
-fn apply_tunables(controller: &mut Controller, reals: &[f64; vr::N_REALS]) -> CallResult {
-    let at = |v: u32| reals[v as usize];
-    controller
-        .set_stand_gains(at(vr::STAND_KP), at(vr::STAND_KD))
-        .map_err(|e| Failure::error(e.to_string()))?;
-    controller
-        .set_wbc_weights(animal_gaits::wbc::WbcWeights {
-            base: at(vr::WBC_WEIGHT_BASE),
-            swing: at(vr::WBC_WEIGHT_SWING),
-            force: at(vr::WBC_WEIGHT_FORCE),
-            ..Default::default()
-        })
-        .map_err(|e| Failure::error(e.to_string()))
-}
-
-fn string_of(sim: &Simulation, vr: u32) -> &str {
-    sim.strings[vr as usize].to_str().unwrap_or("")
 }
 
 fn saturating_i32(x: u64) -> i32 {
     i32::try_from(x).unwrap_or(i32::MAX)
 }
 
-/// The choice that `value` names among `choices` (name, value), or an error naming the parameter
-/// and what it accepts: `name = "value": expected a or b`.
-fn parse_choice<T: Copy>(name: &str, value: &str, choices: &[(&str, T)]) -> Result<T, Failure> {
-    choices
-        .iter()
-        .find(|(n, _)| *n == value)
-        .map(|&(_, c)| c)
-        .ok_or_else(|| {
-            let names: Vec<&str> = choices.iter().map(|&(n, _)| n).collect();
-            Failure::error(format!(
-                "{name} = \"{value}\": expected {}",
-                names.join(" or ")
-            ))
-        })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn table_rows_match_the_standard() {
-        use State::*;
-        let allowed = |c: Call| -> Vec<State> {
-            [
-                Instantiated,
-                InitializationMode,
-                StepComplete,
-                Terminated,
-                Error,
-                Fatal,
-            ]
-            .into_iter()
-            .filter(|s| c.allowed_states().contains(*s))
-            .collect()
-        };
-        assert_eq!(allowed(Call::DoStep), [StepComplete]);
-        assert_eq!(allowed(Call::SetupExperiment), [Instantiated]);
-        assert_eq!(allowed(Call::ExitInitializationMode), [InitializationMode]);
-        assert_eq!(allowed(Call::Terminate), [StepComplete]);
-        assert_eq!(
-            allowed(Call::Reset),
-            [
-                Instantiated,
-                InitializationMode,
-                StepComplete,
-                Terminated,
-                Error
-            ]
-        );
-        assert_eq!(
-            allowed(Call::GetReal),
-            [InitializationMode, StepComplete, Terminated, Error]
-        );
-        assert_eq!(
-            allowed(Call::SetReal),
-            [Instantiated, InitializationMode, StepComplete]
-        );
-        assert_eq!(allowed(Call::GetStatus), [StepComplete, Terminated]);
-        assert!(allowed(Call::CancelStep).is_empty());
-        for c in [Call::FreeInstance, Call::SetDebugLogging, Call::GetFMUstate] {
-            assert!(!c.allowed_states().contains(Fatal), "{c:?}");
-        }
-    }
 
     #[test]
     fn communication_points_compare_with_a_relative_tolerance() {

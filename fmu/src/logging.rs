@@ -1,8 +1,8 @@
-//! Messages to the importer through the `fmi2CallbackLogger` it passed to `fmi2Instantiate`.
+//! What is logged to the importer, under which category, and what is switched on.
 //!
-//! - The logger is variadic and its `message` argument is a printf format, so every call is
-//!   `logger(env, instanceName, status, category, "%s", text)`: a `%` in the text is never read
-//!   as a conversion.
+//! - The messages go to a [`LogSink`]: the importer's `fmi2CallbackLogger`
+//!   (`ffi::ImporterLogger`, which calls it as `logger(env, instanceName, status, category,
+//!   "%s", text)`, so a `%` in the text is never read as a conversion).
 //! - `category` is never NULL and always one of [`CATEGORIES`], which the generated
 //!   modelDescription.xml declares in `<LogCategories>`.
 //! - `instanceName` is the FMU's own copy of the name passed to `fmi2Instantiate`.
@@ -11,9 +11,14 @@
 //!   with `fmi2SetDebugLogging`; debug messages (status OK, category `logEvents`) only with debug
 //!   logging on (`loggingOn` of `fmi2Instantiate`, then `fmi2SetDebugLogging`).
 
-use crate::ffi::types::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2ComponentEnvironment};
-use crate::instance::Status;
+use crate::status::Status;
 use std::ffi::{CStr, CString};
+
+/// Where the messages that pass the filter go.
+pub trait LogSink: std::fmt::Debug {
+    /// One message: the text has no NUL byte inside and no trailing newline.
+    fn send(&self, instance_name: &CStr, status: Status, category: &CStr, message: &CStr);
+}
 
 /// A declared log category.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,26 +94,20 @@ impl Category {
     }
 }
 
-/// The importer's logger, copied out of `fmi2CallbackFunctions`, and what is switched on.
+/// The importer's logger and what is switched on.
 #[derive(Debug)]
 pub struct Logger {
-    callback: fmi2CallbackLogger,
-    environment: fmi2ComponentEnvironment,
+    /// None: nothing is ever logged (the importer passed no logger).
+    sink: Option<Box<dyn LogSink>>,
     instance_name: CString,
     debug_logging: bool,
     enabled: [bool; CATEGORIES.len()],
 }
 
 impl Logger {
-    /// `callbacks` may be NULL (then nothing is ever logged) and only needs to live for this call.
-    pub fn new(
-        callbacks: Option<&fmi2CallbackFunctions>,
-        instance_name: CString,
-        logging_on: bool,
-    ) -> Self {
+    pub fn new(sink: Option<Box<dyn LogSink>>, instance_name: CString, logging_on: bool) -> Self {
         Logger {
-            callback: callbacks.and_then(|c| c.logger),
-            environment: callbacks.map_or(std::ptr::null_mut(), |c| c.componentEnvironment),
+            sink,
             instance_name,
             debug_logging: logging_on,
             enabled: [true; CATEGORIES.len()],
@@ -121,9 +120,8 @@ impl Logger {
 
     /// `fmi2SetDebugLogging`: with no categories, debug logging and every category follow
     /// `logging_on`; otherwise only the named ones do (and `logging_on` also switches debug logging
-    /// on). An unknown name is an error and changes nothing.
-    /// Switch debug logging and categories. Unknown category names are ignored (the others
-    /// still apply); the returned list names them, for the caller's warning.
+    /// on). Unknown category names are ignored (the others still apply); the returned list names
+    /// them, for the caller's warning.
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&CStr]) -> Vec<String> {
         let mut unknown = Vec::new();
         let mut any_known = false;
@@ -177,7 +175,7 @@ impl Logger {
     }
 
     pub fn log_in(&self, status: Status, category: Category, message: &str) {
-        let Some(callback) = self.callback else {
+        let Some(sink) = &self.sink else {
             return;
         };
         if !self.wants(status, category) {
@@ -185,18 +183,7 @@ impl Logger {
         }
         // An interior NUL would truncate the text; replace it rather than drop the message.
         let text = CString::new(message.replace('\0', "\u{FFFD}")).unwrap_or_default();
-        // SAFETY: the importer's logger, called with the FMU's own NUL-terminated strings and a
-        // "%s" format whose one argument is a C string.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status.code(),
-                category.c_name().as_ptr(),
-                c"%s".as_ptr(),
-                text.as_ptr(),
-            );
-        }
+        sink.send(&self.instance_name, status, category.c_name(), &text);
     }
 }
 

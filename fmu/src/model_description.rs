@@ -273,7 +273,7 @@ fn render(guid: &str) -> String {
             index,
             s.name,
             s.vr,
-            s.description,
+            &s.full_description(),
             s.causality,
             s.variability.as_str(),
         );

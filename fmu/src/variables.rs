@@ -10,8 +10,12 @@
 //! start, min, max, unit and description from `animal_gaits::params`, the joint names from the
 //! leg and part names of `animal_gaits::robot`.
 
+use animal_gaits::locomotion::JointOutput;
+use animal_gaits::mpc::MpcSolver;
 use animal_gaits::params::{self, RealParam};
 use animal_gaits::robot::{LEG_JOINT_PARTS, LEG_NAMES, NUM_JOINTS};
+use animal_gaits::wbc::WbcSolver;
+use animal_gaits::GaitChoice;
 
 /// `causality` of the standard. This FMU has no `local`, `calculatedParameter` or `independent`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -524,8 +528,45 @@ pub struct StringVariable {
     pub vr: u32,
     pub causality: Causality,
     pub variability: Variability,
+    /// What the variable sets; for a choice, followed by its [`Self::choices`].
     pub description: &'static str,
+    /// For a choice among a core enum's names: each name (from the enum) and what it selects, in
+    /// the order the description lists them. Empty for free text.
+    pub choices: &'static [(&'static str, &'static str)],
     pub start: &'static str,
+}
+
+impl StringVariable {
+    /// The description of the model description: for a choice, `what: a (does x), b (does y) or
+    /// c (does z)`, the form tools read the allowed names from.
+    pub fn full_description(&self) -> String {
+        if self.choices.is_empty() {
+            return self.description.to_string();
+        }
+        let items: Vec<String> = self
+            .choices
+            .iter()
+            .map(|(name, what)| format!("{name} ({what})"))
+            .collect();
+        format!("{}: {}", self.description, alternatives(&items))
+    }
+
+    /// The names a choice accepts, in the description's order.
+    pub fn choice_names(&self) -> Vec<&'static str> {
+        self.choices.iter().map(|&(name, _)| name).collect()
+    }
+}
+
+/// `a`, `a or b`, `a, b or c`.
+pub fn alternatives<S: AsRef<str>>(items: &[S]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.as_ref().to_string(),
+        [rest @ .., last] => {
+            let rest: Vec<&str> = rest.iter().map(AsRef::as_ref).collect();
+            format!("{} or {}", rest.join(", "), last.as_ref())
+        }
+    }
 }
 
 /// The robot whose `resources/robots/<robot>.{toml,urdf}` the controller is built from.
@@ -535,6 +576,7 @@ pub const ROBOT: StringVariable = StringVariable {
     causality: Causality::Parameter,
     variability: Variability::Fixed,
     description: "Robot to control: a1, aliengo or laikago (its files are packed in resources/robots/<robot>.toml and .urdf)",
+    choices: &[],
     start: "a1",
 };
 
@@ -544,8 +586,16 @@ pub const GAIT: StringVariable = StringVariable {
     vr: vr::GAIT,
     causality: Causality::Parameter,
     variability: Variability::Fixed,
-    description: "Gait source after the rise: motion_matching (gaits from dog motion capture, the default), trot (fixed-period trot) or stand (hold the standing pose)",
-    start: "motion_matching",
+    description: "Gait source after the rise",
+    choices: &[
+        (
+            GaitChoice::MotionMatching.name(),
+            "gaits from dog motion capture, the default",
+        ),
+        (GaitChoice::Trot.name(), "fixed-period trot"),
+        (GaitChoice::Stand.name(), "hold the standing pose"),
+    ],
+    start: GaitChoice::MotionMatching.name(),
 };
 
 /// How the 120 Hz WBC torque becomes the 480 Hz joint command.
@@ -554,8 +604,15 @@ pub const JOINT_OUTPUT: StringVariable = StringVariable {
     vr: vr::JOINT_OUTPUT,
     causality: Causality::Parameter,
     variability: Variability::Fixed,
-    description: "Joint command between WBC solves: held (the WBC torque) or pd (WBC torque plus a joint PD on the WBC's integrated accelerations)",
-    start: "held",
+    description: "Joint command between WBC solves",
+    choices: &[
+        (JointOutput::Held.name(), "the WBC torque"),
+        (
+            JointOutput::IntegratedPd.name(),
+            "WBC torque plus a joint PD on the WBC's integrated accelerations",
+        ),
+    ],
+    start: JointOutput::Held.name(),
 };
 
 /// Where every solved MPC and WBC QP is written (JSON lines); empty for none.
@@ -565,6 +622,7 @@ pub const QP_DUMP_DIR: StringVariable = StringVariable {
     causality: Causality::Parameter,
     variability: Variability::Fixed,
     description: "Folder to write every MPC and WBC QP to (mpc.jsonl, wbc.jsonl; schema animal_gaits.qp_dump.v1); empty: no dumps",
+    choices: &[],
     start: "",
 };
 
@@ -575,6 +633,7 @@ pub const MOCAP_DIR: StringVariable = StringVariable {
     causality: Causality::Parameter,
     variability: Variability::Fixed,
     description: "BVH clip folder (or a database file saved by gaits database) for the motion-matching gait source; empty: the default synthetic motion packed in resources/motion/",
+    choices: &[],
     start: "",
 };
 
@@ -584,8 +643,15 @@ pub const WBC_SOLVER: StringVariable = StringVariable {
     vr: vr::WBC_SOLVER,
     causality: Causality::Parameter,
     variability: Variability::Fixed,
-    description: "QP solver of the whole-body controller: active_set (dense Goldfarb-Idnani, the fast path) or clarabel (the reference path)",
-    start: "active_set",
+    description: "QP solver of the whole-body controller",
+    choices: &[
+        (
+            WbcSolver::ActiveSet.name(),
+            "dense Goldfarb-Idnani, the fast path",
+        ),
+        (WbcSolver::Clarabel.name(), "the reference path"),
+    ],
+    start: WbcSolver::ActiveSet.name(),
 };
 
 /// The MPC's QP solver.
@@ -594,8 +660,15 @@ pub const MPC_SOLVER: StringVariable = StringVariable {
     vr: vr::MPC_SOLVER,
     causality: Causality::Parameter,
     variability: Variability::Fixed,
-    description: "QP solver of the MPC: riccati (interior point with a Riccati recursion over the horizon, the fast path) or clarabel (sparse, the reference path)",
-    start: "riccati",
+    description: "QP solver of the MPC",
+    choices: &[
+        (
+            MpcSolver::Riccati.name(),
+            "interior point with a Riccati recursion over the horizon, the fast path",
+        ),
+        (MpcSolver::Clarabel.name(), "sparse, the reference path"),
+    ],
+    start: MpcSolver::Riccati.name(),
 };
 
 /// Optional manifest of usable frame ranges for the clips of `mocap_dir`.
@@ -605,6 +678,7 @@ pub const MOCAP_MANIFEST: StringVariable = StringVariable {
     causality: Causality::Parameter,
     variability: Variability::Fixed,
     description: "Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: every clip whole",
+    choices: &[],
     start: "",
 };
 

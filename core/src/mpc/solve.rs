@@ -19,6 +19,11 @@ pub enum MpcSolver {
     Clarabel,
 }
 
+crate::choice::named_choices!(MpcSolver {
+    Riccati => "riccati",
+    Clarabel => "clarabel",
+});
+
 /// The MPC's output: predicted states x_0..x_N at `start_time + k·dt` and forces u_k held over
 /// [t_k, t_{k+1}).
 #[derive(Debug, Clone, PartialEq)]

@@ -21,6 +21,11 @@ pub enum WbcSolver {
     Clarabel,
 }
 
+crate::choice::named_choices!(WbcSolver {
+    ActiveSet => "active_set",
+    Clarabel => "clarabel",
+});
+
 #[derive(Debug, Clone)]
 pub struct Wbc {
     qp: QpSolver,

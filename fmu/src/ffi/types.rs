@@ -5,6 +5,7 @@
 
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
+use crate::status::{Status, StatusKind};
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
 pub type fmi2Component = *mut c_void;
@@ -24,22 +25,22 @@ pub const fmi2False: fmi2Boolean = 0;
 
 /// A C enum; bindgen (and the C ABI on this platform) represent it as `unsigned int`.
 pub type fmi2Status = c_uint;
-pub const fmi2OK: fmi2Status = 0;
-pub const fmi2Warning: fmi2Status = 1;
-pub const fmi2Discard: fmi2Status = 2;
-pub const fmi2Error: fmi2Status = 3;
-pub const fmi2Fatal: fmi2Status = 4;
-pub const fmi2Pending: fmi2Status = 5;
+pub const fmi2OK: fmi2Status = Status::Ok.code();
+pub const fmi2Warning: fmi2Status = Status::Warning.code();
+pub const fmi2Discard: fmi2Status = Status::Discard.code();
+pub const fmi2Error: fmi2Status = Status::Error.code();
+pub const fmi2Fatal: fmi2Status = Status::Fatal.code();
+pub const fmi2Pending: fmi2Status = Status::PENDING_CODE;
 
 pub type fmi2Type = c_uint;
 pub const fmi2ModelExchange: fmi2Type = 0;
 pub const fmi2CoSimulation: fmi2Type = 1;
 
 pub type fmi2StatusKind = c_uint;
-pub const fmi2DoStepStatus: fmi2StatusKind = 0;
-pub const fmi2PendingStatus: fmi2StatusKind = 1;
-pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
-pub const fmi2Terminated: fmi2StatusKind = 3;
+pub const fmi2DoStepStatus: fmi2StatusKind = StatusKind::DoStepStatus.code();
+pub const fmi2PendingStatus: fmi2StatusKind = StatusKind::PendingStatus.code();
+pub const fmi2LastSuccessfulTime: fmi2StatusKind = StatusKind::LastSuccessfulTime.code();
+pub const fmi2Terminated: fmi2StatusKind = StatusKind::Terminated.code();
 
 /// The logger is variadic: `logger(env, instanceName, status, category, message, ...)`, where
 /// `message` is a printf format. This FMU always passes `"%s"` and the text as the one argument.
