@@ -20,8 +20,9 @@ values; the "variants" are never read):
   collision cylinder is moved onto `<LEG>_hip`; thigh/calf collision boxes become cylinders
   along the link; every actuated joint is `revolute` with limits (Aliengo's `continuous` thigh
   gets the xacro range -120..240 deg); one SimpleTransmission per actuated joint.
-* TOML of controller-side facts (stand and crouch poses, the FK base height, gait-transfer
-  speed scale, contact and swing parameters), with a comment naming the source of each value.
+* TOML of controller-side facts (stand and crouch poses, the FK base height, the gait-transfer
+  factors, contact and swing parameters), with a comment naming the source of each value and,
+  for our choices, this robot's own result; the runs behind them are logged in docs/tuning.md.
 """
 
 from __future__ import annotations
@@ -62,15 +63,35 @@ EXPECTED_BASE_HEIGHT = {"a1": 0.2686, "aliengo": 0.4245, "laikago": 0.4245}
 CROUCH_POSE = (0.0, 1.25, -2.5)  # our choice, every leg of every robot
 CROUCH_MARGIN = 0.05  # rad: distance kept from a joint limit if the crouch pose must be moved
 
-SPEED_SCALE = 0.4
+# [gait_transfer]: robot speed per dog speed ((m/s)/(m/s)), the same for every robot.
+ROBOT_SPEED_PER_DOG_SPEED = 0.4
 FRICTION = 0.6
 FORCE_MIN = 0.0
 FORCE_MAX = {"a1": 200.0, "aliengo": 650.0, "laikago": 650.0}
 LIFT_HEIGHT = {"a1": 0.06, "aliengo": 0.08, "laikago": 0.08}
-# Period of the fixed-period trot gait source (s); our choice, see the [trot] comment written below.
-TROT_PERIOD = {"a1": 0.4, "aliengo": 0.5, "laikago": 0.5}
-TIME_SCALE = {"a1": 0.7, "aliengo": 1.0, "laikago": 1.0}
-STANCE_WIDTH_SCALE = {"a1": 1.0, "aliengo": 0.5, "laikago": 0.5}
+# Period of the fixed-period trot gait source (s); our choice, with this robot's own result.
+TROT_PERIOD = {
+    "a1": (0.4, "0.4 s for the A1: in MuJoCo at 0.8 m/s, 0.5 s sagged the trunk 6 cm until the calf scraped the floor,",
+                "0.45 s 4.4 cm, 0.4 s 3.1 cm with no scrape"),
+    "aliengo": (0.5, "0.5 s"),
+    "laikago": (0.5, "0.5 s"),
+}
+# [gait_transfer]: robot seconds per dog second (s/s), and robot half stance width per the dog's
+# half stance width times the height factor (m/m); each with this robot's own result (the runs:
+# docs/tuning.md).
+ROBOT_SECONDS_PER_DOG_SECOND = {
+    "a1": (0.7, "0.7 for the A1, whose 0.27 m trunk gives a pace's lateral pairs a sqrt(h/g) = 0.165 s fall time:",
+                "over A1 x {MuJoCo, Drake} x {0.8 m/s, ramp}, 1.0 survives 0 of 4 runs, 0.85 1 of 4, 0.65 to 0.75 all 4;",
+                "0.7 sits mid-band"),
+    "aliengo": (1.0, "1.0: the dog's timing, as the paper keeps it"),
+    "laikago": (1.0, "1.0: the dog's timing, as the paper keeps it"),
+}
+ROBOT_HALF_WIDTH_PER_SCALED_DOG_HALF_WIDTH = {
+    "a1": (1.0, "1.0: in MuJoCo over the six runs of docs/tuning.md, 3 of 6 survive at 1.0 and 1 of 6 at 0.5"),
+    "aliengo": (0.5, "0.5: in MuJoCo over the six runs of docs/tuning.md, 2 of 6 survive at 1.0 (the trunk sagged",
+                     "until a calf over-extended), 6 of 6 at 0.5 and at 0.7"),
+    "laikago": (0.5, "0.5: in MuJoCo over the six runs of docs/tuning.md, 5 of 6 survive at 1.0 and 6 of 6 at 0.5"),
+}
 
 # Aliengo's thigh joints are `continuous` in the source URDF; its const.xacro defines
 # thigh_position_min/max = -120/240 deg (unused there). We use that range for a revolute joint.
@@ -469,6 +490,14 @@ def check_inside(rb: Robot, pose, what):
                 raise ValueError(f"{rb.name} {what}: {leg}_{part}_joint = {v} outside [{lo}, {hi}]")
 
 
+def comment_lines(notes) -> list[str]:
+    """`notes` (one line each) as TOML comment lines, the last ending with a full stop."""
+    lines = [f"# {n}" for n in notes]
+    if lines:
+        lines[-1] += "."
+    return lines
+
+
 def toml_array(pose, ind="  ") -> list[str]:
     rows = [f"{ind}{', '.join(f(x) for x in pose[leg])},  # {leg}" for leg in LEGS]
     return ["["] + rows + ["]"]
@@ -496,6 +525,10 @@ def build_toml(rb: Robot, facts: dict, facts_rel: str):
     crouch_note = ("inside every joint limit of this robot, unchanged (smallest distance to a limit "
                    f"{crouch_margin:.4f} rad)") if not changes else \
         (f"moved inside the limits with a {CROUCH_MARGIN} rad margin: " + "; ".join(changes))
+
+    time_factor, *time_notes = ROBOT_SECONDS_PER_DOG_SECOND[name]
+    width_factor, *width_notes = ROBOT_HALF_WIDTH_PER_SCALED_DOG_HALF_WIDTH[name]
+    trot_period, *trot_notes = TROT_PERIOD[name]
 
     L = []
     L += [
@@ -531,26 +564,18 @@ def build_toml(rb: Robot, facts: dict, facts_rel: str):
         f"base_height = {f(h)}",
         "",
         "[gait_transfer]",
-        "# Dog-to-robot linear speed scale for motion-matching transfer: k ~= 0.4 from",
-        "# ../shared/notes/motion-matching-and-mocap.md (\"Scaling check\": maps the MANN dog's walk/pace/trot",
-        "# speeds onto the paper's robot ranges walk [0, 0.3], pace [0.3, 0.6], trot [0.6, 0.9] m/s).",
-        f"speed_scale = {f(SPEED_SCALE)}",
-        "# Robot seconds per second of the dog's motion (its footfall timing; yaw rates scale by 1 / time_scale): our choice.",
-        "# 1.0 (the dog's timing, as the paper keeps it) for Aliengo and Laikago; 0.7 for the A1, whose 0.27 m",
-        "# trunk height gives a pace's lateral pairs a sqrt(h/g) = 0.165 s fall time (0.21 s for Aliengo).",
-        "# Measured with the default motion data, A1 x {MuJoCo, Drake} x {0.8 m/s, ramp} (with force_max 200 N and",
-        "# the MPC-predicted sideways footholds): time_scale 1.0 survives 0 of 4 runs, 0.85 1 of 4, and 0.65, 0.7",
-        "# and 0.75 all 4 each; 0.7 sits mid-band.",
-        f"time_scale = {f(TIME_SCALE[name])}",
-        "# Robot half stance width per (dog's half stance width x height factor): our choice. Where the feet go",
-        "# sideways before the Raibert feedback, which adds sqrt(h/g) x the sideways sway velocity on top. In a",
-        "# walk or a pace the lateral pairs hold the trunk beside their support line and it sways by about",
-        "# w sqrt(g/h) tanh(sqrt(g/h) T/2) for a nominal width w and a stance T, so a narrower w means less sway.",
-        "# Measured with the default motion data in MuJoCo (steps to 0.4, 0.5, 0.6 m/s for 20 s, mixed_60s, ramp,",
-        "# const_0.8): Aliengo 2 of 6 survive at 1.0 (sideways sway up to 0.4 m/s, the trunk sagged until a calf",
-        "# over-extended), 6 of 6 at 0.5 and at 0.7, mixed_60s at 5 start delays 5 of 5 at 0.5 (2 of 6 at 1.0);",
-        "# Laikago 5 of 6 at 1.0, 6 of 6 at 0.5; the A1 (0.27 m trunk) 3 of 6 at 1.0 and 1 of 6 at 0.5, so it keeps 1.0.",
-        f"stance_width_scale = {f(STANCE_WIDTH_SCALE[name])}",
+        "# Robot speed per dog speed ((m/s) per (m/s)), forward and sideways, for the motion-matching transfer:",
+        "# k ~= 0.4 from ../shared/notes/motion-matching-and-mocap.md (\"Scaling check\": maps the MANN dog's",
+        "# walk/pace/trot speeds onto the paper's robot ranges walk [0, 0.3], pace [0.3, 0.6], trot [0.6, 0.9] m/s).",
+        f"robot_speed_per_dog_speed = {f(ROBOT_SPEED_PER_DOG_SPEED)}",
+        "# Robot seconds per second of the dog's motion (s per s: its footfall timing runs this many times as long;",
+        "# yaw rates scale by the inverse): our choice, tuning log in docs/tuning.md.",
+        *comment_lines(time_notes),
+        f"robot_seconds_per_dog_second = {f(time_factor)}",
+        "# Robot half stance width per the dog's half stance width times the height factor (m per m): where the",
+        "# feet go sideways before the Raibert feedback. Our choice, tuning log in docs/tuning.md.",
+        *comment_lines(width_notes),
+        f"robot_half_width_per_scaled_dog_half_width = {f(width_factor)}",
         "",
         "[contact]",
         "# Foot-ground Coulomb friction coefficient: our choice.",
@@ -559,24 +584,22 @@ def build_toml(rb: Robot, facts: dict, facts_rel: str):
         f"force_min = {f(FORCE_MIN)}",
         *([
             "# Upper bound on each foot's vertical contact force (N): our choice for the A1, below what its 33.5 N.m",
-            "# knee holds at the standing pose (33.5 / (0.2 m * sin 0.9) = 214 N). With the paper's 650 N the MPC asked",
-            "# 450 to 550 N of one foot when a lateral pair landed after a sag, the knee saturated, and the trunk rolled",
-            "# (measured in the pace). Over A1 x {MuJoCo, Drake} x {0.8 m/s, ramp} x time_scale {0.65, 0.7, 0.75}:",
-            "# 9 of 12 runs survive with 650 N, 12 of 12 with 200 N.",
+            "# knee holds at the standing pose (33.5 / (0.2 m * sin 0.9) = 214 N). Over A1 x {MuJoCo, Drake} x",
+            "# {0.8 m/s, ramp} x robot_seconds_per_dog_second {0.65, 0.7, 0.75}: 9 of 12 runs survive with the paper's",
+            "# 650 N, 12 of 12 with 200 N (docs/tuning.md).",
         ] if name == "a1" else [
             "# Upper bound on each foot's vertical contact force (N): Kang, Zimmermann, Coros, IROS 2021.",
         ]),
         f"force_max = {f(FORCE_MAX[name])}",
         "",
         "[swing]",
-        f"# Swing-foot apex height above the lift-off height (m): our choice ({'0.06 for the smaller A1' if name == 'a1' else '0.08; A1 uses 0.06'}).",
+        f"# Swing-foot apex height above the lift-off height (m): our choice ({f(LIFT_HEIGHT[name])} for this robot's size).",
         f"lift_height = {f(LIFT_HEIGHT[name])}",
         "",
         "[trot]",
-        "# Period of the fixed-period trot gait source (s; duty factor 0.5): our choice. 0.5 s for Aliengo and",
-        "# Laikago; 0.4 s for the A1, whose 0.2 m links at 0.8 m/s and 0.5 s sagged the trunk 6 cm until the",
-        "# calf scraped the floor in MuJoCo (measured: 0.45 s sags 4.4 cm, 0.4 s 3.1 cm, no scrape).",
-        f"period = {f(TROT_PERIOD[name])}",
+        "# Period of the fixed-period trot gait source (s; duty factor 0.5): our choice, tuning log in docs/tuning.md.",
+        *comment_lines(trot_notes),
+        f"period = {f(trot_period)}",
     ]
     return "\n".join(L) + "\n", h, h_crouch, changes
 

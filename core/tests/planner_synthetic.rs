@@ -218,15 +218,15 @@ fn bad_settings_are_rejected_by_name() {
     }
 }
 
-/// `[gait_transfer] time_scale` s runs the dog's timing s times as long on the robot: the plan
+/// `[gait_transfer] robot_seconds_per_dog_second` s runs the dog's timing s times as long on the robot: the plan
 /// at robot time s·τ equals the unscaled plan at τ (same footfalls, speeds and heights), with
 /// yaw rates divided by s, frames s/60 s apart and replans every s·0.5 s.
 #[test]
-fn time_scale_stretches_the_dogs_timing() {
+fn robot_seconds_per_dog_second_stretches_the_dogs_timing() {
     let s = 0.7;
     let unscaled = support::robot("aliengo");
     let mut scaled = unscaled.clone();
-    scaled.gait_transfer.time_scale = s;
+    scaled.gait_transfer.robot_seconds_per_dog_second = s;
     let settings = MotionMatchingSettings::default();
     let mut a = MotionMatching::new(support::synthetic_db(), &unscaled, settings).unwrap();
     let mut b = MotionMatching::new(support::synthetic_db(), &scaled, settings).unwrap();

@@ -22,14 +22,8 @@ use std::ffi::CString;
 /// Version of this file's payload layout; bump it whenever it changes.
 pub const FMU_STATE_FORMAT_VERSION: u32 = 1;
 
-const STATES: [State; 6] = [
-    State::Instantiated,
-    State::InitializationMode,
-    State::StepComplete,
-    State::Terminated,
-    State::Error,
-    State::Fatal,
-];
+/// The state machine's state is written as its index in this list.
+const STATES: [State; 6] = State::ALL;
 
 fn state_tag(state: State) -> u8 {
     STATES.iter().position(|&s| s == state).unwrap_or(0) as u8

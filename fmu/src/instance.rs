@@ -365,20 +365,33 @@ impl Instance {
     }
 
     fn real_scalar(vr: u32) -> CallResult<RealScalar> {
-        variables::real(vr)
-            .ok_or_else(|| Failure::error(format!("unknown Real value reference {vr}")))
+        known(variables::real(vr), "Real", vr)
     }
 
-    /// All references are checked before any value is written.
-    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
+    /// Every reference is checked (and the get condition of its variable) before any value is
+    /// written; the values are those of `table`, indexed by value reference.
+    fn get_values<T: Copy, V>(
+        &mut self,
+        vrs: &[u32],
+        values: &mut [T],
+        variable: impl Fn(u32) -> CallResult<(V, Causality)>,
+        name: impl Fn(&V) -> String,
+        table: impl Fn(&Simulation) -> &[T],
+    ) -> CallResult {
         for &vr in vrs {
-            let s = Self::real_scalar(vr)?;
-            self.check_get(&|| s.name(), s.group.causality);
+            let (v, causality) = variable(vr)?;
+            self.check_get(&|| name(&v), causality);
         }
+        let table = table(&self.sim);
         for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            *value = self.sim.reals[vr as usize];
+            *value = table[vr as usize];
         }
         Ok(())
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> CallResult {
+        let variable = |vr| Self::real_scalar(vr).map(|s| (s, s.group.causality));
+        self.get_values(vrs, values, variable, RealScalar::name, |sim| &sim.reals)
     }
 
     /// All values are checked before any is stored, so a rejected call changes nothing.
@@ -431,15 +444,7 @@ impl Instance {
 
     /// The Integer outputs (status codes, counters, `fault`).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> CallResult {
-        for &vr in vrs {
-            let v = variables::integer(vr)
-                .ok_or_else(|| Failure::error(format!("unknown Integer value reference {vr}")))?;
-            self.check_get(&|| v.name.to_string(), Causality::Output);
-        }
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            *value = self.sim.integers[vr as usize];
-        }
-        Ok(())
+        self.get_values(vrs, values, integer_output, owned, |s| &s.integers)
     }
 
     /// Every Integer variable is an output: none can be set.
@@ -447,30 +452,19 @@ impl Instance {
         match vrs.first() {
             None => Ok(()),
             Some(&vr) => {
-                let v = variables::integer(vr).ok_or_else(|| {
-                    Failure::error(format!("unknown Integer value reference {vr}"))
-                })?;
+                let v = known(variables::integer(vr), "Integer", vr)?;
                 Err(Failure::error(format!("{} (output) cannot be set", v.name)))
             }
         }
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> CallResult {
-        for &vr in vrs {
-            let v = variables::boolean(vr)
-                .ok_or_else(|| Failure::error(format!("unknown Boolean value reference {vr}")))?;
-            self.check_get(&|| v.name.to_string(), Causality::Parameter);
-        }
-        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
-            *value = self.sim.booleans[vr as usize];
-        }
-        Ok(())
+        self.get_values(vrs, values, boolean_parameter, owned, |s| &s.booleans)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
         for &vr in vrs {
-            let v = variables::boolean(vr)
-                .ok_or_else(|| Failure::error(format!("unknown Boolean value reference {vr}")))?;
+            let v = known(variables::boolean(vr), "Boolean", vr)?;
             self.check_set(
                 &|| v.name.to_string(),
                 Causality::Parameter,
@@ -499,19 +493,14 @@ impl Instance {
     /// Every reference is a String variable (checked before any value is touched).
     pub fn check_string_references(&self, vrs: &[u32]) -> CallResult {
         for &vr in vrs {
-            if variables::string(vr).is_none() {
-                return Err(Failure::error(format!(
-                    "unknown String value reference {vr}"
-                )));
-            }
+            known(variables::string(vr), "String", vr)?;
         }
         Ok(())
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[&CStr]) -> CallResult {
         for (&vr, value) in vrs.iter().zip(values) {
-            let s = variables::string(vr)
-                .ok_or_else(|| Failure::error(format!("unknown String value reference {vr}")))?;
+            let s = known(variables::string(vr), "String", vr)?;
             self.check_set(&|| s.name.to_string(), s.causality, s.variability)?;
             if vr == vr::ROBOT {
                 settings::check_robot(value, self.resources.as_deref())?;
@@ -806,6 +795,27 @@ impl Instance {
             Some(id) => self.saved_states.remove(id),
         }
     }
+}
+
+/// The name of Integer variable `vr` (every one is an output).
+fn integer_output(vr: u32) -> CallResult<(&'static str, Causality)> {
+    let name = known(variables::integer(vr), "Integer", vr)?.name;
+    Ok((name, Causality::Output))
+}
+
+/// The name of Boolean variable `vr` (every one is a parameter).
+fn boolean_parameter(vr: u32) -> CallResult<(&'static str, Causality)> {
+    let name = known(variables::boolean(vr), "Boolean", vr)?.name;
+    Ok((name, Causality::Parameter))
+}
+
+fn owned(name: &&'static str) -> String {
+    name.to_string()
+}
+
+/// The variable found for a value reference, or the error that names the unknown reference.
+fn known<V>(variable: Option<V>, type_name: &str, vr: u32) -> CallResult<V> {
+    variable.ok_or_else(|| Failure::error(format!("unknown {type_name} value reference {vr}")))
 }
 
 fn saturating_i32(x: u64) -> i32 {

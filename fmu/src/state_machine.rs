@@ -15,6 +15,17 @@ pub enum State {
     Fatal,
 }
 
+impl State {
+    pub const ALL: [State; 6] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::Terminated,
+        State::Error,
+        State::Fatal,
+    ];
+}
+
 /// A set of the standard's Co-Simulation states (one bit each), for the allowed-call table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StateSet(u16);
@@ -173,17 +184,10 @@ mod tests {
     fn table_rows_match_the_standard() {
         use State::*;
         let allowed = |c: Call| -> Vec<State> {
-            [
-                Instantiated,
-                InitializationMode,
-                StepComplete,
-                Terminated,
-                Error,
-                Fatal,
-            ]
-            .into_iter()
-            .filter(|s| c.allowed_states().contains(*s))
-            .collect()
+            State::ALL
+                .into_iter()
+                .filter(|s| c.allowed_states().contains(*s))
+                .collect()
         };
         assert_eq!(allowed(Call::DoStep), [StepComplete]);
         assert_eq!(allowed(Call::SetupExperiment), [Instantiated]);

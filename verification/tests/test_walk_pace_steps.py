@@ -3,10 +3,10 @@ into the pace band and the 60 s mixed scenario.
 
 The ramp scenarios accelerate slowly (0.03 m/s²). A step command, as a user gives one on the
 command line, starts the pace at once, and the lateral pairs then sway the trunk from side to
-side. With the dog's stance width taken as is (`[gait_transfer] stance_width_scale` 1.0) the
-Aliengo fell in 4 s to 6 s of walking at 0.4, 0.5 and 0.6 m/s (a stance calf over-extended after
+side. With the dog's stance width taken as is
+(`[gait_transfer] robot_half_width_per_scaled_dog_half_width` 1.0) the Aliengo fell in 4 s to 6 s of walking at 0.4, 0.5 and 0.6 m/s (a stance calf over-extended after
 the trunk sagged), and in the mixed scenario at 12.2 s; Laikago fell at 0.6 m/s. With 0.5 they walk
-(robots/<name>.toml gives the measurements).
+(docs/tuning.md gives the measurements).
 
 Asserts: no fall (no FMU error, no trunk or leg on the floor) and a mean forward speed within 20 %
 of the command. The A1 is not covered: it still falls at steps to 0.5 and 0.6 m/s (README status).

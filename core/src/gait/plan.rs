@@ -1,6 +1,6 @@
 //! The gait plan: a per-foot contact schedule, a base speed profile and a base height profile,
 //! sampled once per frame over the horizon (a motion-capture frame, 1/60 s, which motion matching
-//! time-scales for the robot: [`super::transfer::GaitTransfer::time_scale`]); and the trait that
+//! time-scales for the robot: [`super::transfer::GaitTransfer::robot_seconds_per_dog_second`]); and the trait that
 //! every gait source implements.
 
 use crate::controller::Command;
@@ -31,7 +31,7 @@ pub struct GaitPlan {
     /// Time of frame 0 (s).
     pub start_time: f64,
     /// Spacing of the frames (s, robot time): 1 / PLAN_RATE_HZ unless a gait source time-scales
-    /// its frames (motion matching on a robot whose `time_scale` is not 1).
+    /// its frames (motion matching on a robot whose `robot_seconds_per_dog_second` is not 1).
     pub frame_time: f64,
     frames: [PlanFrame; PLAN_CAPACITY],
     len: usize,

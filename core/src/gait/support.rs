@@ -34,7 +34,7 @@ use crate::robot::NUM_LEGS;
 pub const MIN_SUPPORT_FEET: usize = 2;
 
 /// Shortest swing the filter ends early (s of the dog's motion: plan frames at the capture rate,
-/// which a robot with `time_scale` s flies in s times as long): 0.25 s, the Aliengo/Laikago
+/// which a robot with `robot_seconds_per_dog_second` s flies in s times as long): 0.25 s, the Aliengo/Laikago
 /// trot's swing (period 0.5 s, duty 0.5), the one the walking tests prove the swing trajectories
 /// and the WBC can fly.
 pub const MIN_SWING_TIME: f64 = 0.25;

@@ -34,14 +34,15 @@ pub struct StandConfig {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct GaitTransferConfig {
-    /// Linear dog-to-robot speed scale applied to the motion-matching output.
-    pub speed_scale: f64,
-    /// Robot seconds per second of the dog's motion: the dog's footfall timing runs this many
-    /// times as long on the robot (below 1: faster stepping, shorter strides).
-    pub time_scale: f64,
-    /// Robot half stance width per dog half stance width scaled by the height factor: where the
-    /// motion-matching footholds go sideways, before the Raibert feedback.
-    pub stance_width_scale: f64,
+    /// Robot speed per dog speed ((m/s)/(m/s)), forward and sideways: what the motion-matching
+    /// output's speeds are multiplied by.
+    pub robot_speed_per_dog_speed: f64,
+    /// Robot seconds per second of the dog's motion (s/s): the dog's footfall timing runs this
+    /// many times as long on the robot (below 1: faster stepping, shorter strides).
+    pub robot_seconds_per_dog_second: f64,
+    /// Robot half stance width per dog half stance width scaled by the height factor (m/m): where
+    /// the motion-matching footholds go sideways, before the Raibert feedback.
+    pub robot_half_width_per_scaled_dog_half_width: f64,
 }
 
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -101,12 +102,15 @@ impl RobotConfig {
         }
         if !(self.stand.base_height > 0.0
             && self.swing.lift_height > 0.0
-            && self.gait_transfer.speed_scale > 0.0
-            && self.gait_transfer.time_scale > 0.0
-            && self.gait_transfer.stance_width_scale > 0.0
+            && self.gait_transfer.robot_speed_per_dog_speed > 0.0
+            && self.gait_transfer.robot_seconds_per_dog_second > 0.0
+            && self
+                .gait_transfer
+                .robot_half_width_per_scaled_dog_half_width
+                > 0.0
             && self.trot.period > 0.0)
         {
-            return bad("expected positive stand.base_height, swing.lift_height, gait_transfer.speed_scale, gait_transfer.time_scale, gait_transfer.stance_width_scale and trot.period".into());
+            return bad("expected positive stand.base_height, swing.lift_height, gait_transfer.robot_speed_per_dog_speed, gait_transfer.robot_seconds_per_dog_second, gait_transfer.robot_half_width_per_scaled_dog_half_width and trot.period".into());
         }
         if self
             .stand

@@ -32,7 +32,7 @@ pub struct PlanArgs {
     #[arg(long)]
     manifest: Option<PathBuf>,
     /// Robot name (a1, aliengo, laikago), looked up in --robots-dir; its [gait_transfer]
-    /// speed_scale and stand.base_height scale the plan.
+    /// robot_speed_per_dog_speed and stand.base_height scale the plan.
     #[arg(long)]
     robot: String,
     /// Folder holding the robot files.
@@ -176,8 +176,9 @@ struct PlanOut {
     robot: String,
     mocap: String,
     command: String,
+    /// Robot speed per dog speed ([gait_transfer] robot_speed_per_dog_speed).
     speed_scale: f64,
-    /// Robot seconds per dog second ([gait_transfer] time_scale).
+    /// Robot seconds per dog second ([gait_transfer] robot_seconds_per_dog_second).
     time_scale: f64,
     height_scale: f64,
     /// The robot's half stance width (m) transferred from the dog's.
@@ -351,8 +352,8 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         robot: robot.name.clone(),
         mocap: args.mocap.display().to_string(),
         command: args.command.clone(),
-        speed_scale: mm.transfer().speed_scale,
-        time_scale: mm.transfer().time_scale,
+        speed_scale: mm.transfer().robot_speed_per_dog_speed,
+        time_scale: mm.transfer().robot_seconds_per_dog_second,
         height_scale: mm.transfer().height_scale,
         stance_half_width: mm.transfer().stance_half_width,
         frame_rate: PLAN_RATE_HZ,
