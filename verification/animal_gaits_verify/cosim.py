@@ -29,6 +29,7 @@ import numpy as np
 from . import paths, viewer
 from .gait_classify import TRACKING_AVERAGE_SAMPLES, TRACKING_RATE_HZ, centred_moving_average
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
+from .fmu_choices import alternatives, check_choice, repository_choices
 from .plants import PLANTS, UnknownPlantError, make_plant
 from .scenarios import Scenario, ScenarioError, load_scenario, scenario_names
 
@@ -458,11 +459,18 @@ def build_parser() -> argparse.ArgumentParser:
     what.add_argument("--scenario", default=None, metavar="NAME|FILE",
                       help=f"command profile from verification/scenarios/NAME.toml ({', '.join(scenario_names())}) "
                            "or a .toml file; knot times count from the start of walking")
+    choices = repository_choices()
+
+    def listed(parameter: str) -> str:
+        names = choices.get(parameter)
+        return alternatives(names) if names else "see its description in modelDescription.xml"
+
     parser.add_argument("--gait", default=None,
-                        help="FMU gait source: motion_matching, trot or stand (default: the scenario's gait if it "
+                        help=f"FMU gait source: {listed('gait')} (default: the scenario's gait if it "
                              "names one, stand for a zero command, else the FMU's default)")
-    parser.add_argument("--joint-output", default=None, choices=["held", "pd"],
-                        help="FMU joint_output: held WBC torque, or torque + joint PD (default: the FMU's)")
+    parser.add_argument("--joint-output", default=None,
+                        help=f"FMU joint_output: {listed('joint_output')}, the WBC torque held or plus a joint PD "
+                             "(default: the FMU's)")
     parser.add_argument("--qp-dump-dir", default=None, help="FMU qp_dump_dir: write every MPC and WBC QP here")
     parser.add_argument("--mocap-dir", default=None, help="FMU mocap_dir: BVH clips for the motion-matching gait")
     parser.add_argument("--mocap-manifest", default=None, help="FMU mocap_manifest: usable frame ranges of those clips")
@@ -509,6 +517,12 @@ def main(argv: list[str] | None = None) -> int:
             for key in ("qp_dump_dir", "mocap_dir", "mocap_manifest"):
                 if key in strings:
                     strings[key] = str(Path(strings[key]).resolve())
+            for key in ("gait", "joint_output"):
+                if key in strings:
+                    try:
+                        check_choice(key, strings[key], archive.variables)
+                    except ValueError as err:
+                        raise CosimError(f"bad --{key.replace('_', '-')}: {err}") from None
             if args.viewer:
                 return viewer.main(args, archive, command, parameters, strings)
             result = run_cosim(robot, args.plant, duration, command, parameters, archive=archive,

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from animal_gaits_verify import fmu as fmu_mod
+from animal_gaits_verify.fmu_choices import repository_choices
 
 OK, ERROR = 0, 3
 
@@ -88,7 +89,7 @@ def run_side(tmp_path, mode, gait, split, after):
     return json.loads(out.read_text()), blob
 
 
-@pytest.mark.parametrize("gait", ["motion_matching", "trot", "stand"])
+@pytest.mark.parametrize("gait", repository_choices()["gait"])
 def test_a_serialized_run_continues_bit_identically_in_another_process(archive, tmp_path, gait):
     # 0.3 s rise + 0.1 s delay, then walking; the split at 1.6 s falls between two MPC solves and
     # after the planner's first replans (every 0.5 s), 1 s after it takes every solver round.
