@@ -72,6 +72,14 @@ def quaternion_wxyz_to_rotation(quat) -> np.ndarray:
     ])
 
 
+def yaw_roll_pitch_wxyz(qw, qx, qy, qz):
+    """ZYX Euler angles (yaw, roll, pitch) of quaternions (w, x, y, z), element-wise (arrays or floats)."""
+    yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+    roll = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
+    pitch = np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1.0, 1.0))
+    return yaw, roll, pitch
+
+
 def skew(w) -> np.ndarray:
     """[w]x, so that skew(w) @ u == cross(w, u)."""
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])

@@ -37,7 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
-LEGS = ("FR", "FL", "RR", "RL")
+from .conventions import LEGS
+from .tracking import TRACKING_AVERAGE_SAMPLES, centred_moving_average
+
 MIN_RUN = 3
 SYMMETRY_TOLERANCE = 0.12
 PHASE_TOLERANCE = 0.12
@@ -161,28 +163,10 @@ def classify_plan(path: str | Path) -> list[Stride]:
     return classify_strides(d["t"], contacts, d["cmd_vx"], d.get("vx"))
 
 
-# Speed tracking, the paper's metric (Kang et al. 2021, Fig. 6): speeds sampled at 60 Hz (the
-# motion-capture frame rate, core gait::plan::PLAN_RATE_HZ, which the FMU does not export) and
-# smoothed by a centred moving average of 60 samples (1 s, one or two strides). The one place
-# these two numbers are written on the Python side: cosim, metrics and compare use them.
-TRACKING_RATE_HZ = 60.0
-TRACKING_AVERAGE_SAMPLES = 60
-
-
-def centred_moving_average(x: np.ndarray, window: int) -> np.ndarray:
-    """Mean of the ``window`` samples around each sample (fewer at the ends)."""
-    x = np.asarray(x, dtype=float)
-    n = len(x)
-    lo, hi = window // 2, window - window // 2
-    csum = np.concatenate([[0.0], np.cumsum(x)])
-    a = np.clip(np.arange(n) - lo, 0, n)
-    b = np.clip(np.arange(n) + hi, 0, n)
-    return (csum[b] - csum[a]) / (b - a)
-
-
 def tracking_rmse(path: str | Path, window: int = TRACKING_AVERAGE_SAMPLES) -> float:
-    """RMSE between the commanded forward speed and the centred moving average (``window``
-    frames) of the planned forward speed."""
+    """How closely a plan follows its command: the RMSE between the commanded forward speed and the
+    centred moving average (``window`` frames) of the planned forward speed. The closed-loop metric
+    of the paper (robot against planner) is tracking.planner_tracking_rmse."""
     d = read_plan_csv(path)
     avg = centred_moving_average(d["vx"], window)
     return float(np.sqrt(np.mean((avg - d["cmd_vx"]) ** 2)))

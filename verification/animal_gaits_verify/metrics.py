@@ -1,20 +1,21 @@
-"""Figures of one co-simulation run (cosim.CosimResult), the same for every plant: what
-`gaits-compare` tabulates and plots.
+"""Figures of one co-simulation run (CosimResult), the same for every plant: what `gaits-compare`
+tabulates and plots.
 
-Velocities are compared as in Kang et al. 2021, Fig. 6: the trunk's velocity in its heading frame
-is averaged down to 60 Hz and smoothed by a centred moving average of 60 samples (1 s), then
-compared with the command and with the motion-matching planner's speed (FMU output mm.v[1..3]).
-All tracking figures use the tracking window of cosim.py (from one second after walking starts).
+Velocities are compared as in Kang et al. 2021, Fig. 6 (tracking.py): the trunk's velocity in its
+heading frame is averaged down to 60 Hz and smoothed by a centred moving average of 60 samples (1 s);
+against the motion-matching planner's speed (FMU output mm.v[1..3]), smoothed the same way, that is
+the paper's metric (velocity_rmse_vs_planner); against the command (a clean profile, not smoothed)
+it is velocity_rmse_vs_command. All tracking figures use the tracking window of the run
+(CosimResult.tracking_window: from one second after walking starts), ended at a fall.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from . import gait_classify
+from . import gait_classify, tracking
 from .conventions import LEGS
-from .cosim import CosimResult
-from .gait_classify import TRACKING_AVERAGE_SAMPLES, TRACKING_RATE_HZ
+from .cosim_result import CosimResult
 
 # A foot counts as touching the floor in the plant when it carries more than this fraction of the
 # robot's weight: small enough to see a light touchdown (a quarter of the weight per foot is
@@ -44,21 +45,21 @@ def planner_velocity(result: CosimResult) -> np.ndarray:
 
 
 def decimate(result: CosimResult, x: np.ndarray, time: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(t, x) averaged over blocks of 1 / TRACKING_RATE_HZ (8 steps at 480 Hz); t = block start.
-    `time` (default: the run's) gives the sample times of x."""
-    time = result.time if time is None else time
-    block = max(1, int(round(1.0 / (TRACKING_RATE_HZ * result.step_size))))
-    n = len(x) // block * block
-    return time[:n:block], x[:n].reshape(n // block, block, *x.shape[1:]).mean(axis=1)
+    """tracking.decimate of x, sampled at `time` (default: the run's)."""
+    return tracking.decimate(result.time if time is None else time, x, result.step_size)
 
 
 def smoothed_velocity(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, achieved at TRACKING_RATE_HZ, its TRACKING_AVERAGE_SAMPLES moving average), each
     velocity (n, 3)."""
     t, v = decimate(result, heading_velocity(result))
-    smooth = np.column_stack([gait_classify.centred_moving_average(v[:, k], TRACKING_AVERAGE_SAMPLES)
-                              for k in range(3)])
-    return t, v, smooth
+    return t, v, tracking.smooth(v)
+
+
+def smoothed_planner_velocity(result: CosimResult) -> tuple[np.ndarray, np.ndarray]:
+    """(t, the planner's speed at TRACKING_RATE_HZ, smoothed as the robot's)."""
+    t, v = decimate(result, planner_velocity(result))
+    return t, tracking.smooth(v)
 
 
 def fall_time(result: CosimResult) -> float | None:
@@ -90,20 +91,12 @@ def foot_horizontal_speed(result: CosimResult) -> np.ndarray:
     return np.column_stack(out)
 
 
-def yaw_roll_pitch(result: CosimResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    qw, qx, qy, qz = (result.column(f"base.quat[{k}]") for k in range(1, 5))
-    yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
-    roll = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
-    pitch = np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1.0, 1.0))
-    return yaw, roll, pitch
-
-
 def commanded_path(result: CosimResult) -> np.ndarray:
     """(N, 2) world xy of the path the command describes: from the trunk's position and heading
     when walking starts, the commanded (vx, vy) integrated in the commanded heading (wz integrated)."""
     t0 = walk_start(result)
     h = result.step_size
-    yaw, _, _ = yaw_roll_pitch(result)
+    yaw, _, _ = result.yaw_roll_pitch()
     cmd = command(result)
     start = int(np.searchsorted(result.time, t0))
     start = min(start, len(result.time) - 1)
@@ -125,7 +118,7 @@ def sway(result: CosimResult) -> np.ndarray:
     the heading-frame vy) minus that displacement's 1 s centred moving average."""
     _, vy, _ = result.base_frame_velocity()
     lateral = np.cumsum(vy) * result.step_size
-    return lateral - gait_classify.centred_moving_average(lateral, int(round(1.0 / result.step_size)))
+    return lateral - tracking.centred_moving_average(lateral, int(round(1.0 / result.step_size)))
 
 
 def rms(x) -> float:
@@ -135,7 +128,7 @@ def rms(x) -> float:
 
 def gait_bands(result: CosimResult, contacts: np.ndarray, window: np.ndarray) -> list[dict]:
     """Classified gait (gait_classify, Hildebrand phases) per commanded-speed band. The contacts are
-    first taken to TRACKING_RATE_HZ (a foot is down in a 1/60 s block if it is down in most of it): the
+    first taken to tracking.TRACKING_RATE_HZ (a foot is down in a 1/60 s block if it is down in most of it): the
     classifier's chatter filter counts frames of the 60 Hz motion data."""
     tw = result.time[window]
     t, down = decimate(result, contacts[window].astype(float), tw)
@@ -167,12 +160,12 @@ def run_metrics(result: CosimResult, weight: float) -> dict:
     if not np.any(window):
         return out
     t60, _, smooth = smoothed_velocity(result)
-    w60 = (t60 >= result.time[window][0]) & (t60 <= result.time[window][-1])
+    w60 = tracking.window_samples(t60, result.time, window)
     _, cmd60 = decimate(result, command(result))
     _, mm60 = decimate(result, planner_velocity(result))
     axes = ("vx", "vy", "wz")
     out["velocity_rmse_vs_command"] = {a: rms(smooth[w60, k] - cmd60[w60, k]) for k, a in enumerate(axes)}
-    out["velocity_rmse_vs_planner"] = {a: rms(smooth[w60, k] - mm60[w60, k]) for k, a in enumerate(axes)}
+    out["velocity_rmse_vs_planner"] = dict(zip(axes, result.planner_speed_rmse(window)))
     out["planner_rmse_vs_command"] = {a: rms(mm60[w60, k] - cmd60[w60, k]) for k, a in enumerate(axes)}
     ref_xy = np.column_stack([result.column("ref.p[1]"), result.column("ref.p[2]")])
     base_xy = np.column_stack([result.column("base.p[1]"), result.column("base.p[2]")])
@@ -184,7 +177,7 @@ def run_metrics(result: CosimResult, weight: float) -> dict:
     z = result.base_height[window]
     out["base_height_m"] = {"mean": float(np.mean(z)), "min": float(np.min(z)), "max": float(np.max(z)),
                             "nominal": result.nominal_base_height}
-    _, roll, pitch = yaw_roll_pitch(result)
+    _, roll, pitch = result.yaw_roll_pitch()
     out["sway_rms_m"] = rms(sway(result)[window])
     out["roll_rms_rad"] = rms(roll[window])
     out["pitch_rms_rad"] = rms(pitch[window])

@@ -20,6 +20,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import gait_classify as gc  # noqa: E402
+from .conventions import LEGS  # noqa: E402
+from .tracking import TRACKING_AVERAGE_SAMPLES, centred_moving_average  # noqa: E402
 
 GAIT_COLOURS = {"walk": "tab:green", "pace": "tab:orange", "trot": "tab:blue", "ds-walk": "tab:olive",
                 "asymmetric": "tab:red", "irregular": "tab:gray", "standing": "lightgray"}
@@ -43,7 +45,7 @@ def plot(out_dir: str | Path, window: tuple[float, float] | None = None) -> list
     t0, t1 = window if window else (t[0], t[-1])
 
     fig, ax = plt.subplots(figsize=(14, 3.2))
-    for row, leg in enumerate(gc.LEGS):
+    for row, leg in enumerate(LEGS):
         ax.broken_barh(stance_runs(t, d[f"contact_{leg}"] > 0.5), (row - 0.35, 0.7), color="black")
     for s in strides:
         if s.t_end < t0 or s.t_start > t1:
@@ -51,7 +53,7 @@ def plot(out_dir: str | Path, window: tuple[float, float] | None = None) -> list
         ax.axvspan(s.t_start, s.t_end, ymin=0.94, ymax=1.0, color=GAIT_COLOURS.get(s.gait, "gray"))
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in GAIT_COLOURS.values()]
     ax.legend(handles, GAIT_COLOURS.keys(), ncol=7, loc="upper center", bbox_to_anchor=(0.5, 1.3), fontsize=8)
-    ax.set_yticks(range(4), gc.LEGS)
+    ax.set_yticks(range(4), LEGS)
     ax.set_ylim(-0.6, 4.0)
     ax.invert_yaxis()
     ax.set_xlim(t0, t1)
@@ -65,7 +67,8 @@ def plot(out_dir: str | Path, window: tuple[float, float] | None = None) -> list
     fig, axs = plt.subplots(3, 1, figsize=(12, 7), sharex=True)
     axs[0].plot(t, d["cmd_vx"], "k--", label="command")
     axs[0].plot(t, d["vx"], color="tab:blue", alpha=0.35, lw=0.8, label="planned")
-    axs[0].plot(t, gc.centred_moving_average(d["vx"], 60), color="tab:blue", label="planned, 60-frame moving average")
+    axs[0].plot(t, centred_moving_average(d["vx"], TRACKING_AVERAGE_SAMPLES), color="tab:blue",
+                label=f"planned, {TRACKING_AVERAGE_SAMPLES}-frame moving average")
     axs[0].set_ylabel("forward (m/s)")
     axs[0].legend(fontsize=8)
     axs[0].set_title(f"Commanded vs planned speed (RMSE of the moving average {gc.tracking_rmse(out_dir / 'plan.csv'):.3f} m/s)")

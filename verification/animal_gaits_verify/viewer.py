@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from . import keymap, render_scene
+from .cosim_result import CosimResult, walking_start
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, input_vector
 
 SYNC_RATE = 60.0            # viewer syncs per wall-clock second: smooth to the eye, cheap to draw
@@ -308,11 +309,8 @@ class ViewerSync:
 
 
 def result_of(run: ViewerRun, archive: FmuArchive, plant_kind: str, parameters: dict[str, float], gait: str):
-    """The session as a cosim.CosimResult (for cosim.csv and summary.json)."""
-    from .cosim import CosimResult
+    """The session as a CosimResult (for cosim.csv and summary.json)."""
     from .plants.mujoco import MujocoPlant
-
-    from .cosim import walking_start
 
     rise = (parameters or {}).get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
     plant = MujocoPlant(run.robot, run.step_size)

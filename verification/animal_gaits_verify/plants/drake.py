@@ -33,7 +33,7 @@ import numpy as np
 from ..conventions import LEGS, PROJECT_JOINT_NAMES, T_drake, project_q_to_engine, quaternion_wxyz_to_rotation
 from ..engines import drake_layout
 from ..urdf import read_urdf
-from . import Sensors
+from .plant import Sensors
 from .mujoco import take_robot_facts, urdf_effort_limits, urdf_foot_collisions
 
 

@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import paths
 from ..conventions import LEGS, PROJECT_JOINT_NAMES
-from . import Sensors
+from .plant import Sensors
 
 # Contact filter: robot geoms collide with the floor only.
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
