@@ -8,8 +8,8 @@ A module is a file. Module A depends on module B when A names an item that B def
 
 * Rust: every `use crate::...`, `use super::...`, `use self::...` and `use child::...` (a child module in
   scope) of A, also inside functions and inline modules, and every `crate::a::b` / `super::a` path written
-  in A's code. `mod x;` lines only build the module tree (which file is which module), and `pub use`
-  re-exports make a facade: a path through a re-export is followed to the file that defines the item, so
+  in A's code (and `child::item` paths to A's child modules). `mod x;` lines only build the module
+  tree (which file is which module), and `pub use` re-exports make a facade: a path through a re-export is followed to the file that defines the item, so
   `use crate::RobotConfig` depends on robot/config.rs, not on lib.rs. Each crate root (src/lib.rs,
   src/main.rs, src/bin/*.rs, src/bin/*/main.rs) is its own graph; other crates (std, nalgebra, the core
   crate seen from the FMU) are outside it.
@@ -235,9 +235,14 @@ class RustCrate:
                     continue                       # a re-export: followed, not a dependency
                 targets += [(t, depth[m.start()]) for t, _ in expand_use_tree(m.group(2))]
             uses = [(m.start(), m.end()) for m in _USE.finditer(module.code)]
-            for m in _QUALIFIED.finditer(module.code):
-                if not any(a <= m.start() < b for a, b in uses):
-                    targets.append((m.group(1).split("::"), depth[m.start()]))
+            qualified = [_QUALIFIED]
+            if module.children:
+                qualified.append(re.compile(r"(?<![A-Za-z0-9_:])((?:" + "|".join(sorted(module.children))
+                                            + r")(?:::[A-Za-z_][A-Za-z0-9_]*)+)"))
+            for pattern in qualified:
+                for m in pattern.finditer(module.code):
+                    if not any(a <= m.start() < b for a, b in uses):
+                        targets.append((m.group(1).split("::"), depth[m.start()]))
             for segments, inline in targets:
                 target = self.resolve(module, segments, inline)
                 if target is not None and target is not module:
@@ -386,10 +391,14 @@ def main(argv: list[str] | None = None) -> int:
             if not tree.is_dir():
                 print(f"check_import_cycles: no directory {tree}", file=sys.stderr)
                 return 2
-            graph = build(tree, tree.parent)
+            tree = tree.resolve()
+            base = REPO_ROOT if tree.is_relative_to(REPO_ROOT) else tree.parent
+            graph = build(tree, base)
             components = strongly_connected(graph)
             for component in components:
-                print(f"import cycle ({kind}, {tree.name}): " + " -> ".join(one_cycle(graph, component)))
+                print(f"import cycle ({kind}): " + " -> ".join(one_cycle(graph, component)))
+                if len(component) > 2:
+                    print(f"  the modules that import each other, directly or not: {', '.join(component)}")
             found += len(components)
             if not components:
                 print(f"check_import_cycles: {tree}: {len(graph)} modules, no cycle")

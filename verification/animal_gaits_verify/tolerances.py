@@ -241,7 +241,7 @@ PLANT_FREE_FLIGHT_STEP_WHY = (
     "normalization), a difference of O(h^2 |w|^2) = 4e-6 * |w|^2 in the orientation and far less in the rest; "
     "with |w| <= 0.5 rad/s this is < 1e-6, and a torque applied to the wrong joint changes velocities by "
     "h tau / I = O(1e-2).")
-# Drake standing: the same acceptance as the MuJoCo plant (cosim.STANDING_HEIGHT_TOLERANCE, 1 cm) and
+# Drake standing: the same acceptance as the MuJoCo plant (cosim_result.STANDING_HEIGHT_TOLERANCE, 1 cm) and
 # the load carried by the feet.
 DRAKE_STANDING_LOAD = 0.01
 DRAKE_STANDING_LOAD_WHY = (

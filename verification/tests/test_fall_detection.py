@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from animal_gaits_verify import metrics
-from animal_gaits_verify.cosim import (FALL_TILT, INPUT_NAMES, NON_FOOT_FORCE_LIMIT, OUTPUT_NAMES,
-                                       CosimResult)
+from animal_gaits_verify.cosim_result import FALL_TILT, NON_FOOT_FORCE_LIMIT, CosimResult
+from animal_gaits_verify.fmu import INPUT_NAMES, OUTPUT_NAMES
 
 
 def result(tilt: np.ndarray, non_foot_force: np.ndarray) -> CosimResult:

@@ -21,6 +21,7 @@ import pytest
 
 from animal_gaits_verify import fmu as fmu_mod
 from animal_gaits_verify import paths
+from animal_gaits_verify.conventions import LEG_JOINTS, LEGS
 
 OK, WARNING, ERROR = 0, 1, 3
 H = 1.0 / 480.0
@@ -35,7 +36,7 @@ def joint_limits(robot: str = "a1") -> tuple[np.ndarray, np.ndarray, np.ndarray]
     """(lower, upper, effort) per controller joint, FR, FL, RR, RL x hip, thigh, calf."""
     root = ET.parse(paths.ROBOTS_DIR / f"{robot}.urdf").getroot()
     by_name = {j.get("name"): j.find("limit") for j in root.findall("joint")}
-    names = [f"{leg}_{part}_joint" for leg in ("FR", "FL", "RR", "RL") for part in ("hip", "thigh", "calf")]
+    names = [f"{leg}_{part}_joint" for leg in LEGS for part in LEG_JOINTS]
     lims = [by_name[n] for n in names]
     return (np.array([float(l.get("lower")) for l in lims]), np.array([float(l.get("upper")) for l in lims]),
             np.array([float(l.get("effort")) for l in lims]))

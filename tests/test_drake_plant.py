@@ -15,7 +15,7 @@ import tomllib
 import numpy as np
 import pytest
 
-from animal_gaits_verify import cosim, paths, tolerances
+from animal_gaits_verify import cosim, cosim_result, paths, tolerances
 from animal_gaits_verify.conventions import LEGS, PROJECT_JOINT_NAMES, quaternion_wxyz_to_rotation
 from animal_gaits_verify.plants import make_plant
 from animal_gaits_verify.plants.mujoco import urdf_effort_limits
@@ -170,7 +170,7 @@ def test_aliengo_stands_up_in_drake(archive):
     assert result.failure is None, result.failure
     assert not s["fell"], s
     assert s["within_tolerance"], s
-    hold = result.time >= result.rise_time + cosim.SETTLE_TIME
+    hold = result.time >= result.rise_time + cosim_result.SETTLE_TIME
     assert np.allclose(result.column("plant.load_ratio")[hold], 1.0, atol=tolerances.DRAKE_STANDING_LOAD)
 
 

@@ -18,7 +18,8 @@ import shutil
 import numpy as np
 import pytest
 
-from animal_gaits_verify import cosim, gait_classify, paths, tolerances
+from animal_gaits_verify import cosim, gait_classify, paths, tolerances, tracking
+from animal_gaits_verify.conventions import LEGS
 from animal_gaits_verify.qp import load
 
 from conftest import assert_dumped_qps_pass, assert_walked, require_mann_clips, run_scenario
@@ -49,9 +50,9 @@ def ramp_run(archive) -> cosim.CosimResult:
 
 def executed_gaits(result: cosim.CosimResult) -> str:
     """Footfall classes of the executed contact schedule (FMU output contact) per 0.1 m/s band."""
-    stride = int(round(1.0 / (gait_classify.TRACKING_RATE_HZ * result.step_size)))
+    stride = int(round(1.0 / (tracking.TRACKING_RATE_HZ * result.step_size)))
     t = result.time[::stride]
-    contacts = {leg: result.column(f"contact[{k + 1}]")[::stride] > 0.5 for k, leg in enumerate(gait_classify.LEGS)}
+    contacts = {leg: result.column(f"contact[{k + 1}]")[::stride] > 0.5 for k, leg in enumerate(LEGS)}
     strides = gait_classify.classify_strides(t, contacts, result.column("cmd.vx")[::stride],
                                              result.column("mm.v[1]")[::stride])
     bands = gait_classify.by_band(strides, [round(0.1 * k, 1) for k in range(11)])

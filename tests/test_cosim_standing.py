@@ -16,7 +16,7 @@ import sys
 import numpy as np
 import pytest
 
-from animal_gaits_verify import cosim, paths
+from animal_gaits_verify import cosim, cosim_result, paths
 from animal_gaits_verify import fmu as fmu_mod
 
 
@@ -31,7 +31,7 @@ def standing(request, archive) -> cosim.CosimResult:
     robot = request.param
     if robot not in _results:
         rise = float(archive.variables["stand.rise_time"].start)
-        _results[robot] = cosim.run_cosim(robot, "mujoco", rise + cosim.SETTLE_TIME + HOLD, archive=archive)
+        _results[robot] = cosim.run_cosim(robot, "mujoco", rise + cosim_result.SETTLE_TIME + HOLD, archive=archive)
     return _results[robot]
 
 
@@ -43,7 +43,7 @@ def test_rises_and_holds_nominal_height_without_falling(standing):
     print(line)
     assert not s["fell"], line
     assert s["hold_window"][1] - s["hold_window"][0] >= HOLD - 1e-9
-    assert s["hold_max_abs_error"] <= cosim.STANDING_HEIGHT_TOLERANCE, line
+    assert s["hold_max_abs_error"] <= cosim_result.STANDING_HEIGHT_TOLERANCE, line
     # It did rise: from the crouch to at least most of the way up.
     z = standing.base_height
     assert z[0] < standing.nominal_base_height - 0.05
@@ -57,7 +57,7 @@ def test_the_inputs_are_consistent_and_the_robot_comes_to_rest(standing):
     """
     quat = np.column_stack([standing.column(f"base.quat[{k}]") for k in range(1, 5)])
     assert np.allclose(np.linalg.norm(quat, axis=1), 1.0, atol=1e-9)
-    hold = standing.time >= standing.rise_time + cosim.SETTLE_TIME
+    hold = standing.time >= standing.rise_time + cosim_result.SETTLE_TIME
     assert np.allclose(standing.column("plant.load_ratio")[hold], 1.0, atol=0.01)
     last_second = standing.time >= standing.time[-1] - 1.0
     for name in ("base.v[1]", "base.v[2]", "base.v[3]", "base.w[1]", "base.w[2]", "base.w[3]"):
