@@ -1,6 +1,8 @@
 # Animal Gaits: one entry point for setup, build, tests and benchmarks.
-#   make test   - creates .venv if absent, installs the verification package, builds the
-#                 workspace, runs fmt check, clippy -D warnings, cargo test and pytest.
+#   make test   - installs the Debian packages it needs (test-deps, render-deps, fmu-deps), creates
+#                 .venv if absent, installs the verification package, builds the workspace, runs fmt
+#                 check, clippy -D warnings, the import-cycle check, cargo test (and the FMU import
+#                 test after make fmu), pytest of verification/tests and tests, and valgrind.
 #   make bench  - criterion benchmarks (and the Python comparison benches).
 #   make demo   - sets up, builds the FMU, runs the Aliengo ramp in MuJoCo, writes out/demo/report.html.
 
@@ -9,7 +11,29 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 PYTEST_ARGS ?= -q -rA
 
-.PHONY: all setup build lint test cargo-test pytest bench demo clean regen-robots check-robots check-motion-data render-deps
+.PHONY: all setup build lint test cargo-test fmu-import-test pytest bench demo clean regen-robots check-robots \
+        check-motion-data check-import-cycles render-deps test-deps
+
+# apt-get install the Debian packages of $(1) that are missing (as root, or through sudo); $(2) names
+# the target in the messages. Every *-deps target uses this one recipe.
+define apt_install
+	@if ! command -v dpkg >/dev/null 2>&1; then \
+	  echo "make $(2): not a Debian system; install the equivalents of: $(1)" >&2; exit 0; fi; \
+	missing=""; for p in $(1); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  sudo=""; [ "$$(id -u)" = 0 ] || sudo=sudo; \
+	  echo "make $(2): installing$$missing"; \
+	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+endef
+
+# What the tests need beyond the render and FMU packages: libclang for bindgen (the fmi crate of the
+# FMU import test), valgrind (valgrind-fmu, fuzz), binutils (objcopy, objdump of the packed FMU).
+TEST_DEBIAN_PACKAGES := libclang-dev valgrind binutils
+
+test-deps:
+	$(call apt_install,$(TEST_DEBIAN_PACKAGES),test-deps)
 
 all: build
 
@@ -28,11 +52,19 @@ lint:
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --release --workspace --all-targets -- -D warnings
 
+# The workspace's default members: what builds and passes on a fresh clone. The FMU import test
+# (tests/fmu_import) needs the packed FMU and libclang, so it runs on its own after make fmu.
 cargo-test: build
-	$(CARGO) test --release --workspace
+	$(CARGO) test --release
+
+fmu-import-test: test-deps fmu
+	$(CARGO) test --release -p fmu_import
 
 pytest: setup build
-	$(PY) -m pytest verification/tests $(PYTEST_ARGS)
+	$(PY) -m pytest verification/tests tests $(PYTEST_ARGS)
+
+check-import-cycles:
+	python3 tools/check_import_cycles.py
 
 check-robots:
 	python3 tools/gen_robots.py --check
@@ -40,7 +72,8 @@ check-robots:
 check-motion-data:
 	python3 tools/gen_motion_data.py --check
 
-test: render-deps setup build lint check-robots check-motion-data check-fmu-portability cargo-test pytest valgrind-fmu
+test: test-deps render-deps setup build lint check-robots check-motion-data check-import-cycles check-fmu-portability \
+      cargo-test fmu-import-test pytest valgrind-fmu
 
 # Criterion benches, then the Python benches that time Pinocchio, OSQP and CasADi on the same
 # problems in the same run (the QP bench reads the QPs the walking test dumped; it runs that
@@ -51,7 +84,7 @@ bench: setup build fmu
 	$(CARGO) bench -p animal_gaits --bench locomotion
 	$(CARGO) bench -p animal_gaits --bench active_set
 	$(CARGO) bench -p animal_gaits --bench planner
-	test -d target/verification/qp_walk_dumps/aliengo || $(PY) -m pytest verification/tests/test_walk_mujoco.py -q
+	test -d target/verification/qp_walk_dumps/aliengo || $(PY) -m pytest tests/test_walk_mujoco.py -q
 	$(PY) -m animal_gaits_verify.bench_qp target/verification/qp_walk_dumps/aliengo
 
 regen-robots:
@@ -69,7 +102,7 @@ clean:
 	$(CARGO) clean
 	rm -rf $(VENV)
 
-# ---- FMU (issue #3) ----------------------------------------------------------------------------
+# ---- FMU ---------------------------------------------------------------------------------------
 #   make fmu          - target/fmu/AnimalGaits.fmu: modelDescription.xml (generated from
 #                       fmu/src/variables.rs), binaries/linux64/AnimalGaits.so (the cdylib, linked
 #                       by zig against glibc $(FMU_GLIBC), debug info stripped) and
@@ -103,15 +136,7 @@ $(CARGO_ZIGBUILD):
 	$(CARGO) install --locked --quiet cargo-zigbuild@$(CARGO_ZIGBUILD_VERSION) --root $(CARGO_ZIGBUILD_ROOT)
 
 fmu-deps:
-	@if ! command -v dpkg >/dev/null 2>&1; then \
-	  echo "make fmu-deps: not a Debian system; install the equivalents of: $(FMU_DEBIAN_PACKAGES)" >&2; exit 0; fi; \
-	missing=""; for p in $(FMU_DEBIAN_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
-	if [ -n "$$missing" ]; then \
-	  sudo=""; [ "$$(id -u)" = 0 ] || sudo=sudo; \
-	  echo "make fmu-deps: installing$$missing"; \
-	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
-	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
-	fi
+	$(call apt_install,$(FMU_DEBIAN_PACKAGES),fmu-deps)
 
 fmu: setup fmu-deps $(CARGO_ZIGBUILD)
 	$(CARGO) build --release -p animal_gaits_fmu --lib --bin gen_model_description
@@ -134,12 +159,12 @@ valgrind-fmu: fmu
 check-fmu-portability: fmu
 	python3 tools/check_fmu_portability.py $(FMU) --max-glibc $(FMU_GLIBC)
 
-# The FMU tests (Rust import test, pytest) need the packed FMU.
-cargo-test pytest: fmu
+# The FMU tests of pytest need the packed FMU.
+pytest: fmu
 
 # ---- randomized call sequences against the FMU binary ---------------------------------------------
 #   make fuzz-harness - target/fmu_fuzz/fmu_fuzz (tools/fmu_fuzz/fmu_fuzz.c) and the same program built
-#                       with AddressSanitizer and UBSan; verification/tests/test_fmu_fuzz.py runs them
+#                       with AddressSanitizer and UBSan; tests/test_fmu_fuzz.py runs them
 #                       (in make test: 10,000 sequences, and 300 under the sanitizers).
 #   make fuzz         - FUZZ_SEQUENCES sequences from seed FUZZ_FIRST_SEED through the same test, then
 #                       FUZZ_VALGRIND_SEQUENCES of them in one process under valgrind (memory errors).
@@ -165,12 +190,12 @@ $(FUZZ_HARNESS_SANITIZED): tools/fmu_fuzz/fmu_fuzz.c
 	$(CC) $(FUZZ_CFLAGS) -O1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined -o $@ $< -ldl -lm
 
 fuzz: setup fmu fuzz-harness
-	FUZZ_SEQUENCES=$(FUZZ_SEQUENCES) FUZZ_FIRST_SEED=$(FUZZ_FIRST_SEED) $(PY) -m pytest verification/tests/test_fmu_fuzz.py $(PYTEST_ARGS)
+	FUZZ_SEQUENCES=$(FUZZ_SEQUENCES) FUZZ_FIRST_SEED=$(FUZZ_FIRST_SEED) $(PY) -m pytest tests/test_fmu_fuzz.py $(PYTEST_ARGS)
 	cd $(FUZZ_DIR) && valgrind --error-exitcode=1 --leak-check=no ./fmu_fuzz $(abspath $(FMU_STAGE)) $(FUZZ_FIRST_SEED) $(FUZZ_VALGRIND_SEQUENCES) --no-fork
 
 pytest: fuzz-harness
 
-# ---- rendering (issue #6: gaits-cosim --viewer, gaits-video) -----------------------------------
+# ---- rendering (gaits-cosim --viewer, gaits-video) --------------------------------------------
 #   make render-deps - the Debian packages rendering needs, apt-installed if missing (as root, or
 #                      through sudo); `make test` runs it first. What each is for:
 #     libegl1 libegl-mesa0 libgl1-mesa-dri   offscreen frames (video.py): MUJOCO_GL=egl on Mesa's
@@ -184,12 +209,4 @@ RENDER_DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libglx-mes
                           libxinerama1 libxcursor1 libxi6 xvfb xdotool
 
 render-deps:
-	@if ! command -v dpkg >/dev/null 2>&1; then \
-	  echo "make render-deps: not a Debian system; install the equivalents of: $(RENDER_DEBIAN_PACKAGES)" >&2; exit 0; fi; \
-	missing=""; for p in $(RENDER_DEBIAN_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
-	if [ -n "$$missing" ]; then \
-	  sudo=""; [ "$$(id -u)" = 0 ] || sudo=sudo; \
-	  echo "make render-deps: installing$$missing"; \
-	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
-	  $$sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
-	fi
+	$(call apt_install,$(RENDER_DEBIAN_PACKAGES),render-deps)
