@@ -52,13 +52,14 @@ def plot(out_dir: str | Path, window: tuple[float, float] | None = None) -> list
             continue
         ax.axvspan(s.t_start, s.t_end, ymin=0.94, ymax=1.0, color=GAIT_COLOURS.get(s.gait, "gray"))
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in GAIT_COLOURS.values()]
-    ax.legend(handles, GAIT_COLOURS.keys(), ncol=7, loc="upper center", bbox_to_anchor=(0.5, 1.3), fontsize=8)
+    # Below the time axis: above the plot it would cover the title.
+    ax.legend(handles, GAIT_COLOURS.keys(), ncol=7, loc="upper center", bbox_to_anchor=(0.5, -0.3), fontsize=8)
     ax.set_yticks(range(4), LEGS)
     ax.set_ylim(-0.6, 4.0)
     ax.invert_yaxis()
     ax.set_xlim(t0, t1)
     ax.set_xlabel("time (s)")
-    ax.set_title("Planned footfalls (black = stance); stride gait from the footfall phase lags", pad=28)
+    ax.set_title("Planned footfalls (black = stance); stride gait from the footfall phase lags")
     fig.tight_layout()
     p1 = out_dir / "footfalls.png"
     fig.savefig(p1, dpi=120)

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 mod dynamics;
 mod plan;
+mod plots;
 
 #[derive(Parser)]
 #[command(name = "gaits", version, about = "Animal Gaits: quadruped controller tools", long_about = None)]
@@ -38,7 +39,7 @@ enum Command {
     },
     /// Run the motion-matching gait planner open-loop over a command profile and write the plan
     /// (per 60 Hz frame: time, command, planned speed, contacts FR FL RR RL, base height) as CSV
-    /// and JSON. Plot it with `python -m animal_gaits_verify.plan_plots <out>`.
+    /// and JSON, and its plots (footfalls.png, speed.png) when the verification package is installed.
     Plan(plan::PlanArgs),
     /// Build a motion database from a folder of BVH clips and save it (binary), so that loading
     /// skips parsing. `make fmu` packs the one built from data/ as the FMU's default motion.

@@ -1,6 +1,6 @@
 //! `gaits plan`: run the motion-matching gait planner open-loop over a command profile and
-//! write the plan per 60 Hz frame (CSV and JSON). Plots: `python -m animal_gaits_verify.plan_plots
-//! <out>` (footfall diagram and commanded vs planned speed) reads the CSV.
+//! write the plan per 60 Hz frame (CSV and JSON) and its plots (plots.rs: footfall diagram and
+//! commanded vs planned speed, drawn from the CSV).
 
 use animal_gaits::gait::matching::SearchMethod;
 use animal_gaits::gait::motion_matching::{MotionMatching, MotionMatchingSettings};
@@ -385,11 +385,6 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         "planned {duration} s: {} searches, {transitions} transitions; forward-speed tracking RMSE (moving average over {TRACKING_WINDOW} frames) {rmse:.4} m/s",
         out.matches.len()
     );
-    println!(
-        "wrote {} and {}; plots: python -m animal_gaits_verify.plan_plots {}",
-        csv_path.display(),
-        json_path.display(),
-        args.out.display()
-    );
-    Ok(())
+    println!("wrote {} and {}", csv_path.display(), json_path.display());
+    crate::plots::write_plots(&args.out)
 }
