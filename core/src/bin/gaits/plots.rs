@@ -13,9 +13,11 @@ fn candidate_pythons() -> Vec<PathBuf> {
     vec![PathBuf::from("python3"), repo_venv]
 }
 
+/// The package and what its plots need (matplotlib): a Python that finds the package through
+/// PYTHONPATH but lacks matplotlib does not count.
 fn has_verification_package(python: &Path) -> bool {
     Command::new(python)
-        .args(["-c", "import animal_gaits_verify"])
+        .args(["-c", &format!("import {PLOTS_MODULE}")])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .status()
