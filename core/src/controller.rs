@@ -45,22 +45,7 @@ impl Default for StandSettings {
     }
 }
 
-/// Which gait source drives the controller after the rise (FMU parameter `gait`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GaitChoice {
-    /// Rise and hold the standing pose; no locomotion.
-    Stand,
-    /// The fixed-period trot of `gait/trot.rs`.
-    Trot,
-    /// Motion matching over dog motion capture (`gait/motion_matching.rs`).
-    MotionMatching,
-}
-
-crate::choice::named_choices!(GaitChoice {
-    Stand => "stand",
-    Trot => "trot",
-    MotionMatching => "motion_matching",
-});
+pub use crate::gait::GaitChoice;
 
 /// Where the motion-matching planner's motion comes from.
 #[derive(Debug, Clone, PartialEq)]

@@ -94,8 +94,8 @@ impl Snapshot for Gait {
     }
     fn restore(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
         const NAMES: [&str; 2] = [
-            crate::controller::GaitChoice::Trot.name(),
-            crate::controller::GaitChoice::MotionMatching.name(),
+            crate::gait::GaitChoice::Trot.name(),
+            crate::gait::GaitChoice::MotionMatching.name(),
         ];
         let tag = read_tag(input, "gait source tag", 2)?;
         match (tag, self) {

@@ -9,3 +9,20 @@ pub mod plan;
 pub mod support;
 pub mod transfer;
 pub mod trot;
+
+/// Which gait source drives the controller after the rise (FMU parameter `gait`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GaitChoice {
+    /// Rise and hold the standing pose; no locomotion.
+    Stand,
+    /// The fixed-period trot of `gait/trot.rs`.
+    Trot,
+    /// Motion matching over dog motion capture (`gait/motion_matching.rs`).
+    MotionMatching,
+}
+
+crate::choice::named_choices!(GaitChoice {
+    Stand => "stand",
+    Trot => "trot",
+    MotionMatching => "motion_matching",
+});
