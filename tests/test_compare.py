@@ -1,4 +1,4 @@
-"""`gaits-compare` end to end: Aliengo, the ramp scenario, both plants (issue #6); and the A1's
+"""`gaits-compare` end to end: Aliengo, the ramp scenario, both plants; and the A1's
 survival in the 0.8 m/s and ramp scenarios, both plants.
 
 The CI run is the full scenario, 32 s: the 2 s stand-up (rise 1.5 s + 0.5 s start delay), then

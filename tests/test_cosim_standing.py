@@ -1,6 +1,6 @@
 """Closed loop: the FMU stands each robot up in MuJoCo and holds its nominal height.
 
-Acceptance (issue #3): from the crouch, every robot rises and then holds the trunk within
+From the crouch, every robot rises and then holds the trunk within
 STANDING_HEIGHT_TOLERANCE (1 cm) of the TOML's stand.base_height for 5 s, without falling.
 The run is rise_time + SETTLE_TIME + 5 s long, and the hold window is its last 5 s.
 

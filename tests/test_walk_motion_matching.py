@@ -1,4 +1,4 @@
-"""Closed loop, issue #5: the motion-matching gait walks Aliengo in MuJoCo through the paper's ramp.
+"""Closed loop: the motion-matching gait walks Aliengo in MuJoCo through the paper's ramp.
 
 The FMU (gait = motion_matching, the MANN dog clips of ../shared/mocap) runs Aliengo for 30 s
 while the forward command ramps from 0 (when walking starts) to 0.9 m/s. The run must not fall,

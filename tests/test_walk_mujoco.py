@@ -1,4 +1,4 @@
-"""Closed loop: the FMU walks each robot in MuJoCo with the fixed-period trot (issue #4).
+"""Closed loop: the FMU walks each robot in MuJoCo with the fixed-period trot.
 
 For each of A1, Aliengo and Laikago: trot forward at 0.5 m/s for 10 s, turn at 0.5 rad/s and
 step sideways at 0.2 m/s (6 s each, of which the first 2.5 s are the rise, the settle and one

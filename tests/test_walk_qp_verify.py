@@ -1,4 +1,4 @@
-"""Issue #4 acceptance: the QPs dumped by the MuJoCo walking runs (test_walk_mujoco.py, which runs
+"""The QPs dumped by the MuJoCo walking runs (test_walk_mujoco.py, which runs
 first) re-solved by OSQP and CasADi and KKT-checked, 100 % within the tolerances of
 tolerances.py. Every second QP of each robot's 10 s forward trot is checked (about 1,800 QPs:
 A1, Aliengo and Laikago, MPC and WBC), which keeps the CI time near a minute.

@@ -259,7 +259,7 @@ COMPARE_ENGINES_VX_RMSE_DIFFERENCE_WHY = (
     "contact models' effect only, measured < 1e-3 m/s; 0.05 m/s (half the sanity bound) fails if one plant "
     "tracks and the other does not.")
 
-# Closed-loop motion matching (issue #5): RMSE (m/s) of the robot's forward speed against the
+# Closed-loop motion matching: RMSE (m/s) of the robot's forward speed against the
 # planner's (FMU output mm.v[1]), both averaged over 60 frames, on Aliengo's 30 s MANN ramp in MuJoCo.
 # The paper reports 0.0656 m/s for this metric and the issue asks to stay below it; measured
 # 0.0070 m/s. 0.02 m/s is about 3x the measurement, room for the MPC rewrite under way, yet a
