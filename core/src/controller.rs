@@ -15,6 +15,7 @@ use crate::fault::{Fault, FaultMonitor, Verdict};
 use crate::gait::trot::TrotGait;
 use crate::locomotion::{Diagnostics, Gait, JointOutput, Locomotion};
 use crate::params::{self, RealParam};
+use crate::reference::swing::quintic_smoothstep;
 use crate::robot::config::{RobotConfig, RobotFiles};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::error::RobotError;
@@ -187,12 +188,6 @@ fn clamp_command(p: &RealParam, value: f64) -> Result<(f64, bool), ControllerErr
     }
     let clamped = value.clamp(p.min, p.max);
     Ok((clamped, clamped != value))
-}
-
-/// Quintic smoothstep s(x) on [0, 1]: s(0)=0, s(1)=1, zero first and second derivatives at both ends.
-pub fn quintic_smoothstep(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
 }
 
 impl Controller {
@@ -514,7 +509,9 @@ impl Controller {
                 return Ok(&self.tau);
             }
         }
-        let s = quintic_smoothstep((t - t0) / self.settings.rise_time);
+        // The rise's progress along the quintic smoothstep, and its rate per second.
+        let (s, ds_dx, _) =
+            quintic_smoothstep(((t - t0) / self.settings.rise_time).clamp(0.0, 1.0));
         let stand = &self.config.stand.joint_angles;
         let (q, v) = sensors.state_vectors();
         self.workspace.kinematics.update(&self.model, &q, &v);
@@ -524,8 +521,7 @@ impl Controller {
 
         let mut stand_tau = [0.0; NUM_JOINTS];
         let ds = if self.settings.rise_time > 0.0 {
-            quintic_rate(((t - t0) / self.settings.rise_time).clamp(0.0, 1.0))
-                / self.settings.rise_time
+            ds_dx / self.settings.rise_time
         } else {
             0.0
         };
@@ -574,11 +570,6 @@ impl Controller {
         let velocity = std::array::from_fn(|l| ws.foot_jacobian[l] * v);
         self.fault.observe_feet(t, &velocity);
     }
-}
-
-/// d/dx of [`quintic_smoothstep`].
-fn quintic_rate(x: f64) -> f64 {
-    30.0 * x * x * (1.0 - x) * (1.0 - x)
 }
 
 /// Joint torques that hold the robot still against gravity with all four feet on the ground.

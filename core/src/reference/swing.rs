@@ -24,7 +24,7 @@ pub fn swing_point(
 ) -> SwingPoint {
     let duration = (t1 - t0).max(1e-3);
     let s = ((t - t0) / duration).clamp(0.0, 1.0);
-    let (h, hd, hdd) = smoothstep5(s);
+    let (h, hd, hdd) = quintic_smoothstep(s);
     let (b, bd, bdd) = bump(s);
     let delta = foothold - lift_off;
     let mut position = lift_off + h * delta;
@@ -40,8 +40,10 @@ pub fn swing_point(
     }
 }
 
-/// 10s³ − 15s⁴ + 6s⁵ and its first two derivatives.
-fn smoothstep5(s: f64) -> (f64, f64, f64) {
+/// The quintic smoothstep 10s³ − 15s⁴ + 6s⁵ on [0, 1] (0 at 0, 1 at 1, zero first and second
+/// derivatives at both ends) and its first two derivatives. The swing's horizontal curve and the
+/// standing controller's rise both follow it.
+pub fn quintic_smoothstep(s: f64) -> (f64, f64, f64) {
     let s2 = s * s;
     (
         s2 * s * (10.0 - 15.0 * s + 6.0 * s2),
