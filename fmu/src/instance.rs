@@ -1,4 +1,5 @@
-//! One FMU instance: the Co-Simulation state machine, the variable values and the controller.
+//! One FMU instance: the transitions of the Co-Simulation state machine, the variable values and
+//! the controller.
 //!
 //! Every call goes through [`Instance::begin`], which checks the current state against the
 //! call's row of the standard's allowed-call table ([`Call::allowed_states`], FMI 2.0.4
