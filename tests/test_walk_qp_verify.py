@@ -20,5 +20,5 @@ EVERY = 2
 def test_walking_qps_pass_every_check(robot):
     directory = DUMP_ROOT / robot
     if not all(load.dump_path(directory, k).is_file() for k in load.KINDS):
-        missing_prerequisite(f"no walking QP dumps in {directory}: run verification/tests/test_walk_mujoco.py first")
+        missing_prerequisite(f"no walking QP dumps in {directory}: run tests/test_walk_mujoco.py first")
     assert_dumped_qps_pass(directory, EVERY, robot)
