@@ -24,6 +24,22 @@ _standin_runs: dict[str, dynamics.RobotRun] = {}
 _rust_runs: dict[str, dynamics.RobotRun] = {}
 
 
+def fmi_status_of(f, *args) -> int:
+    """The fmi2Status of a raw fmpy call (fmpy raises for Discard and worse; 0 for OK)."""
+    from fmpy.fmi1 import FMICallException
+
+    try:
+        result = f(*args)
+    except FMICallException as err:
+        return err.status
+    return 0 if result is None else int(result)
+
+
+def fmu_messages(fmu) -> list[str]:
+    """The log messages of an instance created by FmuArchive.instantiate."""
+    return [m.message for m in fmu_mod.log_of(fmu.instanceName)]
+
+
 def missing_prerequisite(message: str):
     """Skip locally; fail under CI."""
     if os.environ.get("CI"):

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from animal_gaits_verify import fmu as fmu_mod
+from conftest import fmi_status_of, fmu_messages
 from animal_gaits_verify import paths
 from animal_gaits_verify.conventions import LEG_JOINTS, LEGS
 
@@ -42,18 +43,8 @@ def joint_limits(robot: str = "a1") -> tuple[np.ndarray, np.ndarray, np.ndarray]
             np.array([float(l.get("effort")) for l in lims]))
 
 
-def status_of(f, *args) -> int:
-    from fmpy.fmi1 import FMICallException
-
-    try:
-        result = f(*args)
-    except FMICallException as err:
-        return err.status
-    return OK if result is None else int(result)
-
-
-def messages(fmu) -> list[str]:
-    return [m.message for m in fmu_mod.log_of(fmu.instanceName)]
+status_of = fmi_status_of
+messages = fmu_messages
 
 
 class Run:

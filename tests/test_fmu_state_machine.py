@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 from animal_gaits_verify import fmu as fmu_mod
+from conftest import fmi_status_of, fmu_messages
 
 from animal_gaits_verify import paths
 
@@ -32,19 +33,8 @@ def crouch(robot: str = "a1") -> list[float]:
     return tomllib.loads((paths.ROBOTS_DIR / f"{robot}.toml").read_text())["stand"]["crouch_joint_angles"]
 
 
-def status_of(f, *args) -> int:
-    """The fmi2Status of a raw fmpy call (fmpy raises for Discard and worse)."""
-    from fmpy.fmi1 import FMICallException
-
-    try:
-        result = f(*args)
-    except FMICallException as err:
-        return err.status
-    return OK if result is None else int(result)
-
-
-def messages(fmu) -> list[str]:
-    return [m.message for m in fmu_mod.log_of(fmu.instanceName)]
+status_of = fmi_status_of
+messages = fmu_messages
 
 
 # ---- bringing an instance into each state ----------------------------------------------------------
