@@ -64,6 +64,9 @@ pub struct Instance {
     saved_states: SavedStates,
     leniency: Leniency,
     command_clamp_warned: [bool; N_COMMANDS],
+    /// A normalised quaternion was logged (a master feeding a slightly off-unit quaternion would
+    /// otherwise log, and format a message, at every step).
+    quaternion_normalised_warned: bool,
     /// The fault last reported, so entering and leaving a hold are logged once each.
     reported_fault: animal_gaits::fault::Fault,
 }
@@ -77,6 +80,7 @@ impl Instance {
             saved_states: SavedStates::default(),
             leniency: Leniency::default(),
             command_clamp_warned: [false; N_COMMANDS],
+            quaternion_normalised_warned: false,
             reported_fault: animal_gaits::fault::Fault::None,
         };
         match &instance.resources {
@@ -657,10 +661,16 @@ impl Instance {
         self.reported_fault = health.fault;
         if let Some(norm) = health.quaternion_normalised {
             status = Status::Warning;
-            self.logger.log(
-                Status::Warning,
-                &format!("fmi2DoStep at t = {t}: base.quat has norm {norm}; normalised"),
-            );
+            if !self.quaternion_normalised_warned {
+                self.quaternion_normalised_warned = true;
+                self.logger.log(
+                    Status::Warning,
+                    &format!(
+                        "fmi2DoStep at t = {t}: base.quat has norm {norm}; normalised (warned once; every \
+                         normalisation returns fmi2Warning)"
+                    ),
+                );
+            }
         }
         status
     }
