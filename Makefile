@@ -181,11 +181,11 @@ FUZZ_VALGRIND_SEQUENCES ?= 100
 
 fuzz-harness: $(FUZZ_HARNESS) $(FUZZ_HARNESS_SANITIZED)
 
-$(FUZZ_HARNESS): tools/fmu_fuzz/fmu_fuzz.c
+$(FUZZ_HARNESS): tools/fmu_fuzz/fmu_fuzz.c tools/fmu_harness_common/fmu_harness_common.h
 	@mkdir -p $(@D)
 	$(CC) $(FUZZ_CFLAGS) -O2 -o $@ $< -ldl -lm
 
-$(FUZZ_HARNESS_SANITIZED): tools/fmu_fuzz/fmu_fuzz.c
+$(FUZZ_HARNESS_SANITIZED): tools/fmu_fuzz/fmu_fuzz.c tools/fmu_harness_common/fmu_harness_common.h
 	@mkdir -p $(@D)
 	$(CC) $(FUZZ_CFLAGS) -O1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined -o $@ $< -ldl -lm
 

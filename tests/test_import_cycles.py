@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from animal_gaits_verify import paths
 
 SCRIPT = paths.REPO_ROOT / "tools" / "check_import_cycles.py"
@@ -50,33 +52,30 @@ def test_clean_trees_pass(tmp_path):
     assert "no cycle" in run.stdout
 
 
-def test_two_rust_modules_using_each_other_fail(tmp_path):
-    files = dict(RUST_TREE)
-    files["gains.rs"] = "use crate::Controller;\n\npub const KP: f64 = 1.0;\npub fn of(_: &Controller) {}\n"
-    rust = write_tree(tmp_path / "crate" / "src", files)
-    run = check("--rust", str(rust))
-    assert run.returncode == 1, run.stdout + run.stderr
+# Planted cycles: (which tree, the files replaced in it, the cycle the check must name).
+PLANTED_CYCLES = {
     # Through the lib.rs re-export, to the file that defines Controller.
-    assert "src/control.rs -> src/gains.rs -> src/control.rs" in run.stdout, run.stdout
+    "two Rust modules using each other": ("rust", {
+        "gains.rs": "use crate::Controller;\n\npub const KP: f64 = 1.0;\npub fn of(_: &Controller) {}\n",
+    }, "src/control.rs -> src/gains.rs -> src/control.rs"),
+    "a Rust cycle through super in a nested module": ("rust", {
+        "wbc/mod.rs": "pub mod tasks;\npub const N_WBC: usize = tasks::SIZE;\n",
+        "wbc/tasks.rs": "use super::N_WBC;\n\npub const SIZE: usize = 30;\npub fn weight() -> f64 {\n    N_WBC as f64\n}\n",
+    }, "src/wbc/mod.rs -> src/wbc/tasks.rs -> src/wbc/mod.rs"),
+    "two Python modules importing each other, one inside a function": ("python", {
+        "view.py": "def show(x):\n    from .loop import run\n\n    return x if run else None\n",
+    }, "pkg/loop.py -> pkg/view.py -> pkg/loop.py"),
+}
 
 
-def test_rust_cycle_through_super_in_a_nested_module_fails(tmp_path):
-    files = dict(RUST_TREE)
-    files["wbc/mod.rs"] = "pub mod tasks;\npub const N_WBC: usize = tasks::SIZE;\n"
-    files["wbc/tasks.rs"] = "use super::N_WBC;\n\npub const SIZE: usize = 30;\npub fn weight() -> f64 {\n    N_WBC as f64\n}\n"
-    rust = write_tree(tmp_path / "crate" / "src", files)
-    run = check("--rust", str(rust))
+@pytest.mark.parametrize("name", PLANTED_CYCLES)
+def test_a_planted_cycle_fails_and_is_named(tmp_path, name):
+    language, replaced, cycle = PLANTED_CYCLES[name]
+    base, folder = (RUST_TREE, tmp_path / "crate" / "src") if language == "rust" else (PYTHON_TREE, tmp_path / "pkg")
+    tree = write_tree(folder, {**base, **replaced})
+    run = check(f"--{language}", str(tree))
     assert run.returncode == 1, run.stdout + run.stderr
-    assert "src/wbc/mod.rs -> src/wbc/tasks.rs -> src/wbc/mod.rs" in run.stdout, run.stdout
-
-
-def test_two_python_modules_importing_each_other_fail_even_inside_a_function(tmp_path):
-    files = dict(PYTHON_TREE)
-    files["view.py"] = "def show(x):\n    from .loop import run\n\n    return x if run else None\n"
-    python = write_tree(tmp_path / "pkg", files)
-    run = check("--python", str(python))
-    assert run.returncode == 1, run.stdout + run.stderr
-    assert "pkg/loop.py -> pkg/view.py -> pkg/loop.py" in run.stdout, run.stdout
+    assert cycle in run.stdout, run.stdout
 
 
 def test_the_verification_package_has_no_cycle():

@@ -54,31 +54,9 @@
 #include <time.h>
 #include <unistd.h>
 
-/* ---- FMI 2.0 types (fmi2TypesPlatform.h, fmi2FunctionTypes.h, written out) ------------------- */
+#include "../fmu_harness_common/fmu_harness_common.h"
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef char fmi2Byte;
-typedef const char *fmi2String;
-typedef int fmi2Status; /* an enum in the header; int here so that invalid values can be seen */
-typedef int fmi2Type;
-typedef int fmi2StatusKind;
-enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending };
-enum { fmi2ModelExchange, fmi2CoSimulation };
-enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated };
-
-typedef struct {
-    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+/* ---- FMI 2.0 functions (the types are in fmu_harness_common.h) ------------------------------- */
 
 /* The 34 functions, in the order of the standard's header. */
 typedef enum {
@@ -465,36 +443,6 @@ static struct {
 } robots[MAX_ROBOTS];
 static int n_robots;
 
-/* The 12 numbers of `crouch_joint_angles = [ ... ]` in a robot TOML (comments skipped). */
-static int read_crouch(const char *path, double q[12]) {
-    FILE *f = fopen(path, "r");
-    if (!f) return 0;
-    char line[1024];
-    int n = 0, inside = 0;
-    while (n < 12 && fgets(line, sizeof line, f)) {
-        char *p = line;
-        if (!inside) {
-            if (strncmp(line, "crouch_joint_angles", 19) != 0 || !(p = strchr(line, '['))) continue;
-            inside = 1;
-            p++;
-        }
-        char *hash = strchr(p, '#');
-        if (hash) *hash = '\0';
-        while (n < 12 && *p) {
-            char *end;
-            double x = strtod(p, &end);
-            if (end == p) {
-                p++;
-                continue;
-            }
-            q[n++] = x;
-            p = end;
-        }
-    }
-    fclose(f);
-    return n == 12;
-}
-
 static void read_robots(const char *resources) {
     char dir[2 * PATH_MAX];
     snprintf(dir, sizeof dir, "%s/robots", resources);
@@ -518,20 +466,6 @@ static int robot_index(const char *name) {
     for (int k = 0; name && k < n_robots; k++)
         if (strcmp(robots[k].name, name) == 0) return k;
     return -1;
-}
-
-/* file:// URI of an absolute path, percent-encoding everything but unreserved characters and
- * '/' (with `all`, everything but '/', which an escape would turn into part of a name). */
-static void file_uri(const char *path, char *uri, size_t size, int all) {
-    size_t k = (size_t)snprintf(uri, size, "file://");
-    for (const unsigned char *p = (const unsigned char *)path; *p && k + 4 < size; p++) {
-        if (*p == '/' || (!all && ((*p >= 'A' && *p <= 'Z') || (*p >= 'a' && *p <= 'z') ||
-                                   (*p >= '0' && *p <= '9') || strchr("-._~", *p))))
-            uri[k++] = (char)*p;
-        else
-            k += (size_t)snprintf(uri + k, size - k, "%%%02X", *p);
-    }
-    uri[k] = '\0';
 }
 
 static char fmu_dir[PATH_MAX], resources_dir[PATH_MAX + 16], resources_uri[4 * PATH_MAX + 64];
@@ -830,6 +764,21 @@ static void refuse(Expect *e, const char *fmt, ...) {
     va_start(args, fmt);
     vsnprintf(e->why, sizeof e->why, fmt, args);
     va_end(args);
+}
+
+/* Refuse what every fmi2Get* and fmi2Set* must refuse whatever the state: NULL arrays with a
+ * non-zero length and value references the model description does not have. */
+static void refuse_bad_request(Expect *e, int n, const void *vr, const void *values, int n_unknown) {
+    if (n > 0 && !vr) refuse(e, "vr is NULL with nvr > 0");
+    if (n > 0 && !values) refuse(e, "value is NULL with nvr > 0");
+    if (vr && n_unknown) refuse(e, "an unknown value reference");
+}
+
+/* Refuse if variable `v` cannot be set in the instance's state (the state table of fmi2Set*). */
+static void refuse_unsettable(Expect *e, const Instance *in, const Var *v) {
+    if (v && !settable(v, in->model.state))
+        refuse(e, "a %s %s variable cannot be set in state %s", variability_names[v->variability],
+               causality_names[v->causality], state_names[in->model.state]);
 }
 
 static const char *status_name(fmi2Status s) {
@@ -1273,6 +1222,31 @@ static int pick_vrs(VarType type, fmi2ValueReference *vr, int n, int hostile, in
 }
 
 /* The outputs after an accepted fmi2DoStep: every Real output finite, every output readable. */
+/* fmi2Get<Type> or fmi2Set<Type> (f) on n value references; `values` is that type's array (or
+ * NULL, which the FMU must refuse). */
+static fmi2Status get_or_set(Function f, fmi2Component c, const fmi2ValueReference *vr, int n, void *values) {
+    size_t len = (size_t)n;
+    switch (f) {
+    case F_GetReal: return fmi.get_real(c, vr, len, values);
+    case F_GetInteger: return fmi.get_integer(c, vr, len, values);
+    case F_GetBoolean: return fmi.get_boolean(c, vr, len, values);
+    case F_GetString: return fmi.get_string(c, vr, len, values);
+    case F_SetReal: return fmi.set_real(c, vr, len, values);
+    case F_SetInteger: return fmi.set_integer(c, vr, len, values);
+    case F_SetBoolean: return fmi.set_boolean(c, vr, len, values);
+    case F_SetString: return fmi.set_string(c, vr, len, values);
+    default: abort(); /* only the eight accessors come here */
+    }
+}
+
+/* How many value references one get or set call asks for (1..most; hostile: sometimes 0) and
+ * which (pick_vrs); returns the count. */
+static int pick_request(VarType type, int most, fmi2ValueReference *vr, int hostile, int *n_unknown) {
+    int n = (int)below(hostile && chance(0.1) ? 1 : (unsigned)most) + (hostile && chance(0.1) ? 0 : 1);
+    pick_vrs(type, vr, n, hostile, n_unknown);
+    return n;
+}
+
 static void check_outputs(Instance *in) {
     for (VarType type = T_REAL; type <= T_INTEGER && !seq->stop; type++) {
         fmi2ValueReference vr[512];
@@ -1316,10 +1290,8 @@ static void check_outputs(Instance *in) {
 
 static void op_get(Sequence *q, Instance *in, VarType type, int hostile) {
     (void)q;
-    int n = (int)below(hostile && chance(0.1) ? 1 : 24) + (hostile && chance(0.1) ? 0 : 1);
     fmi2ValueReference vr_buf[64];
-    int n_unknown;
-    pick_vrs(type, vr_buf, n, hostile, &n_unknown);
+    int n_unknown, n = pick_request(type, 24, vr_buf, hostile, &n_unknown);
     const fmi2ValueReference *vr = vr_buf;
     int null_values = 0;
     if (hostile && chance(0.15)) {
@@ -1333,17 +1305,8 @@ static void op_get(Sequence *q, Instance *in, VarType type, int hostile) {
     Function f = (Function)(F_GetReal + type);
     Expect e;
     begin(f, in, &e, "%s, %d, %s", a, n, values ? "buffer" : "NULL");
-    if (n > 0 && !vr) refuse(&e, "vr is NULL with nvr > 0");
-    if (n > 0 && !values) refuse(&e, "value is NULL with nvr > 0");
-    if (vr && n_unknown) refuse(&e, "an unknown value reference");
-    fmi2Status s;
-    switch (type) {
-    case T_REAL: s = fmi.get_real(in->c, vr, (size_t)n, values); break;
-    case T_INTEGER: s = fmi.get_integer(in->c, vr, (size_t)n, values); break;
-    case T_BOOLEAN: s = fmi.get_boolean(in->c, vr, (size_t)n, values); break;
-    default: s = fmi.get_string(in->c, vr, (size_t)n, values);
-    }
-    int accepted = end(f, in, &e, s);
+    refuse_bad_request(&e, n, vr, values, n_unknown);
+    int accepted = end(f, in, &e, get_or_set(f, in->c, vr, n, values));
     if (accepted && values && vr) {
         if (type == T_REAL) {
             char text[600];
@@ -1410,10 +1373,8 @@ static int current_robot(const Instance *in) {
 
 static void op_set(Sequence *q, Instance *in, VarType type, int hostile) {
     (void)q;
-    int n = (int)below(hostile && chance(0.1) ? 1 : 16) + (hostile && chance(0.1) ? 0 : 1);
     fmi2ValueReference vr_buf[64];
-    int n_unknown;
-    pick_vrs(type, vr_buf, n, hostile, &n_unknown);
+    int n_unknown, n = pick_request(type, 16, vr_buf, hostile, &n_unknown);
     if (!hostile) { /* mostly variables that can be set now */
         for (int k = 0; k < n; k++)
             for (int tries = 0; tries < 8; tries++) {
@@ -1473,22 +1434,12 @@ static void op_set(Sequence *q, Instance *in, VarType type, int hostile) {
     } else snprintf(b, sizeof b, "NULL");
     Function f = (Function)(F_SetReal + type);
     begin(f, in, &e, "%s, %d, %s", a, n, b);
-    if (n > 0 && !vr) refuse(&e, "vr is NULL with nvr > 0");
-    if (n > 0 && !values) refuse(&e, "value is NULL with nvr > 0");
-    if (vr && n_unknown) refuse(&e, "an unknown value reference");
-    if (vr && not_settable)
-        refuse(&e, "a %s %s variable cannot be set in state %s", variability_names[not_settable_var->variability],
-               causality_names[not_settable_var->causality], state_names[in->model.state]);
+    refuse_bad_request(&e, n, vr, values, n_unknown);
+    if (vr && not_settable) refuse_unsettable(&e, in, not_settable_var);
     if (vr && values && bad_value) refuse(&e, "a non-finite Real value");
     if (vr && values && bad_range) refuse(&e, "a parameter value outside its declared min/max");
     if (vr && values && null_string) refuse(&e, "a NULL string value");
-    fmi2Status s;
-    switch (type) {
-    case T_REAL: s = fmi.set_real(in->c, vr, (size_t)n, values); break;
-    case T_INTEGER: s = fmi.set_integer(in->c, vr, (size_t)n, values); break;
-    case T_BOOLEAN: s = fmi.set_boolean(in->c, vr, (size_t)n, values); break;
-    default: s = fmi.set_string(in->c, vr, (size_t)n, values);
-    }
+    fmi2Status s = get_or_set(f, in->c, vr, n, (void *)values);
     if (!end(f, in, &e, s) || !vr || !values) return;
     Model *m = &in->model;
     for (int k = 0; k < n; k++) {
@@ -1500,6 +1451,14 @@ static void op_set(Sequence *q, Instance *in, VarType type, int hostile) {
         }
         if (v->causality == C_PARAMETER) m->params_set = 1;
     }
+}
+
+/* begin() for an fmi2SetReal of n values, with the call's arguments in the trace. */
+static void begin_set_real(Expect *e, Instance *in, const fmi2ValueReference *vr, const double *x, int n) {
+    char a[400], b[1200];
+    fmt_vrs(a, sizeof a, vr, (size_t)n);
+    fmt_reals(b, sizeof b, x, (size_t)n);
+    begin(F_SetReal, in, e, "%s, %d, %s", a, n, b);
 }
 
 /* The natural inputs of a standing robot: the crouch pose, an identity quaternion. */
@@ -1521,17 +1480,9 @@ static void op_set_operating_point(Sequence *q, Instance *in) {
         if (v && v->type == T_REAL) vr[n] = v->vr, x[n++] = j == 0 ? 1.0 : 0.0;
     }
     if (n == 0) return;
-    char a[200], b[800];
-    fmt_vrs(a, sizeof a, vr, (size_t)n);
-    fmt_reals(b, sizeof b, x, (size_t)n);
     Expect e;
-    begin(F_SetReal, in, &e, "%s, %d, %s", a, n, b);
-    for (int k = 0; k < n; k++) {
-        const Var *v = find_var(T_REAL, vr[k]);
-        if (!settable(v, in->model.state))
-            refuse(&e, "a %s %s variable cannot be set in state %s", variability_names[v->variability],
-                   causality_names[v->causality], state_names[in->model.state]);
-    }
+    begin_set_real(&e, in, vr, x, n);
+    for (int k = 0; k < n; k++) refuse_unsettable(&e, in, find_var(T_REAL, vr[k]));
     fmi2Status s = fmi.set_real(in->c, vr, (size_t)n, x);
     if (end(F_SetReal, in, &e, s)) in->model.inputs_set = 1;
 }
@@ -1557,12 +1508,7 @@ static void op_set_parameters(Sequence *q, Instance *in) {
     snprintf(b, sizeof b, n > 1 ? "{%s,%s}" : "{%s}", s0, s1);
     Expect e;
     begin(F_SetString, in, &e, "%s, %d, %s", a, n, b);
-    for (int k = 0; k < n; k++) {
-        const Var *v = find_var(T_STRING, vr[k]);
-        if (!settable(v, in->model.state))
-            refuse(&e, "a %s %s variable cannot be set in state %s", variability_names[v->variability],
-                   causality_names[v->causality], state_names[in->model.state]);
-    }
+    for (int k = 0; k < n; k++) refuse_unsettable(&e, in, find_var(T_STRING, vr[k]));
     fmi2Status s = fmi.set_string(in->c, vr, (size_t)n, values);
     if (end(F_SetString, in, &e, s) && robot && vr[0] == robot->vr) {
         in->model.robot = s == fmi2OK ? chosen : -1;
@@ -1584,10 +1530,7 @@ static void op_set_parameters(Sequence *q, Instance *in) {
         pvr[np++] = v->vr;
     }
     if (np == 0) return;
-    char c[400], d[1200];
-    fmt_vrs(c, sizeof c, pvr, (size_t)np);
-    fmt_reals(d, sizeof d, px, (size_t)np);
-    begin(F_SetReal, in, &e, "%s, %d, %s", c, np, d);
+    begin_set_real(&e, in, pvr, px, np);
     end(F_SetReal, in, &e, fmi.set_real(in->c, pvr, (size_t)np, px));
 }
 
@@ -1612,15 +1555,10 @@ static void op_perturb_inputs(Sequence *q, Instance *in, int hostile) {
         n++;
     }
     if (n == 0) return;
-    char a[200], b[800];
-    fmt_vrs(a, sizeof a, vr, (size_t)n);
-    fmt_reals(b, sizeof b, x, (size_t)n);
     Expect e;
-    begin(F_SetReal, in, &e, "%s, %d, %s", a, n, b);
+    begin_set_real(&e, in, vr, x, n);
     for (int k = 0; k < n; k++) {
-        if (!in->is_null && !settable(vars[k], in->model.state))
-            refuse(&e, "a %s %s variable cannot be set in state %s", variability_names[vars[k]->variability],
-                   causality_names[vars[k]->causality], state_names[in->model.state]);
+        if (!in->is_null) refuse_unsettable(&e, in, vars[k]);
         if (!isfinite(x[k])) refuse(&e, "a non-finite Real value");
     }
     end(F_SetReal, in, &e, fmi.set_real(in->c, vr, (size_t)n, x));
@@ -2245,15 +2183,6 @@ static void supervise(long first, long count) {
 }
 
 /* ---- main ------------------------------------------------------------------------------------ */
-
-static void *symbol(void *lib, const char *name) {
-    void *f = dlsym(lib, name);
-    if (!f) {
-        fprintf(stderr, "missing symbol %s: %s\n", name, dlerror());
-        exit(2);
-    }
-    return f;
-}
 
 /* The struct `fmi` holds one function pointer per function, in the order of function_names. */
 static void load(void *lib) {

@@ -8,7 +8,7 @@
  *         fmu_leak_harness target/fmu/AnimalGaits 100
  *
  * (`make valgrind-fmu`). Exit 0 if every call returned what it should, 1 otherwise.
- * The types are the FMI 2.0 header types, written out (the headers are not installed here).
+ * The FMI 2.0 types are in tools/fmu_harness_common/fmu_harness_common.h.
  */
 #define _XOPEN_SOURCE 700
 #include <dlfcn.h>
@@ -19,23 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-
-typedef struct {
-    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+#include "../fmu_harness_common/fmu_harness_common.h"
 
 typedef fmi2Component (*InstantiateFn)(fmi2String, fmi2Type, fmi2String, fmi2String,
                                        const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
@@ -88,15 +72,6 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
         }                                                                                          \
     } while (0)
 
-static void *symbol(void *lib, const char *name) {
-    void *f = dlsym(lib, name);
-    if (!f) {
-        fprintf(stderr, "missing symbol %s: %s\n", name, dlerror());
-        exit(1);
-    }
-    return f;
-}
-
 /* guid="..." from modelDescription.xml. */
 static int read_guid(const char *path, char *guid, size_t size) {
     FILE *f = fopen(path, "r");
@@ -116,49 +91,6 @@ static int read_guid(const char *path, char *guid, size_t size) {
     }
     fclose(f);
     return found;
-}
-
-/* The 12 numbers of `crouch_joint_angles = [ ... ]` in a robot TOML (comments skipped). */
-static int read_crouch(const char *path, double q[12]) {
-    FILE *f = fopen(path, "r");
-    if (!f) return 0;
-    char line[1024];
-    int n = 0, inside = 0;
-    while (n < 12 && fgets(line, sizeof line, f)) {
-        char *p = line;
-        if (!inside) {
-            if (strncmp(line, "crouch_joint_angles", 19) != 0 || !(p = strchr(line, '['))) continue;
-            inside = 1;
-            p++;
-        }
-        char *hash = strchr(p, '#');
-        if (hash) *hash = '\0';
-        while (n < 12 && *p) {
-            char *end;
-            double x = strtod(p, &end);
-            if (end == p) {
-                p++;
-                continue;
-            }
-            q[n++] = x;
-            p = end;
-        }
-    }
-    fclose(f);
-    return n == 12;
-}
-
-/* file:// URI of an absolute path, percent-encoding everything but unreserved characters and '/'. */
-static void file_uri(const char *path, char *uri, size_t size) {
-    size_t k = (size_t)snprintf(uri, size, "file://");
-    for (const unsigned char *p = (const unsigned char *)path; *p && k + 4 < size; p++) {
-        if ((*p >= 'A' && *p <= 'Z') || (*p >= 'a' && *p <= 'z') || (*p >= '0' && *p <= '9') ||
-            strchr("-._~/", *p))
-            uri[k++] = (char)*p;
-        else
-            k += (size_t)snprintf(uri + k, size - k, "%%%02X", *p);
-    }
-    uri[k] = '\0';
 }
 
 enum { VR_QUAT = 6, VR_Q = 16, VR_TAU = 40, VR_KP = 52, VR_ROBOT = 0 };
@@ -248,7 +180,7 @@ int main(int argc, char **argv) {
         return 2;
     }
     snprintf(path, sizeof path, "%s/resources", dir);
-    file_uri(path, uri, sizeof uri);
+    file_uri(path, uri, sizeof uri, 0);
     snprintf(path, sizeof path, "%s/binaries/linux64/AnimalGaits.so", dir);
     void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {

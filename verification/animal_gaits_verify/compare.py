@@ -130,6 +130,14 @@ def _pyplot():
     return plt
 
 
+def _save(fig, path: Path) -> Path:
+    """Lay out, write at the report's resolution and close a figure; returns its path."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    _pyplot().close(fig)
+    return path
+
+
 def _shade_walking(ax, result: CosimResult) -> None:
     ax.axvline(metrics.walk_start(result), color="0.6", ls=":", lw=1)
 
@@ -157,11 +165,7 @@ def plot_velocity(results: list[CosimResult], out: Path) -> Path:
         axes[0, col].set_title(f"{r.robot} on {r.plant}: velocity tracking (Fig. 6a/b)")
         axes[-1, col].set_xlabel("time (s)")
     axes[0, 0].legend(loc="upper left", fontsize=7)
-    fig.tight_layout()
-    path = out / "velocity.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, out / "velocity.png")
 
 
 def plot_position(results: list[CosimResult], out: Path) -> Path:
@@ -187,11 +191,7 @@ def plot_position(results: list[CosimResult], out: Path) -> Path:
         ax.grid(alpha=0.3)
         axes[0, col].set_title(f"{r.robot} on {r.plant}: position tracking (Fig. 6c)")
         axes[0, col].legend(loc="upper left", fontsize=7)
-    fig.tight_layout()
-    path = out / "position.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, out / "position.png")
 
 
 def _runs(mask: np.ndarray, t: np.ndarray, h: float) -> list[tuple[float, float]]:
@@ -216,11 +216,7 @@ def plot_footfalls(results: list[CosimResult], weights: list[float], out: Path) 
                      f"colour = foot loaded in the plant (> {metrics.PLANT_CONTACT_FRACTION:.0%} of the weight)",
                      fontsize=9)
         ax.set_xlabel("time (s)")
-    fig.tight_layout()
-    path = out / "footfalls.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, out / "footfalls.png")
 
 
 def plot_height_sway(results: list[CosimResult], out: Path) -> Path:
@@ -242,11 +238,7 @@ def plot_height_sway(results: list[CosimResult], out: Path) -> Path:
         _shade_walking(ax, r0)
         ax.grid(alpha=0.3)
         ax.legend(loc="lower right", fontsize=7, ncol=4)
-    fig.tight_layout()
-    path = out / "height_sway.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, out / "height_sway.png")
 
 
 # ---- video --------------------------------------------------------------------------------------
