@@ -17,6 +17,17 @@ What is added to the URDF (which has no floor and no friction of its own):
 - point-contact stiffness and dissipation: not in the URDF, so Drake estimates them from its
   penetration allowance (default 1 mm); `contact_parameters()` reports what it used.
 
+A PlantSetup (plants/setup.py; default: all of the above unchanged) changes the plant: the friction
+coefficient; the terrain (terrain.py) as the `floor` half space posed (tilted or lowered), a `step`
+box, and a grid of `rough_<i>_<j>` boxes (Drake has no height field, and point contact treats a mesh
+as its convex hull); each payload a body `payload_<k>` with a point mass, welded to the trunk at its
+offset (trunk frame) before Finalize; the motor strength as the actuators' effort limits (set before
+Finalize) times the scale and the applied actuation times the scale (the FMU's tau, clamped to the
+URDF effort, then scaled); the trunk's mass and rotational inertia about its COM as parameters in
+the context (RigidBody.SetSpatialInertiaInBodyFrame, COM kept). All terrain is on the world body, so
+every terrain contact counts as floor contact. At run time set_external_force(f_W) sets an
+ExternallyAppliedSpatialForce on the trunk at its COM through the applied spatial force input port.
+
 State <-> FMU inputs, by joint name through engines.drake_layout (the same layout the dynamics
 comparison uses): Drake's q = [qw qx qy qz, x y z, joints], v = [w_WB (WORLD), v_WBo (WORLD),
 joint rates]. The FMU wants base.w in BODY axes, so base.w = R_WBᵀ w_WB; base.v = v_WBo as is.
@@ -32,9 +43,11 @@ import numpy as np
 
 from ..conventions import LEGS, PROJECT_JOINT_NAMES, T_drake, project_q_to_engine, quaternion_wxyz_to_rotation
 from ..engines import drake_layout
+from ..terrain import Terrain, terrain_for
 from ..urdf import read_urdf
+from .mujoco import push_columns, take_robot_facts, urdf_effort_limits, urdf_foot_collisions
 from .plant import Sensors
-from .mujoco import take_robot_facts, urdf_effort_limits, urdf_foot_collisions
+from .setup import PlantSetup
 
 
 class _HalfSpaceDeformableWarning(logging.Filter):
@@ -53,16 +66,15 @@ if not any(isinstance(f, _HalfSpaceDeformableWarning) for f in _drake_logger.fil
 class DrakePlant:
     name = "drake"
 
-    def __init__(self, robot: str, dt: float):
-        from pydrake.geometry import (CollisionFilterDeclaration, GeometrySet, HalfSpace, ProximityProperties,
-                                      RoleAssign)
-        from pydrake.math import RigidTransform
+    def __init__(self, robot: str, dt: float, setup: PlantSetup | None = None):
+        from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, ProximityProperties, RoleAssign
         from pydrake.multibody.parsing import Parser
         from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
         from pydrake.systems.analysis import Simulator
         from pydrake.systems.framework import DiagramBuilder
 
-        urdf_path = take_robot_facts(self, robot, dt)
+        urdf_path = take_robot_facts(self, robot, dt, setup)
+        setup = self.setup
         urdf = read_urdf(urdf_path)
         feet = urdf_foot_collisions(urdf_path)
         efforts = urdf_effort_limits(urdf_path)
@@ -74,7 +86,17 @@ class DrakePlant:
         plant, scene_graph = AddMultibodyPlant(plant_config, builder)
         Parser(plant).AddModels(str(urdf_path))
         friction = CoulombFriction(self.friction, self.friction)
-        plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "floor", friction)
+        self.terrain = terrain_for(setup.terrain, "drake")
+        register_terrain(plant, self.terrain, friction)
+        trunk = plant.GetBodyByName(urdf.root_body)
+        weld_payloads(plant, trunk, setup.payloads)
+        if setup.zero_gravity:
+            plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+        motor_scale = setup.motor_strength_scale
+        if motor_scale != 1.0:
+            for a in plant.GetJointActuatorIndices():
+                actuator = plant.get_joint_actuator(a)
+                actuator.set_effort_limit(actuator.effort_limit() * motor_scale)
         plant.Finalize()
 
         inspector = scene_graph.model_inspector()
@@ -105,15 +127,20 @@ class DrakePlant:
         for k, joint in enumerate(PROJECT_JOINT_NAMES):
             if joint not in by_joint:
                 raise ValueError(f"{urdf_path}: joint {joint} has no <transmission> (Drake made no actuator for it)")
-            if not np.isclose(by_joint[joint].effort_limit(), efforts[joint]):
+            if not np.isclose(by_joint[joint].effort_limit(), efforts[joint] * motor_scale):
                 raise ValueError(f"{urdf_path}: Drake's effort limit of {joint} is {by_joint[joint].effort_limit()}, "
-                                 f"the URDF's {efforts[joint]}")
+                                 f"the URDF's {efforts[joint]} x motor strength {motor_scale}")
             self._u_index[k] = by_joint[joint].input_start()
-            self.effort_limits[k] = by_joint[joint].effort_limit()
+            # The clamp on the commanded (FMU) torque: the URDF's effort, as in the MuJoCo plant.
+            self.effort_limits[k] = efforts[joint]
+        self.motor_strength_scale = motor_scale
         self._u = np.zeros(plant.num_actuated_dofs())
         self._actuation = plant.get_actuation_input_port().FixValue(self.plant_context, self._u)
 
-        self.trunk = plant.GetBodyByName(urdf.root_body)
+        self.trunk = trunk
+        scale_trunk_in_context(plant, self.plant_context, trunk, setup.trunk_mass_scale, setup.trunk_inertia_scale)
+        self._applied_force = plant.get_applied_spatial_force_input_port().FixValue(self.plant_context, [])
+        self.external_force = np.zeros(3)
         self._foot_frames = [plant.GetBodyByName(f"{leg}_foot").body_frame() for leg in LEGS]
         self._foot_bodies = {plant.GetBodyByName(f"{leg}_foot").index(): i for i, leg in enumerate(LEGS)}
         self._foot_radius = np.array([r for _, r in feet.values()])
@@ -143,19 +170,35 @@ class DrakePlant:
         }
 
     def reset(self) -> None:
-        """At rest in the TOML's crouch pose, trunk level, the lowest foot sphere touching z = 0."""
+        """At rest in the TOML's crouch pose, trunk level above the origin, the lowest foot sphere
+        touching the ground (z = 0 when flat); no external force."""
         q_project = np.zeros(19)
         q_project[3] = 1.0
         q_project[7:] = self.crouch
         self._set_state(q_project, np.zeros(18))
-        lowest = float(np.min(self.foot_positions()[:, 2] - self._foot_radius))
-        q_project[2] = -lowest
+        q_project[2] = -float(np.min(self.foot_heights()))
         self._set_state(q_project, np.zeros(18))
         self._u[:] = 0.0
         self._actuation.GetMutableData().set_value(self._u)
+        self.set_external_force(np.zeros(3))
         self._steps = 0
         self.context.SetTime(0.0)
         self.simulator.Initialize()
+
+    def set_external_force(self, force_world) -> None:
+        """A force (N, world frame) on the trunk at its COM for the following steps, until changed."""
+        from pydrake.multibody.math import SpatialForce
+        from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+
+        self.external_force = np.array(force_world, dtype=float).reshape(3)
+        if not np.any(self.external_force):
+            self._applied_force.GetMutableData().set_value([])
+            return
+        applied = ExternallyAppliedSpatialForce()
+        applied.body_index = self.trunk.index()
+        applied.p_BoBq_B = self.trunk.CalcCenterOfMassInBodyFrame(self.plant_context)
+        applied.F_Bq_W = SpatialForce(np.zeros(3), self.external_force)
+        self._applied_force.GetMutableData().set_value([applied])
 
     def _set_state(self, q_project: np.ndarray, v_project: np.ndarray) -> None:
         """Set the state from the project's convention (MuJoCo's: [p_W, quat, q], [pdot_W, w_B, qd])."""
@@ -187,7 +230,12 @@ class DrakePlant:
         )
 
     def apply_torques(self, tau) -> None:
-        self._u[self._u_index] = np.asarray(tau, dtype=float)
+        """The FMU's torques (N.m, FR, FL, RR, RL x hip, thigh, calf), clamped to the URDF effort and
+        times the motor strength (Drake's own clamp is the scaled effort, so it is the same clamp)."""
+        tau = np.asarray(tau, dtype=float)
+        if self.motor_strength_scale != 1.0:
+            tau = np.clip(tau, -self.effort_limits, self.effort_limits) * self.motor_strength_scale
+        self._u[self._u_index] = tau
         self._actuation.GetMutableData().set_value(self._u)
 
     def step(self) -> None:
@@ -202,11 +250,13 @@ class DrakePlant:
                          for f in self._foot_frames])
 
     def foot_heights(self) -> np.ndarray:
-        """Lowest point of each foot sphere above the floor (negative: penetration), FR, FL, RR, RL."""
-        return self.foot_positions()[:, 2] - self._foot_radius
+        """How far each foot sphere can drop straight down before it touches the ground (m;
+        negative: penetration; the height of its lowest point above a flat floor), FR, FL, RR, RL."""
+        return np.array([self.terrain.drop_to_contact(c, r) for c, r in zip(self.foot_positions(), self._foot_radius)])
 
     def contact_summary(self) -> tuple[np.ndarray, float]:
-        """(floor normal force on each foot (4,) in N, floor normal force on non-foot bodies in N)."""
+        """(ground normal force on each foot (4,) in N, ground normal force on non-foot bodies in N);
+        every terrain geometry is on the world body, so contact with the world body is ground contact."""
         results = self.plant.get_contact_results_output_port().Eval(self.plant_context)
         forces = np.zeros(len(LEGS))
         other = 0.0
@@ -216,9 +266,9 @@ class DrakePlant:
             if self._floor_body not in (a, b):
                 continue
             robot_body = b if a == self._floor_body else a
-            # The floor's normal is +z; contact_force() acts on B: its z part is the normal force
-            # (negated when the robot is A), whichever body Drake listed first.
-            fz = abs(float(info.contact_force()[2]))
+            # The normal component of contact_force() (on B) along the contact normal, whichever body
+            # Drake listed first; on the flat floor the normal is +-z, so this is |f_z| exactly.
+            fz = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
             leg = self._foot_bodies.get(robot_body)
             if leg is None:
                 other += fz
@@ -239,7 +289,70 @@ class DrakePlant:
             **{f"plant.foot_x.{leg}": float(p[0]) for leg, p in zip(LEGS, feet)},
             **{f"plant.foot_y.{leg}": float(p[1]) for leg, p in zip(LEGS, feet)},
             **{f"plant.foot_fz.{leg}": float(f) for leg, f in zip(LEGS, forces)},
+            **push_columns(self.external_force),
         }
+
+
+# Half extent (m) in x and y of the floor box used instead of a HalfSpace under the rough grid.
+FLOOR_BOX_HALF_EXTENT = 50.0
+
+
+def register_terrain(plant, terrain: Terrain, friction) -> None:
+    """The terrain's geometry on the world body (proximity role, the given CoulombFriction)."""
+    from pydrake.geometry import Box, HalfSpace
+    from pydrake.math import RigidTransform
+
+    world = plant.world_body()
+    plane = terrain.plane
+    if terrain.grid is not None:
+        # Drake 1.51 crashes (segmentation fault while registering) with a HalfSpace and more than
+        # about 45 boxes on the world body, so under a box grid the level floor is a large box.
+        assert plane.normal == (0.0, 0.0, 1.0), "a box grid lies on a level floor"
+        half = (FLOOR_BOX_HALF_EXTENT, FLOOR_BOX_HALF_EXTENT, 0.5)
+        floor = Box(*(2 * h for h in half))
+        X_WG = RigidTransform([plane.point[0], plane.point[1], plane.point[2] - half[2]])
+        plant.RegisterCollisionGeometry(world, X_WG, floor, "floor", friction)
+    else:
+        if plane.normal == (0.0, 0.0, 1.0) and plane.point == (0.0, 0.0, 0.0):
+            X_WG = RigidTransform()
+        else:
+            X_WG = HalfSpace.MakePose(np.asarray(plane.normal), np.asarray(plane.point))
+        plant.RegisterCollisionGeometry(world, X_WG, HalfSpace(), "floor", friction)
+    for box in terrain.boxes:
+        size = [2 * h for h in box.half_size]
+        plant.RegisterCollisionGeometry(world, RigidTransform(list(box.centre)), Box(*size), box.name, friction)
+    if terrain.grid is not None:
+        grid = terrain.grid
+        bottom = float(np.min(grid.heights)) - 0.5
+        for (i, j), top in np.ndenumerate(grid.heights):
+            X_WB = RigidTransform([grid.x0 + j * grid.cell, grid.y0 + i * grid.cell, 0.5 * (float(top) + bottom)])
+            box = Box(grid.cell, grid.cell, float(top) - bottom)
+            plant.RegisterCollisionGeometry(world, X_WB, box, f"rough_{i}_{j}", friction)
+
+
+def weld_payloads(plant, trunk, payloads) -> None:
+    """Each payload a body with a point mass at its origin, welded to the trunk at its offset."""
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.tree import SpatialInertia, UnitInertia
+
+    for k, payload in enumerate(payloads):
+        inertia = SpatialInertia(payload.mass, np.zeros(3), UnitInertia(0.0, 0.0, 0.0))
+        body = plant.AddRigidBody(f"payload_{k}", trunk.model_instance(), inertia)
+        plant.WeldFrames(trunk.body_frame(), body.body_frame(), RigidTransform(list(payload.offset)))
+
+
+def scale_trunk_in_context(plant, context, trunk, mass_scale: float, inertia_scale: float) -> None:
+    """The trunk's mass and rotational inertia about its COM scaled, as parameters in the context."""
+    if mass_scale == 1.0 and inertia_scale == 1.0:
+        return
+    from pydrake.multibody.tree import SpatialInertia
+
+    M_BBo_B = trunk.CalcSpatialInertiaInBodyFrame(context)
+    p_BoBcm_B = M_BBo_B.get_com()
+    I_BBcm_B = M_BBo_B.Shift(p_BoBcm_B).CalcRotationalInertia()
+    scaled = SpatialInertia.MakeFromCentralInertia(M_BBo_B.get_mass() * mass_scale, p_BoBcm_B,
+                                                   I_BBcm_B * inertia_scale)
+    trunk.SetSpatialInertiaInBodyFrame(context, scaled)
 
 
 def _body_index(i: int):

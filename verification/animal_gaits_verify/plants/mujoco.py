@@ -11,6 +11,15 @@ What is added to the URDF (which has no actuators, no friction and no floor):
 - timestep = the FMU's communication step (1/480 s), MuJoCo's defaults otherwise (Euler,
   pyramidal cone, Newton).
 
+A PlantSetup (plants/setup.py; default: all of the above unchanged) changes the model before
+compile: the friction coefficient; the trunk body's mass and its full inertia (about its COM) scaled
+through MjSpec; each payload a body `payload_<k>` (no joint, so welded) with a point mass at its
+offset in the trunk frame; the motor strength as every motor's gear (the FMU's tau is still clamped
+to ctrlrange = +-effort, then multiplied by the gear: applied torque and clamp both scale); the
+terrain (terrain.py) as the `floor` plane moved or tilted, a `step` box, and a `rough` hfield. All
+terrain geoms count as floor for contact_summary(). At run time set_external_force(f_W) writes
+data.xfrc_applied of the trunk (a force at the trunk body's COM, world frame).
+
 State <-> FMU inputs, explicitly and by joint name (MuJoCo's free joint: qpos = [p_W, quat wxyz],
 qvel = [v_W of the body origin, w_B]; the trunk body origin is the URDF trunk link origin):
 base.p = qpos[0:3], base.quat = qpos[3:7], base.v = qvel[0:3] (world), base.w = qvel[3:6] (body),
@@ -27,7 +36,9 @@ import numpy as np
 
 from .. import paths
 from ..conventions import LEGS, PROJECT_JOINT_NAMES
+from ..terrain import Terrain, terrain_for
 from .plant import Sensors
+from .setup import PlantSetup
 
 # Contact filter: robot geoms collide with the floor only.
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
@@ -43,16 +54,19 @@ def robot_files(robot: str) -> tuple[Path, Path]:
     return urdf, toml_path
 
 
-def take_robot_facts(plant, robot: str, dt: float) -> Path:
+def take_robot_facts(plant, robot: str, dt: float, setup: PlantSetup | None = None) -> Path:
     """Set what every plant takes from robots/<name>.toml (robot, dt, config, nominal_base_height,
-    crouch, friction) on `plant`; returns the robot's URDF path."""
+    crouch, friction: the setup's if it overrides it) and the setup itself on `plant`; returns the
+    robot's URDF path."""
     plant.robot = paths.robot_name(robot)
     plant.dt = float(dt)
     urdf, toml_path = robot_files(robot)
     plant.config = tomllib.loads(toml_path.read_text())
     plant.nominal_base_height = float(plant.config["stand"]["base_height"])
     plant.crouch = np.array(plant.config["stand"]["crouch_joint_angles"], dtype=float)
-    plant.friction = float(plant.config["contact"]["friction_coefficient"])
+    plant.setup = setup or PlantSetup()
+    toml_friction = float(plant.config["contact"]["friction_coefficient"])
+    plant.friction = toml_friction if plant.setup.friction is None else float(plant.setup.friction)
     return urdf
 
 
@@ -81,28 +95,36 @@ def urdf_foot_collisions(urdf: Path) -> dict[str, tuple[str, float]]:
 class MujocoPlant:
     name = "mujoco"
 
-    def __init__(self, robot: str, dt: float):
+    def __init__(self, robot: str, dt: float, setup: PlantSetup | None = None):
         import mujoco
 
         self._mj = mujoco
-        urdf = take_robot_facts(self, robot, dt)
+        urdf = take_robot_facts(self, robot, dt, setup)
+        setup = self.setup
         efforts = urdf_effort_limits(urdf)
         feet = urdf_foot_collisions(urdf)
 
         spec = mujoco.MjSpec.from_file(str(urdf))
         spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
         spec.option.timestep = self.dt
+        if setup.zero_gravity:
+            spec.option.gravity = [0.0, 0.0, 0.0]
         foot_names = {name for name, _ in feet.values()}
         for geom in spec.geoms:
             geom.contype, geom.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
             if geom.name in foot_names:
                 geom.friction = [self.friction, geom.friction[1], geom.friction[2]]
-        floor = spec.worldbody.add_geom()
-        floor.name = "floor"
-        floor.type = mujoco.mjtGeom.mjGEOM_PLANE
-        floor.size = [0.0, 0.0, 1.0]  # infinite plane
-        floor.friction = [self.friction, floor.friction[1], floor.friction[2]]
-        floor.contype, floor.conaffinity = _FLOOR_CONTYPE, _FLOOR_CONAFFINITY
+        self.terrain = terrain_for(setup.terrain, "mujoco")
+        terrain_geoms = add_terrain(mujoco, spec, self.terrain, self.friction)
+        trunk = free_body_of(mujoco, spec, urdf)
+        scale_inertial(trunk, setup.trunk_mass_scale, setup.trunk_inertia_scale)
+        for k, payload in enumerate(setup.payloads):
+            body = trunk.add_body()
+            body.name = f"payload_{k}"
+            body.pos = list(payload.offset)
+            body.mass = payload.mass
+            body.inertia = [0.0, 0.0, 0.0]  # a point mass at the body origin
+            body.explicitinertial = True
         for joint in PROJECT_JOINT_NAMES:
             if joint not in efforts:
                 raise ValueError(f"{urdf}: joint {joint} has no <limit effort>")
@@ -111,7 +133,7 @@ class MujocoPlant:
             act.target = joint
             act.trntype = mujoco.mjtTrn.mjTRN_JOINT
             act.set_to_motor()
-            act.gear = [1.0, 0, 0, 0, 0, 0]
+            act.gear = [setup.motor_strength_scale, 0, 0, 0, 0, 0]
             act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
             act.ctrlrange = [-efforts[joint], efforts[joint]]
         self.model = model = spec.compile()
@@ -129,9 +151,11 @@ class MujocoPlant:
         self._foot_geoms = np.array([model.geom(name).id for name, _ in feet.values()])
         self._foot_radius = np.array([r for _, r in feet.values()])
         self._floor = model.geom("floor").id
+        self._terrain_geoms = frozenset(model.geom(name).id for name in terrain_geoms)
         self.effort_limits = np.array([efforts[j] for j in PROJECT_JOINT_NAMES])
         self.total_mass = float(np.sum(model.body_mass))
         self.weight = self.total_mass * float(np.linalg.norm(model.opt.gravity))
+        self.external_force = np.zeros(3)
         self.reset()
 
     @property
@@ -154,15 +178,22 @@ class MujocoPlant:
         }
 
     def reset(self) -> None:
-        """At rest in the TOML's crouch pose, trunk level, the lowest foot sphere touching z = 0."""
+        """At rest in the TOML's crouch pose, trunk level above the origin, the lowest foot sphere
+        touching the ground (z = 0 when flat); no external force."""
         mj, m, d = self._mj, self.model, self.data
         mj.mj_resetData(m, d)
         d.qpos[self._qfree:self._qfree + 7] = [0, 0, 0, 1, 0, 0, 0]
         d.qpos[self._qj] = self.crouch
         mj.mj_kinematics(m, d)
-        lowest = float(np.min(d.geom_xpos[self._foot_geoms, 2] - self._foot_radius))
-        d.qpos[self._qfree + 2] = -lowest
+        d.qpos[self._qfree + 2] = -float(np.min(self.foot_heights()))
         mj.mj_forward(m, d)
+        self.set_external_force(np.zeros(3))
+
+    def set_external_force(self, force_world) -> None:
+        """A force (N, world frame) on the trunk at its COM for the following steps, until changed."""
+        self.external_force = np.array(force_world, dtype=float).reshape(3)
+        self.data.xfrc_applied[self.trunk_body, :3] = self.external_force
+        self.data.xfrc_applied[self.trunk_body, 3:] = 0.0
 
     def set_state(self, q_project, v_project) -> None:
         """Set an arbitrary state in the project's convention (MuJoCo's free joint: the same)."""
@@ -192,11 +223,14 @@ class MujocoPlant:
         self._mj.mj_step(self.model, self.data)
 
     def foot_heights(self) -> np.ndarray:
-        """Lowest point of each foot sphere above the floor (negative: penetration), FR, FL, RR, RL."""
-        return self.data.geom_xpos[self._foot_geoms, 2] - self._foot_radius
+        """How far each foot sphere can drop straight down before it touches the ground (m;
+        negative: penetration; the height of its lowest point above a flat floor), FR, FL, RR, RL."""
+        centres = self.data.geom_xpos[self._foot_geoms]
+        return np.array([self.terrain.drop_to_contact(c, r) for c, r in zip(centres, self._foot_radius)])
 
     def contact_summary(self) -> tuple[np.ndarray, float]:
-        """(floor normal force on each foot (4,) in N, floor normal force on non-foot geoms in N)."""
+        """(ground normal force on each foot (4,) in N, ground normal force on non-foot geoms in N);
+        every terrain geom (floor plane, step box, rough hfield) is ground."""
         mj, m, d = self._mj, self.model, self.data
         forces, other = np.zeros(len(LEGS)), 0.0
         force = np.zeros(6)
@@ -204,10 +238,11 @@ class MujocoPlant:
         for i in range(d.ncon):
             c = d.contact[i]
             pair = {int(c.geom1), int(c.geom2)}
-            if self._floor not in pair:
+            ground = pair & self._terrain_geoms
+            if not ground:
                 continue
             mj.mj_contactForce(m, d, i, force)  # force[0]: normal component in the contact frame
-            (robot_geom,) = pair - {self._floor}
+            (robot_geom,) = pair - ground
             if robot_geom in foot_leg:
                 forces[foot_leg[robot_geom]] += force[0]
             else:
@@ -218,7 +253,7 @@ class MujocoPlant:
         forces, other = self.contact_summary()
         R = self.data.xmat[self.trunk_body].reshape(3, 3)
         centres = self.data.geom_xpos[self._foot_geoms]
-        feet = self.foot_heights()
+        feet = centres[:, 2] - self._foot_radius
         return {
             "plant.tilt": float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))),  # trunk z axis vs world z
             "plant.load_ratio": float(np.sum(forces) / self.weight),
@@ -227,4 +262,82 @@ class MujocoPlant:
             **{f"plant.foot_x.{leg}": float(p[0]) for leg, p in zip(LEGS, centres)},
             **{f"plant.foot_y.{leg}": float(p[1]) for leg, p in zip(LEGS, centres)},
             **{f"plant.foot_fz.{leg}": float(f) for leg, f in zip(LEGS, forces)},
+            **push_columns(self.external_force),
         }
+
+
+def push_columns(force_world: np.ndarray) -> dict[str, float]:
+    """The external force on the trunk (N, world frame) as the CSV's plant.push_f{x,y,z} columns."""
+    return {f"plant.push_f{axis}": float(f) for axis, f in zip("xyz", force_world)}
+
+
+def free_body_of(mujoco, spec, urdf: Path):
+    """The MjSpec body that carries the free joint (the URDF's floating joint's child: the trunk)."""
+    bodies = [b for b in spec.bodies if any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in b.joints)]
+    if len(bodies) != 1:
+        raise ValueError(f"{urdf}: expected one free joint (the URDF floating joint), found {len(bodies)}")
+    return bodies[0]
+
+
+def scale_inertial(body, mass_scale: float, inertia_scale: float) -> None:
+    """Scale a body's mass and its rotational inertia about its COM (both representations MjSpec
+    may hold: principal `inertia` and `fullinertia`), leaving the COM where it is."""
+    if mass_scale != 1.0:
+        body.mass = body.mass * mass_scale
+    if inertia_scale != 1.0:
+        body.inertia = [x * inertia_scale for x in body.inertia]
+        body.fullinertia = [x * inertia_scale for x in body.fullinertia]
+
+
+def add_terrain(mujoco, spec, terrain: Terrain, friction: float) -> list[str]:
+    """Add the terrain's geometry to the world body (floor contact bits, the given friction); returns
+    the names of the geoms added (all of them are ground)."""
+    geoms = []
+
+    def ground_geom(name: str):
+        geom = spec.worldbody.add_geom()
+        geom.name = name
+        geom.friction = [friction, geom.friction[1], geom.friction[2]]
+        geom.contype, geom.conaffinity = _FLOOR_CONTYPE, _FLOOR_CONAFFINITY
+        geoms.append(name)
+        return geom
+
+    floor = ground_geom("floor")
+    floor.type = mujoco.mjtGeom.mjGEOM_PLANE
+    floor.size = [0.0, 0.0, 1.0]  # infinite plane
+    plane = terrain.plane
+    if plane.normal != (0.0, 0.0, 1.0) or plane.point != (0.0, 0.0, 0.0):
+        floor.pos = list(plane.point)
+        floor.quat = list(quaternion_z_to(np.asarray(plane.normal)))
+    for box in terrain.boxes:
+        geom = ground_geom(box.name)
+        geom.type = mujoco.mjtGeom.mjGEOM_BOX
+        geom.pos = list(box.centre)
+        geom.size = list(box.half_size)
+    if terrain.grid is not None:
+        grid = terrain.grid
+        low, high = float(np.min(grid.heights)), float(np.max(grid.heights))
+        field = spec.add_hfield()
+        field.name = "rough"
+        field.nrow, field.ncol = grid.heights.shape
+        half_x, half_y = 0.5 * (grid.x_max - grid.x0), 0.5 * (grid.y_max - grid.y0)
+        # size: x and y half extents, elevation range, base thickness below the lowest point.
+        field.size = [half_x, half_y, high - low, 0.5]
+        # MuJoCo rescales the samples to [0, 1] itself; rows run along +y, columns along +x.
+        field.userdata = list(((grid.heights - low) / (high - low)).ravel())
+        geom = ground_geom("rough")
+        geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
+        geom.hfieldname = "rough"
+        geom.pos = [grid.x0 + half_x, grid.y0 + half_y, low]
+    return geoms
+
+
+def quaternion_z_to(normal: np.ndarray) -> np.ndarray:
+    """The (w, x, y, z) quaternion of the shortest rotation taking world z to the unit `normal`."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, normal)
+    s, c = np.linalg.norm(axis), float(np.dot(z, normal))
+    if s < 1e-15:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    angle = np.arctan2(s, c)
+    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis / s])

@@ -32,9 +32,12 @@ class Plant(Protocol):
     def apply_torques(self, tau: np.ndarray) -> None: ...
     def step(self) -> None: ...
     def record(self) -> dict[str, float]: ...
+    def set_external_force(self, force_world: np.ndarray) -> None: ...  # N, world, on the trunk COM
 
     # Also present on every plant: effort_limits (12,) N.m in FR, FL, RR, RL x hip, thigh, calf
     # order, and record() columns plant.tilt, plant.load_ratio, plant.non_foot_force (floor normal
     # force on every robot geometry that is not a foot, summed, N) and,
     # per leg, plant.foot_{x,y,z}.<LEG> (m; z = lowest point of the foot sphere) and
-    # plant.foot_fz.<LEG> (floor normal force, N).
+    # plant.foot_fz.<LEG> (floor normal force, N), and plant.push_f{x,y,z} (the external force on the
+    # trunk, N, world frame). "Floor" is every terrain geometry; foot_heights() (4,) is each foot's
+    # clearance above the local ground (m), and `terrain` (terrain.Terrain) the ground built.
