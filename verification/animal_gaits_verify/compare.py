@@ -478,7 +478,7 @@ def main(argv: list[str] | None = None) -> int:
                         print(f"[{i_run}/{n_runs}] {robot} / {sc.name} / {p}: {duration:g} s simulated", file=sys.stderr)
                     t0 = time.perf_counter()
                     r = run_cosim(robot, p, duration, profile, parameters, archive=archive,
-                                  progress=not args.quiet, strings=strings)
+                                  progress=not args.quiet, strings=strings, perturbations=sc.perturbations)
                     wall = time.perf_counter() - t0
                     m = metrics.run_metrics(r, weights[p])
                     m.update({"scenario": sc.name, "wall_time_s": wall,

@@ -12,6 +12,14 @@ so the torques computed from the state at t act over [t, t + h]. Times are t = n
 never accumulated). The robot starts crouched (the TOML's crouch_joint_angles, feet just touching
 the floor) and at rest.
 
+Perturbations (perturbations.py; `[[perturbation]]` tables of the scenario, and of each
+`--perturbation FILE.toml`) are applied without telling the FMU: the plant is built with them
+(plants/setup.py), pushes act as an external force on the trunk (push_schedule.py), the FMU's
+sensor inputs go through a sensor model (sensor_model.py), random commands replace the command
+profile (random_commands.py) and `data` sets the mocap String parameters. `--seed N` seeds the
+random ones. The CSV's FMU-input columns are what the FMU saw; the plant.* columns the plant's truth
+(plant.push_f{x,y,z}: the external force, N, world frame).
+
 Output folder: cosim.csv (one row per step: time, every FMU input, every FMU output, plant state),
 base_height.png, torques.png and summary.json (also printed).
 """
@@ -30,8 +38,12 @@ from . import paths, viewer
 from .cosim_result import CosimResult, walking_start
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
 from .fmu_choices import alternatives, check_choice, repository_choices
-from .plants import PLANTS, UnknownPlantError, make_plant
+from .perturbations import MotionData, PerturbationError, Perturbations, load_perturbation_file
+from .plants import PLANTS, PlantSetup, UnknownPlantError, make_plant
+from .push_schedule import PushSchedule
+from .random_commands import command_ranges, random_command_knots
 from .scenarios import Scenario, ScenarioError, load_scenario, scenario_names
+from .sensor_model import SensorModel
 
 DEFAULT_DURATION = 5.0
 
@@ -154,32 +166,59 @@ def check_robot(robot: str) -> str:
     return paths.robot_name(robot)
 
 
+def data_strings(data: MotionData | None, strings: dict[str, str]) -> dict[str, str]:
+    """`strings` with the mocap String parameters of a `data` perturbation (absolute paths); a
+    different value already in `strings` is an error."""
+    out = dict(strings)
+    if data is None:
+        return out
+    for key, value in (("mocap_dir", data.mocap_dir), ("mocap_manifest", data.manifest)):
+        if value is None:
+            continue
+        path = str(Path(value).expanduser().resolve())
+        if key in out and out[key] != path:
+            raise CosimError(f"the data perturbation sets {key} = {path}, but {out[key]} was also given")
+        out[key] = path
+    return out
+
+
 def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURATION,
               command: Command | CommandProfile = Command(), parameters: dict[str, float] | None = None,
               fmu: str | Path | None = None, archive: FmuArchive | None = None,
-              progress: bool = False, strings: dict[str, str] | None = None) -> CosimResult:
+              progress: bool = False, strings: dict[str, str] | None = None,
+              perturbations: Perturbations | None = None, seed: int = 0) -> CosimResult:
     """One closed-loop run; raises CosimError, MissingFmuError or FmuError.
 
     `strings` sets String parameters (gait, joint_output, qp_dump_dir, mocap_dir); without a
-    `gait`, a zero command runs the `stand` gait and any other command the FMU's default gait."""
+    `gait`, a zero command runs the `stand` gait and any other command the FMU's default gait.
+    `perturbations` are applied as the module doc says (random_commands replaces `command`);
+    `seed` (an integer >= 0) seeds the sensor noise and the random commands."""
+    perturbations = perturbations or Perturbations()
     profile = command if isinstance(command, CommandProfile) else CommandProfile.constant(command)
-    strings = dict(strings or {})
-    if "gait" not in strings and profile.is_stand:
-        strings["gait"] = "stand"
+    strings = data_strings(perturbations.data, dict(strings or {}))
     robot = check_robot(robot)
     if not (duration > 0 and np.isfinite(duration)):
         raise CosimError(f"bad --duration {duration}: must be a positive number of seconds")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise CosimError(f"bad --seed {seed!r}: must be an integer >= 0")
     own_archive = archive is None
     archive = archive or FmuArchive(fmu)
     try:
         h = archive.step_size
         try:
-            sim = make_plant(plant, robot, h)
+            sim = make_plant(plant, robot, h, PlantSetup.from_perturbations(perturbations))
         except UnknownPlantError as err:
             raise CosimError(str(err)) from None
         parameters = dict(parameters or {})
         rise_time = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
         start = walking_start(archive, parameters)
+        if perturbations.random_commands is not None:
+            profile = CommandProfile.from_knots(random_command_knots(
+                perturbations.random_commands, command_ranges(archive), start, duration, seed))
+        if "gait" not in strings and profile.is_stand:
+            strings["gait"] = "stand"
+        sensor_model = SensorModel(perturbations.sensor_noise, perturbations.latency, seed)
+        pushes = PushSchedule(perturbations.pushes, start, h)
         n_steps = int(round(duration / h))
         times = np.arange(n_steps) * h
         inputs = np.empty((n_steps, len(INPUT_NAMES)))
@@ -188,14 +227,18 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
         failure = None
         controller = archive.controller(robot, parameters, instance_name=f"cosim_{robot}", strings=strings)
         try:
-            sensors = sim.sensors()
-            controller.initialize(sensors, profile.at(0.0), start_time=0.0, stop_time=n_steps * h)
+            controller.initialize(sensor_model.initial(sim.sensors()), profile.at(0.0), start_time=0.0,
+                                  stop_time=n_steps * h)
             from tqdm import tqdm
 
             for n in tqdm(range(n_steps), desc=f"{robot}/{plant}", unit="step", disable=not progress,
                           mininterval=0.5, leave=False):
                 t = times[n]
-                sensors = sim.sensors()
+                truth = sim.sensors()
+                force = pushes.force_at(n, truth.base_quat)
+                if not np.array_equal(force, sim.external_force):
+                    sim.set_external_force(force)
+                sensors = sensor_model.observe(truth)
                 command_now = profile.at(t)
                 inputs[n] = input_vector(command_now, sensors)
                 for key, value in sim.record().items():
@@ -236,7 +279,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "base_height.png, torques.png and summary.json to --out. Exit status: 0 done,\n"
                     "1 the FMU failed, 2 bad arguments or missing files.",
         epilog="examples:\n  gaits-cosim --robot aliengo --plant mujoco --duration 5 --command stand --out out/run1\n"
-               "  gaits-cosim --robot aliengo --plant drake --scenario ramp --out out/ramp-drake",
+               "  gaits-cosim --robot aliengo --plant drake --scenario ramp --out out/ramp-drake\n"
+               "  gaits-cosim --robot a1 --scenario push_walk --seed 3 --out out/push",
     )
     parser.add_argument("--robot", default="a1", help="robot of robots/: a1, aliengo or laikago (default a1)")
     parser.add_argument("--plant", default="mujoco", help=f"simulator: {', '.join(PLANTS)} (default mujoco)")
@@ -268,6 +312,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--mocap-manifest", default=None, help="FMU mocap_manifest: usable frame ranges of those clips")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="set a Real FMU parameter, e.g. stand.kp=100 (repeatable)")
+    parser.add_argument("--perturbation", action="append", default=[], metavar="FILE.toml",
+                        help="apply the [[perturbation]] tables of FILE (pushes, model error, payload, friction, "
+                             "sensor noise, latency, terrain, random commands, data; see "
+                             "verification/scenarios/README.md), after the scenario's own (repeatable)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seed of the random perturbations (sensor noise, random commands; default 0)")
     parser.add_argument("--out", default=None,
                         help="output folder (default out/cosim/<robot>-<plant> in the repository)")
     parser.add_argument("--fmu", default=None,
@@ -288,6 +338,14 @@ def main(argv: list[str] | None = None) -> int:
         if args.duration is not None and not (args.duration > 0 and np.isfinite(args.duration)):
             raise CosimError(f"bad --duration {args.duration}: must be a positive number of seconds")
         scenario = load_scenario(args.scenario) if args.scenario else None
+        perturbations = scenario.perturbations if scenario is not None else Perturbations()
+        for path in args.perturbation:
+            perturbations = perturbations + load_perturbation_file(path)
+        if args.seed < 0:
+            raise CosimError(f"bad --seed {args.seed}: must be an integer >= 0")
+        if args.viewer and perturbations:
+            raise CosimError("--viewer runs without perturbations; drop --perturbation or use a scenario "
+                             "without [[perturbation]] tables")
         command_text = args.command or "stand"
         if scenario is None:
             parse_profile(command_text, args.duration or DEFAULT_DURATION, 0.0)  # syntax, before the FMU is opened
@@ -318,10 +376,11 @@ def main(argv: list[str] | None = None) -> int:
             if args.viewer:
                 return viewer.main(args, archive, command, parameters, strings)
             result = run_cosim(robot, args.plant, duration, command, parameters, archive=archive,
-                               progress=not args.quiet, strings=strings)
+                               progress=not args.quiet, strings=strings, perturbations=perturbations,
+                               seed=args.seed)
         finally:
             archive.close()
-    except (CosimError, MissingFmuError, ScenarioError, viewer.ViewerError) as err:
+    except (CosimError, MissingFmuError, ScenarioError, PerturbationError, viewer.ViewerError) as err:
         print(f"gaits-cosim: error: {err}", file=sys.stderr)
         return 2
     except FmuError as err:

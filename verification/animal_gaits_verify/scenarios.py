@@ -12,6 +12,10 @@ given by knots, plus how long it lasts and, optionally, a gait:
       [30.0, 0.9, 0.0, 0.0],
     ]
 
+A scenario may also hold `[[perturbation]]` tables (perturbations.py: pushes, model error,
+payloads, friction, sensor noise, latency, terrain, random commands, data), parsed with the file
+as their source; a bad one raises perturbations.PerturbationError naming the file and the table.
+
 Knot times are relative to the START OF WALKING, not to the start of the run: the FMU first
 stands the robot up (stand.rise_time) and starts the gait locomotion.start_delay later (FMU parameters), so a
 scenario means the same thing whatever the rise time. Before the first knot the command is the
@@ -32,10 +36,11 @@ from pathlib import Path
 import numpy as np
 
 from . import paths
+from .perturbations import Perturbations, parse_perturbations
 
 SCENARIOS_DIR = paths.REPO_ROOT / "verification" / "scenarios"
 KNOT_COLUMNS = ("t", "vx", "vy", "wz")
-_KEYS = {"description", "duration", "gait", "knots"}
+_KEYS = {"description", "duration", "gait", "knots", "perturbation"}
 
 
 class ScenarioError(ValueError):
@@ -50,6 +55,7 @@ class Scenario:
     duration: float                 # s of walking
     knots: np.ndarray               # (K, 4): t relative to the start of walking, vx, vy, wz
     gait: str | None = None
+    perturbations: Perturbations = Perturbations()  # the file's [[perturbation]] tables, parsed
 
     @property
     def is_stand(self) -> bool:
@@ -132,5 +138,6 @@ def parse_scenario(data: dict, path: Path) -> Scenario:
     if t[-1] > duration:
         raise ScenarioError(f"{path}: the last knot (t = {t[-1]:g} s) is after the end of the scenario "
                             f"(duration = {duration:g} s)")
+    perturbations = parse_perturbations(data.get("perturbation", []), str(path))
     return Scenario(name=path.stem, path=path, description=description, duration=float(duration), knots=table,
-                    gait=gait)
+                    gait=gait, perturbations=perturbations)
