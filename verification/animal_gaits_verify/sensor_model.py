@@ -51,13 +51,13 @@ class SensorModel:
         self._history: deque[Sensors] = deque()
 
     @property
-    def is_identity(self) -> bool:
-        return self.noise == SensorNoise() and self.latency_steps == 0
+    def is_noiseless(self) -> bool:
+        return self.noise == SensorNoise()
 
     def initial(self, true: Sensors) -> Sensors:
         """The reading given at fmi2ExitInitializationMode: the initial state with the biases, no
         white noise and no delay (it draws nothing, so the per-step noise sequence starts at step 0)."""
-        if self.is_identity:
+        if self.is_noiseless:
             return true
         return self._biased(true, [np.zeros(n) for n in _DRAWS])
 
@@ -68,7 +68,7 @@ class SensorModel:
             self._history.extend([true] * self.latency_steps)
         self._history.append(true)
         delayed = self._history.popleft()
-        if self.is_identity:
+        if self.is_noiseless:
             return delayed
         return self._biased(delayed, [self._rng.standard_normal(n) for n in _DRAWS])
 

@@ -67,8 +67,22 @@ class GroundBox:
     def top(self) -> float:
         return self.centre[2] + self.half_size[2]
 
-    def covers(self, x: float, y: float) -> bool:
-        return (abs(x - self.centre[0]) <= self.half_size[0]) and (abs(y - self.centre[1]) <= self.half_size[1])
+    def drop_to_contact(self, centre, radius: float) -> float:
+        """How far (m) a sphere above the box can move straight down before it touches the box's
+        top face or a top edge (inf if it passes beside the box)."""
+        return drop_onto_rectangle(centre, radius, self.centre[:2], self.half_size[:2], self.top)
+
+
+def drop_onto_rectangle(centre, radius: float, middle, half_size, top: float) -> float:
+    """How far (m) a sphere can move straight down before it touches a horizontal rectangle (centre
+    `middle`, half sizes `half_size`, height `top`, world frame): onto the face if its centre is
+    over it, else onto the nearest edge point within `radius` horizontally; inf if none."""
+    dx = max(abs(centre[0] - middle[0]) - half_size[0], 0.0)
+    dy = max(abs(centre[1] - middle[1]) - half_size[1], 0.0)
+    rho2 = dx * dx + dy * dy
+    if rho2 >= radius * radius:
+        return math.inf
+    return float(centre[2] - top - math.sqrt(radius * radius - rho2))
 
 
 @dataclass(frozen=True)
@@ -90,6 +104,25 @@ class HeightGrid:
     @property
     def y_max(self) -> float:
         return self.y0 + (self.heights.shape[0] - 1) * self.cell
+
+    def drop_to_contact(self, centre, radius: float) -> float:
+        """How far (m) a sphere can move straight down before it touches the grid's surface: exact
+        for "nearest" (box tops and edges of every cell within `radius`), the vertical gap under the
+        centre for "linear" (off by at most radius (1 / cos(slope) - 1) on a sloped patch); inf
+        outside the grid."""
+        x, y, z = (float(c) for c in centre)
+        if self.interpolation == "linear":
+            h = self.height_at(x, y)
+            return math.inf if h is None else z - radius - h
+        nrow, ncol = self.heights.shape
+        reach = int(math.ceil(radius / self.cell)) + 1
+        j0, i0 = int(round((x - self.x0) / self.cell)), int(round((y - self.y0) / self.cell))
+        drop, half = math.inf, (0.5 * self.cell, 0.5 * self.cell)
+        for i in range(max(i0 - reach, 0), min(i0 + reach, nrow - 1) + 1):
+            for j in range(max(j0 - reach, 0), min(j0 + reach, ncol - 1) + 1):
+                middle = (self.x0 + j * self.cell, self.y0 + i * self.cell)
+                drop = min(drop, drop_onto_rectangle(centre, radius, middle, half, float(self.heights[i, j])))
+        return drop
 
     def height_at(self, x: float, y: float) -> float | None:
         """The grid's ground height under (x, y), None outside the grid."""
@@ -116,17 +149,13 @@ class Terrain:
 
     def drop_to_contact(self, centre, radius: float) -> float:
         """How far (m) a sphere at `centre` can move straight down before it touches the ground
-        (negative: it penetrates). Exact for the plane; for box tops and the grid it is the vertical
-        gap under the centre (exact on a level surface away from edges)."""
-        x, y, z = (float(c) for c in centre)
+        (negative: it penetrates). Exact for the plane and for box tops (faces and edges); see
+        HeightGrid.drop_to_contact for the grid."""
         drop = self.plane.drop_to_contact(np.asarray(centre, dtype=float), radius)
         for box in self.boxes:
-            if box.covers(x, y):
-                drop = min(drop, z - radius - box.top)
+            drop = min(drop, box.drop_to_contact(centre, radius))
         if self.grid is not None:
-            h = self.grid.height_at(x, y)
-            if h is not None:
-                drop = min(drop, z - radius - h)
+            drop = min(drop, self.grid.drop_to_contact(centre, radius))
         return drop
 
 

@@ -14,7 +14,8 @@ What is added to the URDF (which has no actuators, no friction and no floor):
 A PlantSetup (plants/setup.py; default: all of the above unchanged) changes the model before
 compile: the friction coefficient; the trunk body's mass and its full inertia (about its COM) scaled
 through MjSpec; each payload a body `payload_<k>` (no joint, so welded) with a point mass at its
-offset in the trunk frame; the motor strength as every motor's gear (the FMU's tau is still clamped
+offset in the trunk frame (MuJoCo fuses it into the trunk body at compile: the trunk's mass, COM
+and inertia then include it); the motor strength as every motor's gear (the FMU's tau is still clamped
 to ctrlrange = +-effort, then multiplied by the gear: applied torque and clamp both scale); the
 terrain (terrain.py) as the `floor` plane moved or tilted, a `step` box, and a `rough` hfield. All
 terrain geoms count as floor for contact_summary(). At run time set_external_force(f_W) writes
@@ -123,7 +124,10 @@ class MujocoPlant:
             body.name = f"payload_{k}"
             body.pos = list(payload.offset)
             body.mass = payload.mass
-            body.inertia = [0.0, 0.0, 0.0]  # a point mass at the body origin
+            # A point mass at the body origin. ipos must be given: left unset, MuJoCo 4.0.1 fuses
+            # this jointless body into the trunk with its mass at twice the offset.
+            body.ipos = [0.0, 0.0, 0.0]
+            body.inertia = [0.0, 0.0, 0.0]
             body.explicitinertial = True
         for joint in PROJECT_JOINT_NAMES:
             if joint not in efforts:
