@@ -167,8 +167,6 @@ def test_motor_strength_scales_the_torque_drake_applies():
 
 
 def test_friction_coefficient_is_the_one_mujoco_contacts_use():
-    import mujoco
-
     plant = make_plant("mujoco", ROBOT, H, PlantSetup(friction=0.4, terrain=Step(0.03, 0.5)))
     m, d = plant.model, plant.data
     for name in ("floor", "step"):
@@ -178,7 +176,6 @@ def test_friction_coefficient_is_the_one_mujoco_contacts_use():
         plant.step()
     assert d.ncon > 0
     assert all(d.contact[i].friction[0] == 0.4 for i in range(d.ncon))
-    mujoco.mj_forward(m, d)
 
 
 def test_friction_coefficient_is_on_every_drake_proximity_geometry():
