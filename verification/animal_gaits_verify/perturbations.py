@@ -190,42 +190,21 @@ class Perturbations:
         found = self.of_kind(kind)
         return found[0] if found else None
 
-    @property
-    def pushes(self) -> tuple[Push, ...]:
-        return self.of_kind("push")
-
-    @property
-    def payloads(self) -> tuple[Payload, ...]:
-        return self.of_kind("payload")
-
-    @property
-    def model(self) -> ModelError | None:
-        return self._single("model")
-
-    @property
-    def friction(self) -> Friction | None:
-        return self._single("friction")
-
-    @property
-    def sensor_noise(self) -> SensorNoise | None:
-        return self._single("sensor_noise")
-
-    @property
-    def latency(self) -> Latency | None:
-        return self._single("latency")
+    # The perturbations of one kind: pushes and payloads may repeat, every other kind is given
+    # at most once (None when absent).
+    pushes = property(lambda self: self.of_kind("push"))
+    payloads = property(lambda self: self.of_kind("payload"))
+    model = property(lambda self: self._single("model"))
+    friction = property(lambda self: self._single("friction"))
+    sensor_noise = property(lambda self: self._single("sensor_noise"))
+    latency = property(lambda self: self._single("latency"))
+    random_commands = property(lambda self: self._single("random_commands"))
+    data = property(lambda self: self._single("data"))
 
     @property
     def terrain(self) -> Terrain | None:
         found = [p for p in self.items if kind_of(p) in TERRAIN_KINDS]
         return found[0] if found else None
-
-    @property
-    def random_commands(self) -> RandomCommands | None:
-        return self._single("random_commands")
-
-    @property
-    def data(self) -> MotionData | None:
-        return self._single("data")
 
 
 def _check_multiplicity(items, origins) -> None:
