@@ -36,16 +36,18 @@ import numpy as np
 
 from . import paths, viewer
 from .cosim_result import CosimResult, walking_start
-from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError, input_vector
+from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError
 from .fmu_choices import alternatives, check_choice, repository_choices
 from .perturbations import MotionData, PerturbationError, Perturbations, load_perturbation_file
 from .plants import PLANTS, PlantSetup, UnknownPlantError, make_plant
+from .plants.plant import Sensors, sensor_slice
 from .push_schedule import PushSchedule
 from .random_commands import command_ranges, random_command_knots
 from .scenarios import Scenario, ScenarioError, load_scenario, scenario_names
 from .sensor_model import SensorModel
 
 DEFAULT_DURATION = 5.0
+BASE_QUAT = sensor_slice("base_quat")
 
 
 @dataclass(frozen=True)
@@ -67,10 +69,22 @@ class CommandProfile:
         return cls(tuple(float(t) for t in knots[:, 0]), tuple(Command(*map(float, k[1:4])) for k in knots))
 
     def at(self, t: float) -> Command:
+        return Command(*map(float, self.vector_at(t)))
+
+    def vector_at(self, t: float) -> np.ndarray:
+        """(vx, vy, wz) at run time t, the values of at(t)."""
         if len(self.times) == 1:
-            return self.commands[0]
-        table = np.array([[c.vx, c.vy, c.wz] for c in self.commands])
-        return Command(*(float(np.interp(t, self.times, table[:, k])) for k in range(3)))
+            return self._table[0]
+        return np.array([np.interp(t, self.times, self._table[:, k]) for k in range(3)])
+
+    @property
+    def _table(self) -> np.ndarray:
+        # (K, 3) knots; built once (the dataclass is frozen, so it is kept in __dict__ directly).
+        table = self.__dict__.get("_knot_table")
+        if table is None:
+            table = np.array([[c.vx, c.vy, c.wz] for c in self.commands], dtype=float)
+            object.__setattr__(self, "_knot_table", table)
+        return table
 
     @property
     def is_stand(self) -> bool:
@@ -218,12 +232,14 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
         if "gait" not in strings and profile.is_stand:
             strings["gait"] = "stand"
         sensor_model = SensorModel(perturbations.sensor_noise, perturbations.latency, seed)
+        # Without noise or latency the FMU sees the plant's readings as they are.
+        sensors_exact = sensor_model.is_noiseless and sensor_model.latency_steps == 0
         pushes = PushSchedule(perturbations.pushes, start, h)
         n_steps = int(round(duration / h))
         times = np.arange(n_steps) * h
         inputs = np.empty((n_steps, len(INPUT_NAMES)))
         outputs = np.empty((n_steps, len(OUTPUT_NAMES)))
-        columns: dict[str, list[float]] = {}
+        plant_values = np.empty((n_steps, len(sim.record_names)))
         failure = None
         controller = archive.controller(robot, parameters, instance_name=f"cosim_{robot}", strings=strings)
         try:
@@ -234,23 +250,20 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
             for n in tqdm(range(n_steps), desc=f"{robot}/{plant}", unit="step", disable=not progress,
                           mininterval=0.5, leave=False):
                 t = times[n]
-                truth = sim.sensors()
-                force = pushes.force_at(n, truth.base_quat)
-                if not np.array_equal(force, sim.external_force):
-                    sim.set_external_force(force)
-                sensors = sensor_model.observe(truth)
-                command_now = profile.at(t)
-                inputs[n] = input_vector(command_now, sensors)
-                for key, value in sim.record().items():
-                    columns.setdefault(key, []).append(value)
+                truth = sim.sensor_vector()
+                if pushes.pushes:
+                    force = pushes.force_at(n, truth[BASE_QUAT])
+                    if not np.array_equal(force, sim.external_force):
+                        sim.set_external_force(force)
+                inputs[n, :3] = profile.vector_at(t)
+                inputs[n, 3:] = truth if sensors_exact else sensor_model.observe(Sensors.from_vector(truth)).vector()
+                plant_values[n] = sim.record_values()
                 try:
-                    out = controller.step(t, h, sensors, command_now)
+                    out = controller.step_inputs(t, h, inputs[n])
                 except FmuError as err:
                     # Keep what ran: the run so far is returned with the failure recorded.
                     failure = str(err)
                     n_steps = n
-                    for key in columns:
-                        columns[key] = columns[key][:n]
                     break
                 outputs[n] = out
                 sim.apply_torques(out[:N_TAU])
@@ -261,7 +274,7 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
         return CosimResult(
             robot=robot, plant=plant, step_size=h, nominal_base_height=sim.nominal_base_height,
             rise_time=rise_time, walking_start=start, time=times, inputs=inputs, outputs=outputs, gait=strings.get("gait", "default"), failure=failure,
-            plant_columns={k: np.asarray(v, dtype=float) for k, v in columns.items()},
+            plant_columns={name: plant_values[:n_steps, k] for k, name in enumerate(sim.record_names)},
             effort_limits=np.array(sim.effort_limits, dtype=float),
         )
     finally:

@@ -45,7 +45,7 @@ from ..conventions import LEGS, PROJECT_JOINT_NAMES, T_drake, project_q_to_engin
 from ..engines import drake_layout
 from ..terrain import Terrain, terrain_for
 from ..urdf import read_urdf
-from .mujoco import push_columns, take_robot_facts, urdf_effort_limits, urdf_foot_collisions
+from .mujoco import RECORD_NAMES, take_robot_facts, urdf_effort_limits, urdf_foot_collisions
 from .plant import Sensors
 from .setup import PlantSetup
 
@@ -210,6 +210,9 @@ class DrakePlant:
         """Set an arbitrary state in the project's convention (used by the sensor-conversion test)."""
         self._set_state(np.asarray(q_project, dtype=float), np.asarray(v_project, dtype=float))
 
+    def sensor_vector(self) -> np.ndarray:
+        return self.sensors().vector()
+
     def sensors(self) -> Sensors:
         lay = self.layout
         q = self.plant.GetPositions(self.plant_context)
@@ -276,21 +279,21 @@ class DrakePlant:
                 forces[leg] += fz
         return forces, other
 
-    def record(self) -> dict[str, float]:
+    @property
+    def record_names(self) -> tuple[str, ...]:
+        return RECORD_NAMES
+
+    def record_values(self) -> np.ndarray:
+        """record()'s values in RECORD_NAMES order (the MuJoCo plant's columns, the same rules)."""
         forces, other = self.contact_summary()
         R = self.plant.EvalBodyPoseInWorld(self.plant_context, self.trunk).rotation().matrix()
         feet = self.foot_positions()
-        heights = feet[:, 2] - self._foot_radius
-        return {
-            "plant.tilt": float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))),  # trunk z axis vs world z
-            "plant.load_ratio": float(np.sum(forces) / self.weight),
-            "plant.non_foot_force": float(other),
-            **{f"plant.foot_z.{leg}": float(z) for leg, z in zip(LEGS, heights)},
-            **{f"plant.foot_x.{leg}": float(p[0]) for leg, p in zip(LEGS, feet)},
-            **{f"plant.foot_y.{leg}": float(p[1]) for leg, p in zip(LEGS, feet)},
-            **{f"plant.foot_fz.{leg}": float(f) for leg, f in zip(LEGS, forces)},
-            **push_columns(self.external_force),
-        }
+        return np.concatenate([
+            [np.arccos(np.clip(R[2, 2], -1.0, 1.0)), np.sum(forces) / self.weight, other],  # tilt: trunk z vs world z
+            feet[:, 2] - self._foot_radius, feet[:, 0], feet[:, 1], forces, self.external_force])
+
+    def record(self) -> dict[str, float]:
+        return dict(zip(RECORD_NAMES, map(float, self.record_values())))
 
 
 # Half extent (m) in x and y of the floor box used instead of a HalfSpace under the rough grid.

@@ -156,6 +156,17 @@ class MujocoPlant:
         self._foot_radius = np.array([r for _, r in feet.values()])
         self._floor = model.geom("floor").id
         self._terrain_geoms = frozenset(model.geom(name).id for name in terrain_geoms)
+        # Per geom: 1 if it is ground, and the leg whose foot it is (-1: not a foot), so that the
+        # contacts of a step are sorted in bulk.
+        self._is_ground_list = [g in self._terrain_geoms for g in range(model.ngeom)]
+        foot_leg = {int(g): leg for leg, g in enumerate(self._foot_geoms)}
+        self._foot_leg_list = [foot_leg.get(g, -1) for g in range(model.ngeom)]
+        self._pyramidal = model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+        # The sensors as one gather from [qpos, qvel], in Sensors' field order.
+        nq = model.nq
+        self._sensor_index = np.concatenate([
+            np.arange(self._qfree, self._qfree + 7), nq + np.arange(self._vfree, self._vfree + 6),
+            self._qj, nq + self._vj])
         self.effort_limits = np.array([efforts[j] for j in PROJECT_JOINT_NAMES])
         self.total_mass = float(np.sum(model.body_mass))
         self.weight = self.total_mass * float(np.linalg.norm(model.opt.gravity))
@@ -209,16 +220,12 @@ class MujocoPlant:
         d.qvel[self._vj] = v_project[6:]
         self._mj.mj_forward(self.model, d)
 
+    def sensor_vector(self) -> np.ndarray:
+        """The sensors (plant.SENSOR_FIELDS order) gathered from qpos and qvel, a fresh array."""
+        return np.concatenate([self.data.qpos, self.data.qvel])[self._sensor_index]
+
     def sensors(self) -> Sensors:
-        d, qf, vf = self.data, self._qfree, self._vfree
-        return Sensors(
-            base_p=d.qpos[qf:qf + 3].copy(),
-            base_quat=d.qpos[qf + 3:qf + 7].copy(),
-            base_v=d.qvel[vf:vf + 3].copy(),
-            base_w=d.qvel[vf + 3:vf + 6].copy(),
-            q=d.qpos[self._qj].copy(),
-            qd=d.qvel[self._vj].copy(),
-        )
+        return Sensors.from_vector(self.sensor_vector())
 
     def apply_torques(self, tau) -> None:
         self.data.ctrl[self._act] = np.asarray(tau, dtype=float)
@@ -234,45 +241,66 @@ class MujocoPlant:
 
     def contact_summary(self) -> tuple[np.ndarray, float]:
         """(ground normal force on each foot (4,) in N, ground normal force on non-foot geoms in N);
-        every terrain geom (floor plane, step box, rough hfield) is ground."""
-        mj, m, d = self._mj, self.model, self.data
-        forces, other = np.zeros(len(LEGS)), 0.0
-        force = np.zeros(6)
-        foot_leg = {int(g): i for i, g in enumerate(self._foot_geoms)}
-        for i in range(d.ncon):
-            c = d.contact[i]
-            pair = {int(c.geom1), int(c.geom2)}
-            ground = pair & self._terrain_geoms
-            if not ground:
-                continue
-            mj.mj_contactForce(m, d, i, force)  # force[0]: normal component in the contact frame
-            (robot_geom,) = pair - ground
-            if robot_geom in foot_leg:
-                forces[foot_leg[robot_geom]] += force[0]
+        every terrain geom (floor plane, step box, rough hfield) is ground.
+
+        The normal force of a contact is decoded from its constraint forces as mj_contactForce
+        does: with pyramidal cones the sum over its 2 (dim - 1) pyramid edges (dim 1: its one
+        frictionless row), with elliptic cones its first row; a contact beyond its margin
+        (efc_address -1) carries none. Read in bulk and summed in a plain loop: a step has a
+        handful of contacts, too few for array arithmetic to pay."""
+        d = self.data
+        forces, other = [0.0] * len(LEGS), 0.0
+        if d.ncon == 0:
+            return np.array(forces), other
+        contacts = d.contact
+        efc = d.efc_force.tolist()
+        is_ground, foot_leg = self._is_ground_list, self._foot_leg_list
+        for (g1, g2), address, dim in zip(contacts.geom.tolist(), contacts.efc_address.tolist(),
+                                          contacts.dim.tolist()):
+            if is_ground[g1] == is_ground[g2] or address < 0:
+                continue  # not robot <-> ground (the contact filter allows nothing else), or no force
+            rows = (2 * (dim - 1) if dim > 1 else 1) if self._pyramidal else 1
+            normal = 0.0
+            for k in range(address, address + rows):
+                normal += efc[k]
+            leg = foot_leg[g2 if is_ground[g1] else g1]
+            if leg >= 0:
+                forces[leg] += normal
             else:
-                other += force[0]
-        return forces, other
+                other += normal
+        return np.array(forces), other
+
+    @property
+    def record_names(self) -> tuple[str, ...]:
+        return RECORD_NAMES
+
+    def record_values(self) -> np.ndarray:
+        """record()'s values in RECORD_NAMES order, without building the dict (a fresh array)."""
+        forces, other = self.contact_summary()
+        d = self.data
+        r22 = float(d.xmat[self.trunk_body, 8])  # R[2, 2]: trunk z axis vs world z
+        centres = d.geom_xpos[self._foot_geoms]
+        row = np.empty(len(RECORD_NAMES))
+        row[0] = np.arccos(min(max(r22, -1.0), 1.0))
+        row[1] = sum(forces) / self.weight
+        row[2] = other
+        row[3:7] = centres[:, 2] - self._foot_radius
+        row[7:11] = centres[:, 0]
+        row[11:15] = centres[:, 1]
+        row[15:19] = forces
+        row[19:22] = self.external_force
+        return row
 
     def record(self) -> dict[str, float]:
-        forces, other = self.contact_summary()
-        R = self.data.xmat[self.trunk_body].reshape(3, 3)
-        centres = self.data.geom_xpos[self._foot_geoms]
-        feet = centres[:, 2] - self._foot_radius
-        return {
-            "plant.tilt": float(np.arccos(np.clip(R[2, 2], -1.0, 1.0))),  # trunk z axis vs world z
-            "plant.load_ratio": float(np.sum(forces) / self.weight),
-            "plant.non_foot_force": float(other),
-            **{f"plant.foot_z.{leg}": float(z) for leg, z in zip(LEGS, feet)},
-            **{f"plant.foot_x.{leg}": float(p[0]) for leg, p in zip(LEGS, centres)},
-            **{f"plant.foot_y.{leg}": float(p[1]) for leg, p in zip(LEGS, centres)},
-            **{f"plant.foot_fz.{leg}": float(f) for leg, f in zip(LEGS, forces)},
-            **push_columns(self.external_force),
-        }
+        return dict(zip(RECORD_NAMES, map(float, self.record_values())))
 
 
-def push_columns(force_world: np.ndarray) -> dict[str, float]:
-    """The external force on the trunk (N, world frame) as the CSV's plant.push_f{x,y,z} columns."""
-    return {f"plant.push_f{axis}": float(f) for axis, f in zip("xyz", force_world)}
+# The plant columns of every record (plant.py's list), in record_values() order.
+RECORD_NAMES = (
+    "plant.tilt", "plant.load_ratio", "plant.non_foot_force",
+    *(f"plant.foot_{axis}.{leg}" for axis in ("z", "x", "y", "fz") for leg in LEGS),
+    *(f"plant.push_f{axis}" for axis in "xyz"),
+)
 
 
 def free_body_of(mujoco, spec, urdf: Path):
