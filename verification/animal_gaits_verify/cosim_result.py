@@ -32,6 +32,12 @@ NON_FOOT_FORCE_LIMIT = 1.0  # N
 # The tracking metrics skip this much gait start-up after walking starts (walking_start()).
 TRACKING_SKIP = 1.0  # s
 
+# Why a run ended standing or not (CosimResult.first_fall): the two halves of the fall rule, and
+# an FMU call that failed (the run stops there).
+FALL_CAUSE_TILT = "tilt"
+FALL_CAUSE_NON_FOOT_CONTACT = "non_foot_contact"
+FALL_CAUSE_FMU_ERROR = "fmu_error"
+
 
 def walking_start(archive: FmuArchive, parameters: dict[str, float] | None = None) -> float:
     """When the FMU starts walking: stand.rise_time + locomotion.start_delay, each the run's value in
@@ -82,6 +88,35 @@ class CosimResult:
         tilt = self.plant_columns.get("plant.tilt", zeros)
         non_foot = self.plant_columns.get("plant.non_foot_force", zeros)
         return (tilt > FALL_TILT) | (non_foot > NON_FOOT_FORCE_LIMIT)
+
+    def first_fall(self) -> tuple[float, str] | None:
+        """(run time in s, cause) of the first sample that meets the fall rule (fallen(); cause
+        FALL_CAUSE_TILT, or FALL_CAUSE_NON_FOOT_CONTACT when only the contact half holds), or of the
+        FMU's failure (FALL_CAUSE_FMU_ERROR, at the step that failed) if that came first; None if
+        the run stood to its end."""
+        fallen = self.fallen()
+        if np.any(fallen):
+            k = int(np.argmax(fallen))
+            tilt = self.plant_columns.get("plant.tilt", np.zeros_like(self.time))
+            return float(self.time[k]), FALL_CAUSE_TILT if tilt[k] > FALL_TILT else FALL_CAUSE_NON_FOOT_CONTACT
+        if self.failure is not None:
+            return float(len(self.time) * self.step_size), FALL_CAUSE_FMU_ERROR
+        return None
+
+    def first_fault(self) -> tuple[float, int] | None:
+        """(run time in s, code) of the first step whose FMU `fault` output is non-zero (the
+        controller holding for a fault), or None."""
+        fault = self.column("fault") if len(self.time) else np.zeros(0)
+        if not np.any(fault != 0):
+            return None
+        k = int(np.argmax(fault != 0))
+        return float(self.time[k]), int(fault[k])
+
+    def peak_torque_ratio(self) -> float | None:
+        """max over steps and joints of |tau| / the joint's effort limit (None without limits or steps)."""
+        if self.effort_limits is None or not len(self.time):
+            return None
+        return float(np.max(np.abs(self.tau) / self.effort_limits))
 
     def summary(self) -> dict:
         z, t = self.base_height, self.time

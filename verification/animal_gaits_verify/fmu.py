@@ -7,6 +7,12 @@
     ctrl.close()
     archive.close()
 
+With `FmuArchive(reuse_instances=True)` (the sweep's workers), `ctrl.close()` does not free the
+instance: it is terminated, put back to its just-instantiated state by fmi2Reset and kept, and the
+next `archive.controller(...)` with the same instance name and logging flag gets it back, with the
+new robot, parameters and strings (set again by `initialize`, as on a fresh instance). This saves
+the library load and fmi2Instantiate per run; the default (False) frees every instance on close.
+
 Value references are looked up by name in the modelDescription, never assumed. The FMU's
 inputs are described by `Sensors` (plants/__init__.py) plus a `Command`; their conventions are the
 FMU's: base.p world, base.quat (w, x, y, z) base -> world, base.v world, base.w body, q and qd in
@@ -152,7 +158,7 @@ def log_of(instance_name: str) -> list[LogMessage]:
 class FmuArchive:
     """One FMU file: its model description, extracted once, and a factory of FMU2Slave instances."""
 
-    def __init__(self, path: str | Path | None = None):
+    def __init__(self, path: str | Path | None = None, reuse_instances: bool = False):
         from fmpy import extract, read_model_description
 
         self.path = fmu_path(path)
@@ -162,6 +168,9 @@ class FmuArchive:
         self.guid = self.model_description.guid
         self.model_identifier = self.model_description.coSimulation.modelIdentifier
         self._instances = 0
+        # Closed controllers kept for reuse (fmi2Reset), by (instance name, logging on).
+        self.reuse_instances = reuse_instances
+        self._idle: dict[tuple[str | None, bool], list[FmuController]] = {}
 
     @property
     def step_size(self) -> float:
@@ -197,10 +206,30 @@ class FmuArchive:
                    instance_name: str | None = None, logging_on: bool = False,
                    strings: dict[str, str] | None = None,
                    booleans: dict[str, bool] | None = None) -> "FmuController":
+        """A controller for `robot`: a new instance, or with reuse_instances an idle one of the same
+        instance name and logging flag, already reset by fmi2Reset."""
+        idle = self._idle.get((instance_name, logging_on))
+        if idle:
+            controller = idle.pop()
+            controller.rebind(robot, parameters or {}, strings or {}, booleans)
+            return controller
         return FmuController(self, robot, parameters or {}, instance_name, logging_on, strings or {},
-                             booleans)
+                             booleans, pool_key=(instance_name, logging_on) if self.reuse_instances else None)
+
+    def keep_idle(self, controller: "FmuController") -> None:
+        """Called by a pooled controller's close(), after its fmi2Reset."""
+        self._idle.setdefault(controller.pool_key, []).append(controller)
+
+    @property
+    def idle_instances(self) -> int:
+        return sum(len(v) for v in self._idle.values())
 
     def close(self) -> None:
+        """Free the idle instances, then delete the extracted files."""
+        for controllers in self._idle.values():
+            for controller in controllers:
+                controller.free()
+        self._idle.clear()
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
     def __enter__(self):
@@ -219,14 +248,11 @@ class FmuController:
 
     def __init__(self, archive: FmuArchive, robot: str, parameters: dict[str, float],
                  instance_name: str | None, logging_on: bool, strings: dict[str, str] | None = None,
-                 booleans: dict[str, bool] | None = None):
+                 booleans: dict[str, bool] | None = None, pool_key: tuple | None = None):
         self.archive = archive
-        self.robot = robot
-        self.parameters = dict(parameters)
-        self.strings = dict(strings or {})
-        # The co-simulation reports solve times, so it asks for them (the FMU's default is 0,
-        # which keeps its outputs bit-reproducible).
-        self.booleans = {"report_solve_times": True} if booleans is None else dict(booleans)
+        # Set: close() resets the instance and hands it back to the archive instead of freeing it.
+        self.pool_key = pool_key
+        self.rebind(robot, parameters, strings or {}, booleans)
         self.input_vrs = archive.vrs(INPUT_NAMES)
         self.output_vrs = archive.vrs(REAL_OUTPUT_NAMES)
         self.integer_output_vrs = archive.vrs(INTEGER_OUTPUT_NAMES)
@@ -234,6 +260,18 @@ class FmuController:
         self.instance_name = self.fmu.instanceName
         self.log = log_of(self.instance_name)
         self._freed = False
+        self._idle = False
+
+    def rebind(self, robot: str, parameters: dict[str, float], strings: dict[str, str],
+               booleans: dict[str, bool] | None) -> None:
+        """What initialize() will set: the robot, Real parameters, strings and booleans."""
+        self.robot = robot
+        self.parameters = dict(parameters)
+        self.strings = dict(strings)
+        # The co-simulation reports solve times, so it asks for them (the FMU's default is 0,
+        # which keeps its outputs bit-reproducible).
+        self.booleans = {"report_solve_times": True} if booleans is None else dict(booleans)
+        self._idle = False
 
     def _call(self, what: str, f, *args):
         from fmpy.fmi1 import FMICallException
@@ -274,17 +312,37 @@ class FmuController:
         return np.array(list(reals) + list(integers), dtype=float)
 
     def close(self) -> None:
-        """fmi2Terminate (if legal) and fmi2FreeInstance; safe to call twice."""
-        if self._freed:
+        """fmi2Terminate (if legal) and fmi2FreeInstance; safe to call twice. A pooled controller
+        (FmuArchive(reuse_instances=True)) is reset by fmi2Reset and kept by its archive instead;
+        if the reset fails, it is freed."""
+        if self._freed or self._idle:
             return
         from fmpy.fmi1 import FMICallException
 
         try:
             self.fmu.terminate()
         except FMICallException:
-            pass  # not allowed after an error; freeing is
+            pass  # not allowed after an error; freeing and fmi2Reset are
+        if self.pool_key is not None:
+            try:
+                self.fmu.reset()
+            except FMICallException:
+                pass  # fall through to free it
+            else:
+                # The next run's messages start from an empty log, as on a fresh instance.
+                self.log.clear()
+                self._idle = True
+                self.archive.keep_idle(self)
+                return
+        self.free()
+
+    def free(self) -> None:
+        """fmi2FreeInstance; safe to call twice."""
+        if self._freed:
+            return
         self.fmu.freeInstance()
         self._freed = True
+        self._idle = False
 
     def __enter__(self):
         return self
