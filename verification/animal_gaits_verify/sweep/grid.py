@@ -24,7 +24,7 @@ has `scenarios`. Each `[[product]]` table is another product: a `name` (the cell
 the keys above (missing ones come from the top level) and `perturbations` either a list of names
 of the top-level sets or a table of its own sets. Each `[[cell]]` is one explicit cell: `robot`,
 `scenario`, and optionally `plant`, `gait`, `perturbation` (a set name), `seed`, `duration`,
-`group`. Each `[[bisect]]` table finds, per robot x plant x gait x direction x seed, the smallest
+`group` (nothing comes from the top level). Each `[[bisect]]` table finds, per robot x plant x gait x direction x seed, the smallest
 push that fells the robot, by bisection on the impulse:
 
     [[bisect]]
@@ -422,7 +422,7 @@ class _Reader:
                     plant=self.plant(entry.get("plant", DEFAULT_PLANTS[0]), what),
                     gait=self.gait(entry.get("gait", DEFAULT_GAITS[0]), what), scenario=s[0], scenario_data=s[1],
                     scenario_path=s[2], perturbation=name, perturbation_tables=tables, seed=seed,
-                    duration=self.duration(entry.get("duration", top.get("duration")), what))
+                    duration=self.duration(entry.get("duration"), what))
 
     def bisect(self, block: dict, library: dict, top: dict, what: str) -> list[Cell]:
         self.unknown(block, _BISECT_KEYS, what)

@@ -6,7 +6,7 @@ interrupted sweep loses no finished cell; opening the table again reads the rows
 line cut off by a kill is dropped) and the runner skips their cell ids.
 
 Values are written as text: floats with repr() (17 significant digits, so a row read back is
-bit-identical), booleans as true/false, a missing value (a figure a run does not have, e.g. the
+bit-identical), booleans as true/false, text on one line (newlines become spaces), a missing value (a figure a run does not have, e.g. the
 fall time of a cell that stood) as an empty field.
 """
 
@@ -96,7 +96,8 @@ def format_value(value, type_: str) -> str:
         return repr(float(value))
     if type_ == "int":
         return str(int(value))
-    return str(value)
+    # One line per row, so a row cut off by a kill is exactly the last line without its newline.
+    return " ".join(str(value).splitlines())
 
 
 def parse_value(text: str, type_: str):
@@ -148,7 +149,7 @@ class ResultsTable:
             with self.path.open("r+") as f:
                 f.truncate(complete.rfind("\n") + 1)
         self._file = self.path.open("a", newline="")
-        self._writer = csv.writer(self._file)
+        self._writer = csv.writer(self._file, lineterminator="\n")
         if self._file.tell() == 0:
             self._writer.writerow(COLUMN_NAMES)
             self._flush()
