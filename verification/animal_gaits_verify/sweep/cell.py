@@ -24,7 +24,8 @@ from .. import scenarios
 from ..cosim import run_cosim, scenario_profile
 from ..cosim_result import CosimResult, walking_start
 from ..fmu import FmuArchive, fmu_path
-from .grid import FMU_DEFAULT_GAIT, Cell, perturbation_parser
+from ..perturbations import parse_perturbations
+from .grid import FMU_DEFAULT_GAIT, Cell
 
 _ARCHIVES: dict[str, FmuArchive] = {}
 
@@ -44,17 +45,6 @@ def worker_name() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
-def perturbation_arguments(tables: list[dict], seed: int, source: str) -> dict:
-    """run_cosim's `perturbations` and `seed` (perturbations.py). Without that module only a
-    nominal cell can run, and then nothing in the run is random, so the seed has no effect."""
-    parse = perturbation_parser()
-    if parse is None:
-        if tables:
-            raise RuntimeError(f"{source}: this checkout has no animal_gaits_verify.perturbations")
-        return {}
-    return {"perturbations": parse([dict(t) for t in tables], source) if tables else None, "seed": seed}
-
-
 def run_once(cell: Cell, archive: FmuArchive, extra_tables: list[dict] = ()) -> CosimResult:
     """One co-simulation of the cell, with `extra_tables` added to its perturbations (bisect's push)."""
     scenario = scenarios.parse_scenario(cell.scenario_data, Path(cell.scenario_path))
@@ -63,9 +53,12 @@ def run_once(cell: Cell, archive: FmuArchive, extra_tables: list[dict] = ()) -> 
     profile = scenario_profile(scenario, start, duration, archive)
     gait = cell.gait if cell.gait != FMU_DEFAULT_GAIT else scenario.gait
     strings = {"gait": gait} if gait else {}
-    tables = [*cell.perturbation_tables, *extra_tables]
-    kwargs = perturbation_arguments(tables, cell.seed, f"cell {cell.id}")
-    return run_cosim(cell.robot, cell.plant, duration, profile, archive=archive, strings=strings, **kwargs)
+    # The scenario's own [[perturbation]] tables first, then the cell's: as gaits-cosim --scenario
+    # with --perturbation adds them.
+    tables = [dict(t) for t in (*cell.perturbation_tables, *extra_tables)]
+    perturbations = scenario.perturbations + parse_perturbations(tables, f"sweep cell {cell.id}")
+    return run_cosim(cell.robot, cell.plant, duration, profile, archive=archive, strings=strings,
+                     perturbations=perturbations, seed=cell.seed)
 
 
 def outcome(result: CosimResult) -> dict:

@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import paths, scenarios
+from ..perturbations import PerturbationError, parse_perturbations
 from ..plants import PLANTS
 
 DEFAULT_PLANTS = ("mujoco",)
@@ -353,7 +354,7 @@ class _Reader:
             scenarios.parse_scenario(data, found)
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
             raise self.error(f"{what}: scenario {found} is not valid TOML: {err}") from None
-        except scenarios.ScenarioError as err:
+        except (scenarios.ScenarioError, PerturbationError) as err:
             raise self.error(f"{what}: {err}") from None
         self._scenarios[entry] = (Path(entry).stem if entry.endswith(".toml") else entry, data, str(found))
         return self._scenarios[entry]
@@ -372,17 +373,14 @@ class _Reader:
             out[name] = tuple(tables)
         return out
 
-    def check_perturbations(self, tables: list[dict], what: str) -> None:
-        """perturbations.parse_perturbations on a non-empty set (it raises PerturbationError)."""
-        if not tables:
-            return
-        parse = perturbation_parser()
-        if parse is None:
-            raise self.error(f"{what}: this checkout has no animal_gaits_verify.perturbations, so only nominal "
-                             f"([]) sets can run")
+    def check_perturbations(self, tables: list[dict], what: str, scenario: tuple | None = None) -> None:
+        """perturbations.parse_perturbations on a set (it raises PerturbationError), added to a
+        scenario's own [[perturbation]] tables if given (e.g. two terrains cannot be combined)."""
         try:
-            parse([dict(t) for t in tables], f"{self.path} {what}")
-        except ValueError as err:
+            parsed = parse_perturbations([dict(t) for t in tables], f"{self.path} {what}")
+            if scenario is not None:
+                scenarios.parse_scenario(scenario[1], Path(scenario[2])).perturbations + parsed
+        except (PerturbationError, ValueError) as err:
             raise self.error(f"{what}: {err}") from None
 
     def library_set(self, library: dict[str, tuple], name: str, what: str) -> tuple:
@@ -401,6 +399,10 @@ class _Reader:
         scenario_list = [self.scenario(s, what) for s in self.strings(spec.get("scenarios"), "scenarios", what)]
         seeds = self.seeds(spec.get("seeds", list(DEFAULT_SEEDS)), what)
         duration = self.duration(spec.get("duration"), what)
+        for s in scenario_list:
+            for name, tables in sets.items():
+                if tables or s[1].get("perturbation"):
+                    self.check_perturbations(list(tables), f"{what} set {name!r} with scenario {s[0]!r}", s)
         return [Cell(group=group, robot=r, plant=p, gait=g, scenario=s[0], scenario_data=s[1], scenario_path=s[2],
                      perturbation=name, perturbation_tables=tables, seed=seed, duration=duration)
                 for r, p, g, s, (name, tables), seed in itertools.product(robots, plants, gaits, scenario_list,
@@ -414,6 +416,7 @@ class _Reader:
         name = entry.get("perturbation", NOMINAL)
         tables = () if name == NOMINAL and name not in library else self.library_set(library, name, what)
         s = self.scenario(entry["scenario"], what)
+        self.check_perturbations(list(tables), what, s)
         seed = self.seeds([entry.get("seed", 0)], what)[0]
         group = entry.get("group", "cell")
         if not isinstance(group, str):
@@ -449,7 +452,7 @@ class _Reader:
         base_name = block.get("perturbation", NOMINAL)
         base = () if base_name == NOMINAL and base_name not in library else self.library_set(library, base_name, what)
         self.check_perturbations([*base, Bisection(0.0, low, high, tolerance, start, push_duration).push_table(high)],
-                                 what)
+                                 what, self.scenario(block["scenario"], what))
         spec = {**{k: top[k] for k in ("robots", "plants", "gaits", "seeds", "duration") if k in top},
                 **{k: block[k] for k in ("robots", "plants", "gaits", "seeds", "duration") if k in block},
                 "scenarios": [block["scenario"]]}
@@ -462,12 +465,3 @@ class _Reader:
                                   perturbation=c.perturbation, perturbation_tables=c.perturbation_tables,
                                   seed=c.seed, duration=c.duration, bisection=bisection))
         return cells
-
-
-def perturbation_parser():
-    """perturbations.parse_perturbations, or None in a checkout without the module."""
-    try:
-        from ..perturbations import parse_perturbations
-    except ImportError:
-        return None
-    return parse_perturbations
