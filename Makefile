@@ -5,6 +5,9 @@
 #                 test after make fmu), pytest of verification/tests and tests, and valgrind.
 #   make bench  - criterion benchmarks (and the Python comparison benches).
 #   make demo   - sets up, builds the FMU, runs the Aliengo ramp in MuJoCo, writes out/demo/report.html.
+#   make robustness  - the robustness scorecard sweep (verification/sweeps/robustness.toml) into
+#                      target/sweeps/robustness, then the README's scorecard table.
+#   make bench-sweep - gaits-sweep's cost: cells per minute with 1 and 2 workers, overhead per cell.
 
 VENV    := .venv
 PY      := $(VENV)/bin/python
@@ -210,3 +213,27 @@ RENDER_DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libglx-mes
 
 render-deps:
 	$(call apt_install,$(RENDER_DEBIAN_PACKAGES),render-deps)
+
+# ---- sweeps (gaits-sweep) -------------------------------------------------------------------------
+#   make robustness  - runs verification/sweeps/robustness.toml on a LocalCluster of SWEEP_WORKERS
+#                      (default: the CPU count) into $(ROBUSTNESS_OUT), resuming what is there, then
+#                      rewrites the README's table between <!-- scorecard:begin --> and
+#                      <!-- scorecard:end --> (sweep/scorecard.py). Failed cells (exit 1) still give a
+#                      scorecard; an interrupted sweep (exit 130) does not: run it again to resume.
+#                      SWEEP_ARGS passes more gaits-sweep options, e.g. --scheduler tcp://host:8786.
+#   make bench-sweep - sweep/bench.py: the fixed grid verification/sweeps/bench.toml with 1 and then 2
+#                      workers, and the scorecard's estimated wall time (target/sweeps/bench/bench.json).
+ROBUSTNESS_GRID := verification/sweeps/robustness.toml
+ROBUSTNESS_OUT  := target/sweeps/robustness
+SWEEP_WORKERS   ?=
+SWEEP_ARGS      ?=
+
+.PHONY: robustness bench-sweep
+
+robustness: setup fmu
+	$(PY) -m animal_gaits_verify.sweep.cli $(ROBUSTNESS_GRID) --out $(ROBUSTNESS_OUT) \
+	  $(if $(SWEEP_WORKERS),--workers $(SWEEP_WORKERS)) $(SWEEP_ARGS) || test $$? -eq 1
+	$(PY) -m animal_gaits_verify.sweep.scorecard $(ROBUSTNESS_OUT) --grid $(ROBUSTNESS_GRID) --readme README.md
+
+bench-sweep: setup fmu
+	$(PY) -m animal_gaits_verify.sweep.bench --estimate $(ROBUSTNESS_GRID)
