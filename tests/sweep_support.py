@@ -128,14 +128,16 @@ class DaskCluster:
 
     def close(self) -> None:
         tree = self.all_processes()
-        for p in reversed(self.processes):  # workers first, then the scheduler
-            p.terminate()
-        for p in reversed(self.processes):
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait(timeout=10)
+        # The workers first, while the scheduler still answers their goodbye, then the scheduler.
+        for group in (self.processes[1:], self.processes[:1]):
+            for p in group:
+                p.terminate()
+            for p in group:
+                try:
+                    p.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait(timeout=10)
         for handle in self.logs:
             handle.close()
         assert_all_gone(tree)

@@ -66,6 +66,15 @@ def test_smoke_sweep_then_nothing_to_resume(tmp_path):
     report = (out / "report.html").read_text()
     assert all(f'id="cell-{c.id}"' in report for c in grid.cells)
     assert "--perturbation" in report and "data:image/png;base64," in report
+    # The scorecard of those rows, written between a README's markers.
+    from animal_gaits_verify.sweep import scorecard
+
+    readme = tmp_path / "README.md"
+    readme.write_text(f"before\n{scorecard.BEGIN}\nold\n{scorecard.END}\nafter\n")
+    assert scorecard.main([str(out), "--grid", str(SMOKE), "--readme", str(readme)]) == 0
+    text = readme.read_text()
+    assert "old" not in text and f"{len(grid.cells)} of {len(grid.cells)} cells ran (0 failed)" in text
+    assert "| stand | default | 1/1 | 1/1 | 1/1 |  |" in text and "| walk | trot |  |  |  | 1/1 |" in text
     # Everything is in the table: a second run runs nothing and keeps the rows as they were.
     again = run_sweep_cli(SMOKE, out, "--workers", "1")
     assert again.returncode == 0, again.stderr

@@ -75,6 +75,14 @@ def main(argv: list[str] | None = None) -> int:
     if args.dry_run:
         return dry_run(grid)
     if not args.report_only:
+        if args.scheduler is None or args.fmu is not None:
+            # Local workers (or every worker, given --fmu) load this file: fail here, not in each cell.
+            from ..fmu import MissingFmuError, fmu_path
+
+            try:
+                fmu_path(args.fmu)
+            except MissingFmuError as err:
+                return error(str(err))
         settings = SweepSettings(workers=args.workers, scheduler=args.scheduler, retries=args.retries,
                                  allowed_failures=args.allowed_failures, fmu=args.fmu, progress=not args.quiet)
         try:
