@@ -117,7 +117,9 @@ def _client(settings: SweepSettings):
         return
     n = settings.workers or os.cpu_count() or 1
     # Worker processes are spawned: they import this checkout's package whatever the installed one.
-    os.environ["PYTHONPATH"] = os.pathsep.join([str(PACKAGE_PARENT), *filter(None, [os.environ.get("PYTHONPATH")])])
+    current = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    if current[:1] != [str(PACKAGE_PARENT)]:
+        os.environ["PYTHONPATH"] = os.pathsep.join([str(PACKAGE_PARENT), *current])
     with dask.config.set({"distributed.scheduler.allowed-failures": settings.allowed_failures}):
         cluster = LocalCluster(n_workers=n, processes=True, threads_per_worker=1, dashboard_address=None,
                                silence_logs=logging.CRITICAL)
