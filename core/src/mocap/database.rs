@@ -8,9 +8,13 @@
 //! builder does: it doubles the scarce fast data and balances the data's slight right-turn bias.
 //! The skeleton must be left/right symmetric (offsets within 1 cm), else the build fails.
 //!
-//! **Clip selection.** Without a manifest every `*.bvh` of the directory is used whole. With a
-//! manifest (`manifest.rs`) every row must name a clip of the directory; the rows whose category is in
-//! [`DatabaseOptions::categories`] contribute their usable ranges; clips not named are ignored.
+//! **Clip selection.** With a manifest (`manifest.rs`) every row must name a clip of the
+//! directory; the rows whose category is in [`DatabaseOptions::categories`] contribute their
+//! usable ranges; clips not named are ignored. Without a manifest every `*.bvh` of the directory
+//! is read and the frame classifier of `usable.rs` keeps its usable locomotion frames (standing
+//! heights measured over all the directory's clips); with [`DatabaseOptions::all_frames`] every
+//! clip is used whole instead. The [`BuildReport`] says, per clip, what was kept and why the rest
+//! was dropped.
 
 use super::bvh::read_bvh;
 use super::features::{
@@ -20,9 +24,11 @@ use super::features::{
 use super::finite_difference;
 use super::manifest::read_manifest;
 use super::skeleton::{FkScratch, KeyPoints, Skeleton};
+use super::usable::{classify, clip_postures, leg_lengths, DropReason, Geometry, Thresholds};
 use super::MocapError;
 use crate::robot::NUM_LEGS;
 use nalgebra::{Quaternion, UnitQuaternion, Vector2, Vector3};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// How a database is built.
@@ -34,6 +40,9 @@ pub struct DatabaseOptions {
     pub categories: Vec<String>,
     /// Also add every range mirrored left/right.
     pub mirror: bool,
+    /// Without a manifest, use every frame of every clip instead of the frames the classifier
+    /// of `usable.rs` finds usable.
+    pub all_frames: bool,
 }
 
 impl Default for DatabaseOptions {
@@ -44,6 +53,7 @@ impl Default for DatabaseOptions {
             contact_rule: ContactRule::default(),
             categories: vec!["locomotion".into(), "mixed".into()],
             mirror: true,
+            all_frames: false,
         }
     }
 }
@@ -61,14 +71,79 @@ pub struct FrameRange {
     pub mirrored: bool,
 }
 
+/// How the frames of the clips were chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Selection {
+    /// The manifest's usable ranges.
+    #[default]
+    Manifest,
+    /// The frame classifier of `usable.rs`.
+    Classifier,
+    /// Every frame of every clip.
+    AllFrames,
+}
+
+/// Frames of one clip dropped for one reason.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Dropped {
+    pub reason: &'static str,
+    pub frames: usize,
+    pub seconds: f64,
+}
+
+/// What a build kept of one clip.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClipReport {
+    pub clip: String,
+    pub frames: usize,
+    pub kept_frames: usize,
+    pub kept_seconds: f64,
+    /// Dropped frames the classifier kept because their run was short (marker jitter).
+    pub bridged_frames: usize,
+    /// Frame ranges kept (start, end exclusive).
+    pub ranges: Vec<(u32, u32)>,
+    /// Dropped frames by reason (reasons with no frame are left out).
+    pub dropped: Vec<Dropped>,
+}
+
+/// The classifier's measured geometry and derived bounds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClassifierReport {
+    pub geometry: Geometry,
+    pub thresholds: Thresholds,
+}
+
 /// What a build used.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct BuildReport {
+    pub selection: Selection,
     pub clips_used: usize,
     pub clips_skipped: Vec<String>,
     pub frames: usize,
     pub feature_rows: usize,
+    /// Seconds per frame of the clips.
+    pub frame_time: f64,
+    /// One entry per clip read, in the order of the database's clips.
+    pub clips: Vec<ClipReport>,
+    /// With [`Selection::Classifier`]: what it measured and the bounds it used.
+    pub classifier: Option<ClassifierReport>,
 }
+
+impl BuildReport {
+    /// Frames kept over all clips.
+    pub fn kept_frames(&self) -> usize {
+        self.clips.iter().map(|c| c.kept_frames).sum()
+    }
+
+    /// Frames read over all clips.
+    pub fn clip_frames(&self) -> usize {
+        self.clips.iter().map(|c| c.frames).sum()
+    }
+}
+
+/// Reason of the frames a manifest build leaves out of a clip it reads.
+const OUTSIDE_MANIFEST_RANGES: &str = "outside_manifest_ranges";
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct MotionDatabase {
@@ -95,8 +170,27 @@ pub struct MotionDatabase {
     pub reference_base_height: f64,
 }
 
-/// A clip to read: its file, its ranges (None: the whole clip) and its manifest line.
-type ClipPlan = (PathBuf, Option<Vec<(u32, u32)>>, usize);
+/// A clip to read: its file, its ranges (None: the whole clip), its manifest line, and for the
+/// classifier, the clip already read and why each dropped frame was dropped.
+struct ClipPlan {
+    path: PathBuf,
+    ranges: Option<Vec<(u32, u32)>>,
+    manifest_line: usize,
+    bvh: Option<super::bvh::Bvh>,
+    classified: Option<super::usable::Classification>,
+}
+
+impl ClipPlan {
+    fn whole(path: PathBuf) -> ClipPlan {
+        ClipPlan {
+            path,
+            ranges: None,
+            manifest_line: 0,
+            bvh: None,
+            classified: None,
+        }
+    }
+}
 
 /// The `.bvh` files of a directory, sorted by name.
 fn list_clips(dir: &Path) -> Result<Vec<PathBuf>, MocapError> {
@@ -201,20 +295,121 @@ fn quat_from(q: &[f32; 4]) -> UnitQuaternion<f64> {
     ))
 }
 
+/// Read every clip of `files`, measure the standing geometry over all of them and classify each
+/// clip's frames: the plan of the classifier's ranges, and what it measured.
+fn classify_clips(
+    dir: &Path,
+    files: &[PathBuf],
+) -> Result<(Vec<ClipPlan>, ClassifierReport), MocapError> {
+    let mut read = Vec::with_capacity(files.len());
+    let mut legs = None;
+    for path in files {
+        let bvh = read_bvh(path)?;
+        let skeleton = Skeleton::from_bvh(&bvh)?;
+        if legs.is_none() {
+            legs = Some(
+                leg_lengths(&skeleton).map_err(|message| MocapError::Skeleton {
+                    file: path.clone(),
+                    message,
+                })?,
+            );
+        }
+        let postures = clip_postures(&skeleton, &bvh);
+        read.push((path.clone(), bvh, postures));
+    }
+    let legs = legs.ok_or_else(|| MocapError::EmptyDirectory {
+        dir: dir.to_path_buf(),
+    })?;
+    let all: Vec<&[super::usable::Posture]> = read.iter().map(|r| r.2.as_slice()).collect();
+    let geometry = Geometry::measure(legs, &all).ok_or_else(|| MocapError::NoUsableFrames {
+        dir: dir.to_path_buf(),
+        message: "no frame stands on four feet with both girdles above half their leg length, so the frame classifier cannot measure the standing height (the option to use all frames skips it)".into(),
+    })?;
+    let frame_time = read[0].1.frame_time;
+    let thresholds = Thresholds::from_geometry(&geometry, frame_time, FEATURE_LOOKAHEAD + 2);
+    let plan = read
+        .into_iter()
+        .map(|(path, bvh, postures)| {
+            let c = classify(&postures, &thresholds);
+            ClipPlan {
+                ranges: Some(c.ranges.clone()),
+                bvh: Some(bvh),
+                classified: Some(c),
+                ..ClipPlan::whole(path)
+            }
+        })
+        .collect();
+    Ok((
+        plan,
+        ClassifierReport {
+            geometry,
+            thresholds,
+        },
+    ))
+}
+
+/// The report of one clip of `frames` frames of which the ranges `kept` went into the database;
+/// the reasons for the rest come from the classifier's verdict if there is one.
+fn clip_report(
+    name: &str,
+    frames: usize,
+    frame_time: f64,
+    kept: Vec<(u32, u32)>,
+    classified: Option<&super::usable::Classification>,
+) -> ClipReport {
+    let kept_frames: usize = kept.iter().map(|(a, b)| (b - a) as usize).sum();
+    let dropped_entry = |reason: &'static str, frames: usize| Dropped {
+        reason,
+        frames,
+        seconds: frames as f64 * frame_time,
+    };
+    let dropped = match classified {
+        Some(c) => DropReason::ALL
+            .iter()
+            .zip(c.dropped())
+            .filter(|(_, n)| *n > 0)
+            .map(|(r, n)| dropped_entry(r.name(), n))
+            .collect(),
+        None if kept_frames < frames => {
+            vec![dropped_entry(OUTSIDE_MANIFEST_RANGES, frames - kept_frames)]
+        }
+        None => Vec::new(),
+    };
+    ClipReport {
+        clip: name.to_string(),
+        frames,
+        kept_frames,
+        kept_seconds: kept_frames as f64 * frame_time,
+        bridged_frames: classified.map_or(0, |c| c.bridged),
+        ranges: kept,
+        dropped,
+    }
+}
+
 impl MotionDatabase {
-    /// Build from the clips of `dir`, using `manifest` (if given) to select clips and ranges.
+    /// Build from the clips of `dir`, using `manifest` (if given) to select clips and ranges,
+    /// else the frame classifier (or every frame, with [`DatabaseOptions::all_frames`]).
     pub fn build(
         dir: &Path,
         manifest: Option<&Path>,
         options: &DatabaseOptions,
     ) -> Result<(MotionDatabase, BuildReport), MocapError> {
         let files = list_clips(dir)?;
-        // (file, Some(ranges)) or (file, None) = whole clip.
         let mut plan: Vec<ClipPlan> = Vec::new();
         let mut report = BuildReport::default();
         match manifest {
-            None => plan.extend(files.iter().map(|f| (f.clone(), None, 0))),
+            None if options.all_frames => {
+                report.selection = Selection::AllFrames;
+                plan.extend(files.iter().cloned().map(ClipPlan::whole));
+            }
+            None => {
+                report.selection = Selection::Classifier;
+                let (classified, classifier) = classify_clips(dir, &files)?;
+                plan = classified;
+                report.classifier = Some(classifier);
+            }
             Some(m) => {
+                report.selection = Selection::Manifest;
                 let rows = read_manifest(m)?;
                 if rows.is_empty() {
                     return Err(MocapError::Manifest {
@@ -234,20 +429,28 @@ impl MotionDatabase {
                         });
                     }
                     if options.categories.iter().any(|c| c == &r.category) && !r.ranges.is_empty() {
-                        plan.push((path, Some(r.ranges.clone()), r.line));
+                        plan.push(ClipPlan {
+                            ranges: Some(r.ranges.clone()),
+                            manifest_line: r.line,
+                            ..ClipPlan::whole(path)
+                        });
                     } else {
                         report.clips_skipped.push(r.clip.clone());
                     }
                 }
-                plan.sort_by(|a, b| a.0.cmp(&b.0));
+                plan.sort_by(|a, b| a.path.cmp(&b.path));
             }
         }
         let mut db: Option<MotionDatabase> = None;
         let mut reference_file = PathBuf::new();
         let mut trunk_heights: Vec<f64> = Vec::new();
         let mut mirror_pairs: Option<Vec<usize>> = None;
-        for (path, ranges, manifest_line) in &plan {
-            let bvh = read_bvh(path)?;
+        for clip_plan in plan {
+            let path = &clip_plan.path;
+            let bvh = match clip_plan.bvh {
+                Some(b) => b,
+                None => read_bvh(path)?,
+            };
             let skeleton = Skeleton::from_bvh(&bvh)?;
             let db = match &mut db {
                 Some(d) => {
@@ -284,8 +487,8 @@ impl MotionDatabase {
                     }
                 })?);
             }
-            let ranges = match ranges {
-                Some(r) => r.clone(),
+            let ranges = match clip_plan.ranges {
+                Some(r) => r,
                 None => vec![(0, bvh.num_frames as u32)],
             };
             let clip = db.clip_names.len() as u32;
@@ -293,28 +496,37 @@ impl MotionDatabase {
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            let mut used = false;
+            let mut kept = Vec::new();
             for (a, b) in ranges {
                 if b as usize > bvh.num_frames {
                     return Err(MocapError::Manifest {
                         file: manifest.map(Path::to_path_buf).unwrap_or_default(),
-                        line: *manifest_line,
+                        line: clip_plan.manifest_line,
                         message: format!(
                             "range {a}-{b} of '{name}' goes past its {} frames",
                             bvh.num_frames
                         ),
                     });
                 }
-                used |= db.add_range(&bvh, clip, a, b, None, &mut trunk_heights);
+                if db.add_range(&bvh, clip, a, b, None, &mut trunk_heights) {
+                    kept.push((a, b));
+                }
                 if let Some(pairs) = &mirror_pairs {
                     db.add_range(&bvh, clip, a, b, Some(pairs), &mut trunk_heights);
                 }
             }
-            if used {
+            report.clips.push(clip_report(
+                &name,
+                bvh.num_frames,
+                bvh.frame_time,
+                kept.clone(),
+                clip_plan.classified.as_ref(),
+            ));
+            if kept.is_empty() {
+                report.clips_skipped.push(name);
+            } else {
                 db.clip_names.push(name);
                 report.clips_used += 1;
-            } else {
-                report.clips_skipped.push(name);
             }
         }
         let mut db = match db {
@@ -322,17 +534,30 @@ impl MotionDatabase {
             _ => {
                 return Err(MocapError::NoUsableFrames {
                     dir: dir.to_path_buf(),
-                    message: format!(
-                    "no selected range has the {} frames a feature needs (categories used: {:?})",
-                    FEATURE_LOOKAHEAD + 2,
-                    options.categories
-                ),
+                    message: match report.selection {
+                        Selection::Manifest => format!(
+                            "no selected range has the {} frames a feature needs (categories used: {:?})",
+                            FEATURE_LOOKAHEAD + 2,
+                            options.categories
+                        ),
+                        Selection::Classifier => format!(
+                            "the frame classifier found no run of {} usable locomotion frames (kept {} of {} frames; the option to use all frames skips it)",
+                            FEATURE_LOOKAHEAD + 2,
+                            report.kept_frames(),
+                            report.clip_frames()
+                        ),
+                        Selection::AllFrames => format!(
+                            "no clip has the {} frames a feature needs",
+                            FEATURE_LOOKAHEAD + 2
+                        ),
+                    },
                 })
             }
         };
         db.finish_statistics(&mut trunk_heights);
         report.frames = db.num_frames();
         report.feature_rows = db.features.len();
+        report.frame_time = db.frame_time;
         Ok((db, report))
     }
 

@@ -13,6 +13,7 @@ pub mod features;
 pub mod format;
 pub mod manifest;
 pub mod skeleton;
+pub mod usable;
 
 use std::path::PathBuf;
 

@@ -48,23 +48,103 @@ enum Command {
         #[arg(long, default_value = "data")]
         mocap: PathBuf,
         /// Optional manifest of usable frame ranges (format of ../shared/mocap/manifest.csv).
+        /// Without one, a frame classifier keeps the usable locomotion frames (upright, at
+        /// walking height, feet under the trunk; no lying, sitting, rearing or jumping).
         #[arg(long)]
         manifest: Option<PathBuf>,
+        /// Without a manifest, use every frame of every clip (no frame classifier).
+        #[arg(long, conflicts_with = "manifest")]
+        all_frames: bool,
+        /// Also write what was kept of each clip and why the rest was dropped (JSON).
+        #[arg(long)]
+        report: Option<PathBuf>,
         /// Output file.
         #[arg(long)]
         out: PathBuf,
     },
 }
 
+/// Print what a build kept of each clip and why it dropped the rest.
+fn print_report(r: &animal_gaits::mocap::database::BuildReport) {
+    use animal_gaits::mocap::database::Selection;
+    let how = match r.selection {
+        Selection::Manifest => "the manifest's usable ranges",
+        Selection::Classifier => "the frame classifier",
+        Selection::AllFrames => "every frame (--all-frames)",
+    };
+    eprintln!("frames chosen by {how}:");
+    for c in &r.clips {
+        let mut line = format!(
+            "  {:28} kept {:6.1} s of {:6.1} s ({} of {} frames)",
+            c.clip,
+            c.kept_seconds,
+            c.frames as f64 * r.frame_time,
+            c.kept_frames,
+            c.frames
+        );
+        if c.bridged_frames > 0 {
+            line += &format!(", {} bridged", c.bridged_frames);
+        }
+        if !c.dropped.is_empty() {
+            let why: Vec<String> = c
+                .dropped
+                .iter()
+                .map(|d| format!("{} {:.1} s", d.reason, d.seconds))
+                .collect();
+            line += &format!("; dropped: {}", why.join(", "));
+        }
+        eprintln!("{line}");
+    }
+    let (kept, all) = (r.kept_frames(), r.clip_frames());
+    eprintln!(
+        "  total: kept {:.1} s of {:.1} s ({kept} of {all} frames) from {} clips; {} clips give nothing",
+        kept as f64 * r.frame_time,
+        all as f64 * r.frame_time,
+        r.clips_used,
+        r.clips_skipped.len()
+    );
+    if let Some(c) = &r.classifier {
+        let (g, t) = (&c.geometry, &c.thresholds);
+        eprintln!(
+            "  classifier: legs {:.3} m fore, {:.3} m hind; standing hips {:.3} m, shoulders {:.3} m, spine {:.3} m ({} frames); walking height >= {:.3} / {:.3} m, lying < {:.3} m, pitch {:.1} to {:.1} deg, roll <= {:.1} deg, clearance {:.3} m, flight <= {} frames",
+            g.leg_length[0],
+            g.leg_length[2],
+            g.standing_hip_height,
+            g.standing_shoulder_height,
+            g.spine_length,
+            g.standing_frames,
+            t.walking_hip_height,
+            t.walking_shoulder_height,
+            t.lying_trunk_height,
+            -t.pitch_down_max.to_degrees(),
+            t.pitch_up_max.to_degrees(),
+            t.roll_max.to_degrees(),
+            t.ground_clearance,
+            t.flight_frames
+        );
+    }
+}
+
 fn build_database(
     mocap: &std::path::Path,
     manifest: Option<&std::path::Path>,
+    all_frames: bool,
+    report_file: Option<&std::path::Path>,
     out: &std::path::Path,
 ) -> Result<(), String> {
     use animal_gaits::mocap::{DatabaseOptions, MotionDatabase};
     let start = std::time::Instant::now();
-    let (db, _) = MotionDatabase::build(mocap, manifest, &DatabaseOptions::default())
-        .map_err(|e| e.to_string())?;
+    let options = DatabaseOptions {
+        all_frames,
+        ..Default::default()
+    };
+    let (db, report) =
+        MotionDatabase::build(mocap, manifest, &options).map_err(|e| e.to_string())?;
+    print_report(&report);
+    if let Some(file) = report_file {
+        let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+        std::fs::write(file, json).map_err(|e| format!("{}: cannot write: {e}", file.display()))?;
+    }
     let built = start.elapsed().as_secs_f64();
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
@@ -93,8 +173,16 @@ fn main() -> ExitCode {
         Command::Database {
             mocap,
             manifest,
+            all_frames,
+            report,
             out,
-        } => build_database(mocap, manifest.as_deref(), out),
+        } => build_database(
+            mocap,
+            manifest.as_deref(),
+            *all_frames,
+            report.as_deref(),
+            out,
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

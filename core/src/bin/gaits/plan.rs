@@ -29,9 +29,13 @@ pub struct PlanArgs {
     #[arg(long, default_value = "data")]
     mocap: PathBuf,
     /// Optional manifest CSV (columns clip, category, usable_ranges) selecting clips and frame
-    /// ranges; only the "locomotion" and "mixed" categories are used.
+    /// ranges; only the "locomotion" and "mixed" categories are used. Without one, a frame
+    /// classifier keeps the usable locomotion frames (see `gaits database`).
     #[arg(long)]
     manifest: Option<PathBuf>,
+    /// Without a manifest, use every frame of every clip (no frame classifier).
+    #[arg(long, conflicts_with = "manifest")]
+    all_frames: bool,
     /// Robot name (a1, aliengo, laikago), looked up in --robots-dir; its [gait_transfer]
     /// robot_speed_per_dog_speed and stand.base_height scale the plan.
     #[arg(long)]
@@ -242,12 +246,18 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
             "loaded",
         )
     } else {
-        let (db, _) = MotionDatabase::build(
-            &args.mocap,
-            args.manifest.as_deref(),
-            &DatabaseOptions::default(),
-        )
-        .map_err(|e| e.to_string())?;
+        let options = DatabaseOptions {
+            all_frames: args.all_frames,
+            ..Default::default()
+        };
+        let (db, report) = MotionDatabase::build(&args.mocap, args.manifest.as_deref(), &options)
+            .map_err(|e| e.to_string())?;
+        println!(
+            "kept {:.1} s of {:.1} s of the clips ({:?}; `gaits database --report` lists why)",
+            report.kept_frames() as f64 * report.frame_time,
+            report.clip_frames() as f64 * report.frame_time,
+            report.selection
+        );
         (db, "built")
     };
     let db_seconds = t_db.elapsed().as_secs_f64();
