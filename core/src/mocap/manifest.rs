@@ -16,7 +16,7 @@ pub struct ManifestRow {
 }
 
 /// Split one CSV line into fields (double quotes, "" escapes).
-fn csv_fields(line: &str) -> Result<Vec<String>, String> {
+pub fn csv_fields(line: &str) -> Result<Vec<String>, String> {
     let mut out = Vec::new();
     let mut field = String::new();
     let mut quoted = false;

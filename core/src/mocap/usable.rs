@@ -176,6 +176,21 @@ impl Posture {
         p
     }
 
+    /// Whether every measure is a finite number.
+    pub fn is_finite(&self) -> bool {
+        [
+            self.hip_height,
+            self.shoulder_height,
+            self.spine_length,
+            self.pitch,
+            self.roll,
+        ]
+        .iter()
+        .chain(&self.foot_height)
+        .chain(&self.foot_reach)
+        .all(|x| x.is_finite())
+    }
+
     /// Mean height of the two girdles: the trunk centre's height.
     pub fn trunk_height(&self) -> f64 {
         0.5 * (self.hip_height + self.shoulder_height)
@@ -360,22 +375,26 @@ impl Thresholds {
     }
 
     /// The reason a single frame is not usable, from its posture alone (the rules that need no
-    /// neighbouring frames), or None. A non-finite measure fails every comparison and is tilted.
+    /// neighbouring frames), or None. A posture with a non-finite measure (which the finite
+    /// values of a BVH file cannot give) has no orientation to trust and counts as tilted.
     pub fn frame_reason(&self, p: &Posture) -> Option<DropReason> {
-        let hips_low = !(p.hip_height >= self.walking_hip_height);
-        let shoulders_low = !(p.shoulder_height >= self.walking_shoulder_height);
-        let pitched_up = !(p.pitch <= self.pitch_up_max);
-        if !(p.trunk_height() >= self.lying_trunk_height) {
+        if !p.is_finite() {
+            return Some(DropReason::Tilted);
+        }
+        let hips_low = p.hip_height < self.walking_hip_height;
+        let shoulders_low = p.shoulder_height < self.walking_shoulder_height;
+        let pitched_up = p.pitch > self.pitch_up_max;
+        if p.trunk_height() < self.lying_trunk_height {
             Some(DropReason::Lying)
         } else if pitched_up && hips_low {
             Some(DropReason::Sitting)
         } else if pitched_up {
             Some(DropReason::Rearing)
-        } else if !(p.pitch >= -self.pitch_down_max && p.roll.abs() <= self.roll_max) {
+        } else if p.pitch < -self.pitch_down_max || p.roll.abs() > self.roll_max {
             Some(DropReason::Tilted)
         } else if hips_low || shoulders_low {
             Some(DropReason::Crouched)
-        } else if (0..NUM_LEGS).any(|leg| !(p.foot_reach[leg] <= self.foot_reach_max[leg])) {
+        } else if (0..NUM_LEGS).any(|leg| p.foot_reach[leg] > self.foot_reach_max[leg]) {
             Some(DropReason::FootAstray)
         } else {
             None
@@ -433,7 +452,7 @@ pub fn classify(postures: &[Posture], th: &Thresholds) -> Classification {
         postures.iter().map(|p| th.frame_reason(p)).collect();
     // Sustained rules: all four feet, or both fore feet (with a hind foot down), above the
     // clearance for longer than a flight; the run and a flight time on either side go.
-    let high = |p: &Posture, leg: usize| !(p.foot_height[leg] < th.ground_clearance);
+    let high = |p: &Posture, leg: usize| p.foot_height[leg] >= th.ground_clearance;
     let airborne = |i: usize| (0..NUM_LEGS).all(|leg| high(&postures[i], leg));
     let fore_up = |i: usize| high(&postures[i], 0) && high(&postures[i], 1) && !airborne(i);
     for (pred, reason) in [
