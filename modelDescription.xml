@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{3eb51349-6e45-8c39-a799-97d597121b9c}"
+  guid="{eba4e842-1d12-8c87-8813-d8c14f67d64d}"
   description="Animal Gaits quadruped controller (Unitree A1, Aliengo, Laikago) after Kang, Zimmermann and Coros (IROS 2021). Inputs: a velocity command and the robot's measured state; outputs: joint torques and diagnostics. It rises from the measured pose to the standing pose, then walks with gaits from dog motion capture (motion matching) or a fixed trot: a 30 Hz single-rigid-body MPC plans the ground reaction forces and a 120 Hz whole-body QP turns them into torques. Outside its envelope (a joint past its limit, the trunk tilted beyond 30 degrees, no foot on the ground) it holds and reports `fault`, then rises again."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -414,7 +414,7 @@
       <String start="active_set"/>
     </ScalarVariable>
     <!-- index 93 -->
-    <ScalarVariable name="mocap_manifest" valueReference="6" description="Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: every clip whole" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="mocap_manifest" valueReference="6" description="Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: the usable locomotion frames found by the frame classifier (no lying, sitting, rearing or jumping; gaits database --report lists them)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
     <!-- index 94 -->

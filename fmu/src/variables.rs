@@ -677,7 +677,7 @@ pub const MOCAP_MANIFEST: StringVariable = StringVariable {
     vr: vr::MOCAP_MANIFEST,
     causality: Causality::Parameter,
     variability: Variability::Fixed,
-    description: "Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: every clip whole",
+    description: "Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: the usable locomotion frames found by the frame classifier (no lying, sitting, rearing or jumping; gaits database --report lists them)",
     choices: &[],
     start: "",
 };

@@ -3,7 +3,8 @@
 //! binary file format.
 //!
 //! Data flow: `bvh::read_bvh` -> `skeleton::Skeleton::pose_from_row` (cm, Y-up -> m, z-up) ->
-//! `database::MotionDatabase::build` (clips, usable ranges from an optional `manifest`, features)
+//! `database::MotionDatabase::build` (clips, usable ranges from an optional `manifest` or else
+//! from the frame classifier of `usable`, features)
 //! -> `save`/`load` (the little-endian binary `format`) -> the motion-matching gait source in
 //! `crate::gait::motion_matching`.
 

@@ -97,7 +97,7 @@ fn print_report(r: &animal_gaits::mocap::database::BuildReport) {
     }
     let (kept, all) = (r.kept_frames(), r.clip_frames());
     eprintln!(
-        "  total: kept {:.1} s of {:.1} s ({kept} of {all} frames) from {} clips; {} clips give nothing",
+        "  total: kept {:.1} s of {:.1} s ({kept} of {all} frames) from {} clips (clips with nothing usable: {})",
         kept as f64 * r.frame_time,
         all as f64 * r.frame_time,
         r.clips_used,
