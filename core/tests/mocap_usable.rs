@@ -116,6 +116,34 @@ fn synthetic_set_is_kept_whole_and_its_database_unchanged() {
     );
 }
 
+#[test]
+fn a_folder_where_no_frame_stands_is_an_error_naming_it_not_a_panic() {
+    // The synthetic walk lowered by 30 cm: the girdles sit under half a leg length in every
+    // frame, so no standing height can be measured.
+    let text = support::synthetic_clip_text();
+    let motion = text.find("Frame Time:").unwrap();
+    let rows_start = motion + text[motion..].find('\n').unwrap() + 1;
+    let mut lowered = text[..rows_start].to_string();
+    for row in text[rows_start..].lines() {
+        let mut v: Vec<String> = row.split_whitespace().map(String::from).collect();
+        if v.len() > 1 {
+            v[1] = format!("{}", v[1].parse::<f64>().unwrap() - 30.0);
+        }
+        lowered += &v.join(" ");
+        lowered += "\r\n";
+    }
+    let dir = support::scratch_dir("usable_no_standing");
+    std::fs::write(dir.join("low.bvh"), lowered).unwrap();
+    let e = MotionDatabase::build(&dir, None, &DatabaseOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("usable_no_standing"), "{e}");
+    assert!(e.contains("standing height"), "{e}");
+    // The whole-clip build still takes it.
+    let (_, report) = build(&dir, true);
+    assert_eq!(report.kept_frames(), 1081);
+}
+
 /// A standing posture of the MANN dog's proportions, for the single-rule checks below.
 fn standing() -> Posture {
     Posture {
