@@ -15,7 +15,7 @@
 //! offsets from the girdle joint down to the foot's End Site (MANN: hind 0.448 m, fore 0.402 m);
 //! the standing heights `H_hip`, `H_shoulder` and the spine length `B` are medians over the clip
 //! set's standing frames (all four feet on the ground, both girdles above half their leg length;
-//! MANN: 0.39, 0.36 and 0.48 m).
+//! MANN: 0.388, 0.350 and 0.474 m).
 //!
 //! **The rules** ([`Thresholds::from_geometry`] derives each bound; the doc comment of each field
 //! says why). A frame is dropped for the first reason that applies, in the order of
