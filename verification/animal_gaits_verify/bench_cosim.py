@@ -13,8 +13,8 @@ process times, after its first run (imports, FMU extraction and plant build paid
   process (the per-run startup: building the plant, instantiating and initialising the FMU);
 - startup: the wall time of that second run minus its loop.
 
-and writes the FMU outputs of its run, which must be identical to the last bit between the two
-loops (the speed-up may not change a single result). Prints a table and the ratios
+and writes the FMU outputs of its run (all but the two wall-clock solve times), which must be
+identical to the last bit between the two loops (the speed-up may not change a single result). Prints a table and the ratios
 (this loop / reference), and exits 1 if the outputs differ.
 """
 
@@ -68,7 +68,10 @@ wall = time.perf_counter() - start
 archive.close()
 steps = len(result.time)
 loop = marks["end"] - marks["start"]
-np.save(out, result.outputs)
+from animal_gaits_verify.fmu import OUTPUT_NAMES
+# The two solve-time outputs are wall-clock measurements (report_solve_times), never reproducible.
+kept = [k for k, name in enumerate(OUTPUT_NAMES) if not name.endswith(".solve_time")]
+np.save(out, result.outputs[:, kept])
 print(json.dumps({"steps": steps, "loop_s": loop, "startup_s": wall - loop}))
 """
 
