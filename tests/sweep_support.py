@@ -41,6 +41,12 @@ def sweep_command(grid: Path, out: Path, *args: str) -> list[str]:
     return [sys.executable, "-m", "animal_gaits_verify.sweep.cli", str(grid), "--out", str(out), "--quiet", *args]
 
 
+def start_sweep(grid: Path, out: Path, workers: int) -> subprocess.Popen:
+    """gaits-sweep on a LocalCluster of `workers`, running in the background (output piped)."""
+    return subprocess.Popen(sweep_command(grid, out, "--workers", str(workers)), env=sweep_env(), cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
 def run_sweep_cli(grid: Path, out: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(sweep_command(grid, out, *args), env=sweep_env(), cwd=REPO, capture_output=True, text=True,
                           timeout=PROCESS_TIMEOUT)

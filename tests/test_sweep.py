@@ -5,7 +5,6 @@ real smallest-push bisection, and a sweep stopped by SIGTERM and resumed. Every 
 from __future__ import annotations
 
 import signal
-import subprocess
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ from animal_gaits_verify.sweep import cell as cell_mod
 from animal_gaits_verify.sweep.grid import load_grid
 from animal_gaits_verify.sweep.table import read_rows
 from sweep_support import (PROCESS_TIMEOUT, REPO, assert_all_gone, descendants, rows_by_id, run_sweep_cli,
-                           sweep_command, sweep_env, wait_for_rows)
+                           start_sweep, wait_for_rows)
 
 SMOKE = REPO / "verification" / "sweeps" / "smoke.toml"
 # The solve times are wall-clock measurements, the only outputs that differ between two equal runs.
@@ -108,8 +107,7 @@ def test_stopped_sweep_resumes_without_running_a_cell_twice(tmp_path):
                          'duration = 2.5\n')
     grid = load_grid(grid_path)
     out = tmp_path / "out"
-    sweep = subprocess.Popen(sweep_command(grid_path, out, "--workers", "1"), env=sweep_env(), cwd=REPO,
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    sweep = start_sweep(grid_path, out, workers=1)
     try:
         first = wait_for_rows(out, 2, sweep)
         tree = descendants(sweep.pid)

@@ -6,14 +6,13 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 
 import psutil
 import pytest
 
 from animal_gaits_verify.sweep.grid import load_grid
-from sweep_support import (PROCESS_TIMEOUT, REPO, DaskCluster, assert_all_gone, descendants, figures, rows_by_id,
-                           run_sweep_cli, sweep_command, sweep_env, wait_for_rows)
+from sweep_support import (PROCESS_TIMEOUT, DaskCluster, assert_all_gone, descendants, figures, rows_by_id,
+                           run_sweep_cli, start_sweep, wait_for_rows)
 
 # Eight cells: three robots, two gaits, standing; a Drake cell; a pushed trot.
 GRID = """
@@ -79,8 +78,7 @@ def test_scheduler_and_two_workers_give_the_local_results(grid_path, tmp_path, d
 
 def test_sweep_survives_a_killed_worker(grid_path, tmp_path):
     out = tmp_path / "out"
-    sweep = subprocess.Popen(sweep_command(grid_path, out, "--workers", "2"), env=sweep_env(), cwd=REPO,
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    sweep = start_sweep(grid_path, out, workers=2)
     try:
         rows = wait_for_rows(out, 1, sweep)
         # A LocalCluster's nannies run in the sweep's process; the workers are its spawned children.

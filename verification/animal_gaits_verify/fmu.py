@@ -239,53 +239,6 @@ class FmuArchive:
         self.close()
 
 
-class _RawStep:
-    """fmi2SetReal(inputs), fmi2DoStep, fmi2GetReal and fmi2GetInteger(outputs) of one instance on
-    ctypes arrays allocated once; a status above fmi2Warning raises FmuError with the FMU's log
-    lines, as fmpy's wrappers (which FmuController uses everywhere else) do."""
-
-    def __init__(self, controller: "FmuController"):
-        from ctypes import c_double, c_int, c_uint
-
-        self.controller = controller
-        functions = controller.fmu._functions
-        self.set_real, self.do_step = functions["fmi2SetReal"], functions["fmi2DoStep"]
-        self.get_real, self.get_integer = functions["fmi2GetReal"], functions["fmi2GetInteger"]
-        self.component = controller.fmu.component
-        n_in, n_real, n_int = len(controller.input_vrs), len(controller.output_vrs), len(controller.integer_output_vrs)
-        self.input_vrs = (c_uint * n_in)(*controller.input_vrs)
-        self.real_vrs = (c_uint * n_real)(*controller.output_vrs)
-        self.integer_vrs = (c_uint * n_int)(*controller.integer_output_vrs)
-        self.inputs = (c_double * n_in)()
-        self.reals = (c_double * n_real)()
-        self.integers = (c_int * n_int)()
-        self.inputs_view = np.ctypeslib.as_array(self.inputs)
-        self.reals_view = np.ctypeslib.as_array(self.reals)
-        self.integers_view = np.ctypeslib.as_array(self.integers)
-        self.outputs = np.empty(n_real + n_int)
-        self.n_in, self.n_real, self.n_int = n_in, n_real, n_int
-
-    def _check(self, status: int, what: str, function: str, seen: int) -> None:
-        """Raise FmuError for fmi2Discard or worse, worded as FmuController._call words fmpy's error."""
-        if status > 1:
-            from fmpy.fmi1 import FMICallException
-
-            lines = "; ".join(m.message for m in self.controller.log[seen:]) or "no log message"
-            raise FmuError(f"{what}: {FMICallException(function, status)} ({lines})")
-
-    def step(self, t: float, h: float, inputs: np.ndarray) -> np.ndarray:
-        seen, c = len(self.controller.log), self.component
-        self.inputs_view[:] = inputs
-        self._check(self.set_real(c, self.input_vrs, self.n_in, self.inputs), "set inputs", "fmi2SetReal", seen)
-        self._check(self.do_step(c, t, h, 1), f"fmi2DoStep(t={t})", "fmi2DoStep", seen)
-        self._check(self.get_real(c, self.real_vrs, self.n_real, self.reals), "get outputs", "fmi2GetReal", seen)
-        self._check(self.get_integer(c, self.integer_vrs, self.n_int, self.integers), "get Integer outputs",
-                    "fmi2GetInteger", seen)
-        self.outputs[:self.n_real] = self.reals_view
-        self.outputs[self.n_real:] = self.integers_view
-        return self.outputs
-
-
 class FmuError(RuntimeError):
     """An FMI call failed; the message includes the FMU's own log lines for it."""
 

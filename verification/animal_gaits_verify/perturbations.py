@@ -371,16 +371,14 @@ _CHECK = {
 
 def load_perturbation_file(path) -> Perturbations:
     """The `[[perturbation]]` tables of a TOML file (its only key)."""
-    import tomllib
     from pathlib import Path
+
+    from .toml_file import read_toml
 
     path = Path(path).expanduser()
     if not path.is_file():
         raise PerturbationError(f"perturbation file not found: {path}")
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise PerturbationError(f"{path}: not valid TOML: {err}") from None
+    data = read_toml(path, PerturbationError)
     unknown = sorted(set(data) - {"perturbation"})
     if unknown:
         raise PerturbationError(f"{path}: unknown key(s) {', '.join(unknown)} (a perturbation file holds "

@@ -29,13 +29,13 @@ speed at the end of the run (the same rule as `--command ramp`).
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import paths
+from .toml_file import read_toml
 from .perturbations import Perturbations, parse_perturbations
 
 SCENARIOS_DIR = paths.REPO_ROOT / "verification" / "scenarios"
@@ -97,11 +97,7 @@ def scenario_path(name_or_file: str) -> Path:
 
 def load_scenario(name_or_file: str) -> Scenario:
     path = scenario_path(name_or_file)
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ScenarioError(f"{path}: not valid TOML: {err}") from None
-    return parse_scenario(data, path)
+    return parse_scenario(read_toml(path, ScenarioError), path)
 
 
 def parse_scenario(data: dict, path: Path) -> Scenario:

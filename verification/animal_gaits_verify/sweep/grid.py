@@ -49,13 +49,13 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import paths, scenarios
 from ..perturbations import PerturbationError, parse_perturbations
 from ..plants import PLANTS
+from ..toml_file import read_toml
 
 DEFAULT_PLANTS = ("mujoco",)
 DEFAULT_GAITS = ("default",)
@@ -196,11 +196,7 @@ def load_grid(path: str | Path) -> Grid:
     if not path.is_file():
         raise GridError(f"grid file not found: {path}")
     path = path.resolve()
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise GridError(f"{path}: not valid TOML: {err}") from None
-    return parse_grid(data, path)
+    return parse_grid(read_toml(path, GridError), path)
 
 
 def parse_grid(data: dict, path: Path) -> Grid:
@@ -350,10 +346,8 @@ class _Reader:
             raise self.error(f"{what}: scenario {entry!r} not found (looked for {', '.join(map(str, candidates))})")
         found = found.resolve()
         try:
-            data = tomllib.loads(found.read_text())
+            data = read_toml(found, scenarios.ScenarioError)
             scenarios.parse_scenario(data, found)
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-            raise self.error(f"{what}: scenario {found} is not valid TOML: {err}") from None
         except (scenarios.ScenarioError, PerturbationError) as err:
             raise self.error(f"{what}: {err}") from None
         self._scenarios[entry] = (Path(entry).stem if entry.endswith(".toml") else entry, data, str(found))

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+mod clips;
 mod dynamics;
 mod plan;
 mod plots;
@@ -47,14 +48,8 @@ enum Command {
         /// Folder of BVH clips.
         #[arg(long, default_value = "data")]
         mocap: PathBuf,
-        /// Optional manifest of usable frame ranges (format of ../shared/mocap/manifest.csv).
-        /// Without one, a frame classifier keeps the usable locomotion frames (upright, at
-        /// walking height, feet under the trunk; no lying, sitting, rearing or jumping).
-        #[arg(long)]
-        manifest: Option<PathBuf>,
-        /// Without a manifest, use every frame of every clip (no frame classifier).
-        #[arg(long, conflicts_with = "manifest")]
-        all_frames: bool,
+        #[command(flatten)]
+        clips: clips::ClipSelection,
         /// Also write what was kept of each clip and why the rest was dropped (JSON).
         #[arg(long)]
         report: Option<PathBuf>,
@@ -172,14 +167,13 @@ fn main() -> ExitCode {
         Command::Plan(args) => plan::run(args),
         Command::Database {
             mocap,
-            manifest,
-            all_frames,
+            clips,
             report,
             out,
         } => build_database(
             mocap,
-            manifest.as_deref(),
-            *all_frames,
+            clips.manifest.as_deref(),
+            clips.all_frames,
             report.as_deref(),
             out,
         ),

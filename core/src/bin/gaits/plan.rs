@@ -28,14 +28,8 @@ pub struct PlanArgs {
     /// file written by --save-db.
     #[arg(long, default_value = "data")]
     mocap: PathBuf,
-    /// Optional manifest CSV (columns clip, category, usable_ranges) selecting clips and frame
-    /// ranges; only the "locomotion" and "mixed" categories are used. Without one, a frame
-    /// classifier keeps the usable locomotion frames (see `gaits database`).
-    #[arg(long)]
-    manifest: Option<PathBuf>,
-    /// Without a manifest, use every frame of every clip (no frame classifier).
-    #[arg(long, conflicts_with = "manifest")]
-    all_frames: bool,
+    #[command(flatten)]
+    clips: crate::clips::ClipSelection,
     /// Robot name (a1, aliengo, laikago), looked up in --robots-dir; its [gait_transfer]
     /// robot_speed_per_dog_speed and stand.base_height scale the plan.
     #[arg(long)]
@@ -236,7 +230,7 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
 
     let t_db = Instant::now();
     let (db, source) = if args.mocap.is_file() {
-        if args.manifest.is_some() {
+        if args.clips.manifest.is_some() {
             return Err(
                 "--manifest applies to a directory of clips, not to a database file".into(),
             );
@@ -247,11 +241,12 @@ pub fn run(args: &PlanArgs) -> Result<(), String> {
         )
     } else {
         let options = DatabaseOptions {
-            all_frames: args.all_frames,
+            all_frames: args.clips.all_frames,
             ..Default::default()
         };
-        let (db, report) = MotionDatabase::build(&args.mocap, args.manifest.as_deref(), &options)
-            .map_err(|e| e.to_string())?;
+        let (db, report) =
+            MotionDatabase::build(&args.mocap, args.clips.manifest.as_deref(), &options)
+                .map_err(|e| e.to_string())?;
         println!(
             "kept {:.1} s of {:.1} s of the clips ({:?}; `gaits database --report` lists why)",
             report.kept_frames() as f64 * report.frame_time,
