@@ -89,6 +89,7 @@ bench: setup build fmu
 	$(CARGO) bench -p animal_gaits --bench planner
 	test -d target/verification/qp_walk_dumps/aliengo || $(PY) -m pytest tests/test_walk_mujoco.py -q
 	$(PY) -m animal_gaits_verify.bench_qp target/verification/qp_walk_dumps/aliengo
+	$(PY) -m animal_gaits_verify.bench_cosim
 
 regen-robots:
 	python3 tools/gen_robots.py
