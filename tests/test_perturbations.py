@@ -26,7 +26,7 @@ from animal_gaits_verify.perturbations import (Latency, Payload, PerturbationErr
                                                parse_perturbations)
 from animal_gaits_verify.plants import PlantSetup, make_plant
 from animal_gaits_verify.push_schedule import PushSchedule
-from animal_gaits_verify.random_commands import command_ranges, random_command_knots
+from animal_gaits_verify.random_commands import command_ranges, random_command_knots, target_ranges
 from animal_gaits_verify.scenarios import load_scenario
 from animal_gaits_verify.sensor_model import SensorModel
 from animal_gaits_verify.urdf import read_urdf
@@ -456,6 +456,21 @@ def test_random_commands_take_the_fmus_declared_ranges(archive):
     for row, name in zip(ranges, ("cmd.vx", "cmd.vy", "cmd.wz")):
         assert tuple(row) == (float(archive.variables[name].min), float(archive.variables[name].max))
     assert np.all(ranges[:, 0] < ranges[:, 1])
+
+
+def test_random_commands_take_their_own_ranges_within_the_declared_ones(archive):
+    declared = command_ranges(archive)
+    spec = parse_perturbations([{"kind": "random_commands", "vx": [-0.3, 0.9], "wz": [-0.5, 0.5]}], "test").random_commands
+    ranges = target_ranges(spec, declared)
+    assert ranges.tolist() == [[-0.3, 0.9], declared[1].tolist(), [-0.5, 0.5]]
+    targets = random_command_knots(spec, ranges, 2.0, 500.0, 3)[2::2, 1:]
+    assert np.all((targets >= ranges[:, 0]) & (targets <= ranges[:, 1]))
+    assert targets[:, 0].min() < -0.1 and targets[:, 0].max() > 0.7
+    too_fast = parse_perturbations([{"kind": "random_commands", "vx": [0.0, 99.0]}], "test").random_commands
+    with pytest.raises(ValueError, match="outside the FMU's declared cmd.vx range"):
+        target_ranges(too_fast, declared)
+    with pytest.raises(PerturbationError, match="min <= max"):
+        parse_perturbations([{"kind": "random_commands", "vy": [0.2, -0.2]}], "test")
 
 
 # ---- parsing --------------------------------------------------------------------------------------

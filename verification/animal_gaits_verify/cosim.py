@@ -42,7 +42,7 @@ from .perturbations import MotionData, PerturbationError, Perturbations, load_pe
 from .plants import PLANTS, PlantSetup, UnknownPlantError, make_plant
 from .plants.plant import Sensors, sensor_slice
 from .push_schedule import PushSchedule
-from .random_commands import command_ranges, random_command_knots
+from .random_commands import command_ranges, random_command_knots, target_ranges
 from .scenarios import Scenario, ScenarioError, load_scenario, scenario_names
 from .sensor_model import SensorModel
 
@@ -227,8 +227,12 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
         rise_time = parameters.get("stand.rise_time", float(archive.variables["stand.rise_time"].start))
         start = walking_start(archive, parameters)
         if perturbations.random_commands is not None:
-            profile = CommandProfile.from_knots(random_command_knots(
-                perturbations.random_commands, command_ranges(archive), start, duration, seed))
+            spec = perturbations.random_commands
+            try:
+                ranges = target_ranges(spec, command_ranges(archive))
+            except ValueError as err:
+                raise CosimError(str(err)) from None
+            profile = CommandProfile.from_knots(random_command_knots(spec, ranges, start, duration, seed))
         if "gait" not in strings and profile.is_stand:
             strings["gait"] = "stand"
         sensor_model = SensorModel(perturbations.sensor_noise, perturbations.latency, seed)

@@ -128,11 +128,15 @@ class Rough:
 @dataclass(frozen=True)
 class RandomCommands:
     """A new velocity target every U(interval) s, reached by a linear ramp of `ramp` s, uniform
-    within the FMU's declared cmd.vx/vy/wz [min, max]; seeded from the run's seed. Replaces the
-    command profile for the whole run (random_commands.py)."""
+    within [min, max] per component: `vx`, `vy` (m/s, heading frame) and `wz` (rad/s) if given,
+    each inside the FMU's declared range, else the FMU's declared cmd.vx/vy/wz [min, max]; seeded
+    from the run's seed. Replaces the command profile for the whole run (random_commands.py)."""
 
     interval: tuple[float, float] = (3.0, 8.0)  # s
     ramp: float = 1.0                           # s
+    vx: tuple[float, float] | None = None       # m/s
+    vy: tuple[float, float] | None = None       # m/s
+    wz: tuple[float, float] | None = None       # rad/s
 
 
 @dataclass(frozen=True)
@@ -292,6 +296,8 @@ _CONVERT = {
 }
 _CONVERT["payload"]["offset"] = _numbers(3)
 _CONVERT["random_commands"]["interval"] = _numbers(2)
+for _component in ("vx", "vy", "wz"):
+    _CONVERT["random_commands"][_component] = _numbers(2)
 
 
 # ---- range checks, per kind ------------------------------------------------------------------------
@@ -355,6 +361,10 @@ def _check_random_commands(p: RandomCommands, what: str) -> None:
     lo, hi = p.interval
     _require(0.0 < lo <= hi, f"{what}.interval", "[min, max] s with 0 < min <= max", list(p.interval))
     _require(0.0 < p.ramp <= lo, f"{what}.ramp", f"in (0, interval min = {lo:g}] s", p.ramp)
+    for name in ("vx", "vy", "wz"):
+        bounds = getattr(p, name)
+        if bounds is not None:
+            _require(bounds[0] <= bounds[1], f"{what}.{name}", "[min, max] with min <= max", list(bounds))
 
 
 def _check_data(p: MotionData, what: str) -> None:
