@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from . import paths, viewer
-from .cosim_result import CosimResult, walking_start
+from .cosim_result import CosimResult, falls, walking_start
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, MissingFmuError
 from .fmu_choices import alternatives, check_choice, repository_choices
 from .perturbations import MotionData, PerturbationError, Perturbations, load_perturbation_file
@@ -200,13 +200,16 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
               command: Command | CommandProfile = Command(), parameters: dict[str, float] | None = None,
               fmu: str | Path | None = None, archive: FmuArchive | None = None,
               progress: bool = False, strings: dict[str, str] | None = None,
-              perturbations: Perturbations | None = None, seed: int = 0) -> CosimResult:
+              perturbations: Perturbations | None = None, seed: int = 0,
+              stop_after_fall: float | None = None) -> CosimResult:
     """One closed-loop run; raises CosimError, MissingFmuError or FmuError.
 
     `strings` sets String parameters (gait, joint_output, qp_dump_dir, mocap_dir); without a
     `gait`, a zero command runs the `stand` gait and any other command the FMU's default gait.
     `perturbations` are applied as the module doc says (random_commands replaces `command`);
-    `seed` (an integer >= 0) seeds the sensor noise and the random commands."""
+    `seed` (an integer >= 0) seeds the sensor noise and the random commands. With
+    `stop_after_fall` (s), the run ends that long after the first sample of the fall rule
+    (cosim_result.CosimResult.fallen()), which a sweep needs to know and no more."""
     perturbations = perturbations or Perturbations()
     profile = command if isinstance(command, CommandProfile) else CommandProfile.constant(command)
     strings = data_strings(perturbations.data, dict(strings or {}))
@@ -245,6 +248,9 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
         outputs = np.empty((n_steps, len(OUTPUT_NAMES)))
         plant_values = np.empty((n_steps, len(sim.record_names)))
         failure = None
+        names = sim.record_names
+        tilt_column, non_foot_column = names.index("plant.tilt"), names.index("plant.non_foot_force")
+        end_step = None  # with stop_after_fall: the step at which the run stops, once it fell
         controller = archive.controller(robot, parameters, instance_name=f"cosim_{robot}", strings=strings)
         try:
             controller.initialize(sensor_model.initial(sim.sensors()), profile.at(0.0), start_time=0.0,
@@ -262,6 +268,12 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
                 inputs[n, :3] = profile.vector_at(t)
                 inputs[n, 3:] = truth if sensors_exact else sensor_model.observe(Sensors.from_vector(truth)).vector()
                 plant_values[n] = sim.record_values()
+                if stop_after_fall is not None and end_step is None and falls(
+                        plant_values[n, tilt_column], plant_values[n, non_foot_column]):
+                    end_step = n + 1 + int(round(stop_after_fall / h))
+                if end_step is not None and n >= end_step:
+                    n_steps = n
+                    break
                 try:
                     out = controller.step_inputs(t, h, inputs[n])
                 except FmuError as err:
@@ -335,6 +347,9 @@ def build_parser() -> argparse.ArgumentParser:
                              "verification/scenarios/README.md), after the scenario's own (repeatable)")
     parser.add_argument("--seed", type=int, default=0,
                         help="seed of the random perturbations (sensor noise, random commands; default 0)")
+    parser.add_argument("--stop-after-fall", type=float, default=None, metavar="S",
+                        help="end the run S seconds after the robot falls (the fall rule of summary.json's "
+                             "`fell`; default: run to the end)")
     parser.add_argument("--out", default=None,
                         help="output folder (default out/cosim/<robot>-<plant> in the repository)")
     parser.add_argument("--fmu", default=None,
@@ -352,6 +367,8 @@ def main(argv: list[str] | None = None) -> int:
         robot = check_robot(args.robot)
         if args.plant not in PLANTS:
             raise CosimError(f"unknown plant {args.plant!r} (available: {', '.join(PLANTS)})")
+        if args.stop_after_fall is not None and not (args.stop_after_fall >= 0 and np.isfinite(args.stop_after_fall)):
+            raise CosimError(f"bad --stop-after-fall {args.stop_after_fall}: must be a number of seconds >= 0")
         if args.duration is not None and not (args.duration > 0 and np.isfinite(args.duration)):
             raise CosimError(f"bad --duration {args.duration}: must be a positive number of seconds")
         scenario = load_scenario(args.scenario) if args.scenario else None
@@ -394,7 +411,7 @@ def main(argv: list[str] | None = None) -> int:
                 return viewer.main(args, archive, command, parameters, strings)
             result = run_cosim(robot, args.plant, duration, command, parameters, archive=archive,
                                progress=not args.quiet, strings=strings, perturbations=perturbations,
-                               seed=args.seed)
+                               seed=args.seed, stop_after_fall=args.stop_after_fall)
         finally:
             archive.close()
     except (CosimError, MissingFmuError, ScenarioError, PerturbationError, viewer.ViewerError) as err:

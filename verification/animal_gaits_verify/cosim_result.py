@@ -48,6 +48,12 @@ def walking_start(archive: FmuArchive, parameters: dict[str, float] | None = Non
                for name in ("stand.rise_time", "locomotion.start_delay"))
 
 
+def falls(tilt, non_foot_force):
+    """The fall rule: a trunk tilt (rad) beyond FALL_TILT or a non-foot body pressing on the floor
+    with more than NON_FOOT_FORCE_LIMIT (N); element-wise on arrays."""
+    return (tilt > FALL_TILT) | (non_foot_force > NON_FOOT_FORCE_LIMIT)
+
+
 @dataclass
 class CosimResult:
     robot: str
@@ -82,12 +88,9 @@ class CosimResult:
         return self.column("base.p[3]")
 
     def fallen(self) -> np.ndarray:
-        """(N,) bool: the fall rule per sample, a trunk tilt beyond FALL_TILT or a non-foot body
-        pressing on the floor with more than NON_FOOT_FORCE_LIMIT."""
+        """(N,) bool: the fall rule (falls()) per sample."""
         zeros = np.zeros_like(self.time)
-        tilt = self.plant_columns.get("plant.tilt", zeros)
-        non_foot = self.plant_columns.get("plant.non_foot_force", zeros)
-        return (tilt > FALL_TILT) | (non_foot > NON_FOOT_FORCE_LIMIT)
+        return falls(self.plant_columns.get("plant.tilt", zeros), self.plant_columns.get("plant.non_foot_force", zeros))
 
     def first_fall(self) -> tuple[float, str] | None:
         """(run time in s, cause) of the first sample that meets the fall rule (fallen(); cause

@@ -29,6 +29,12 @@ from .grid import FMU_DEFAULT_GAIT, Cell
 
 _ARCHIVES: dict[str, FmuArchive] = {}
 
+# A cell's run ends this long after it falls (run_cosim's stop_after_fall): the fall's time and
+# cause are known then, and simulating a robot on the floor to the end of a 120 s scenario would
+# spend most of a sweep on runs whose outcome is settled. The 0.5 s still records the landing
+# (the controller's fault mode needs 0.5 s to declare "no foot loaded").
+STOP_AFTER_FALL = 0.5  # s
+
 
 def worker_archive(fmu: str | Path | None = None) -> FmuArchive:
     """This process's FmuArchive of `fmu` (default $ANIMAL_GAITS_FMU, else target/fmu), opened on first use."""
@@ -58,7 +64,7 @@ def run_once(cell: Cell, archive: FmuArchive, extra_tables: list[dict] = ()) -> 
     tables = [dict(t) for t in (*cell.perturbation_tables, *extra_tables)]
     perturbations = scenario.perturbations + parse_perturbations(tables, f"sweep cell {cell.id}")
     return run_cosim(cell.robot, cell.plant, duration, profile, archive=archive, strings=strings,
-                     perturbations=perturbations, seed=cell.seed)
+                     perturbations=perturbations, seed=cell.seed, stop_after_fall=STOP_AFTER_FALL)
 
 
 def outcome(result: CosimResult) -> dict:
