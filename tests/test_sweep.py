@@ -95,7 +95,8 @@ def test_bisection_finds_the_smallest_felling_push(tmp_path):
     assert smallest is not None and largest is not None
     assert 0 < smallest - largest <= c.bisection.tolerance
     assert not row["survived"] and row["fall_cause"] in ("tilt", "non_foot_contact")
-    assert row["simulated_s"] == pytest.approx(4 * 3.0)
+    # Four runs of at most 3 s: the runs that fell ended 0.5 s after their fall (cell.STOP_AFTER_FALL).
+    assert 3.0 < row["simulated_s"] <= 4 * 3.0 + 1e-9
     archive = cell_mod.worker_archive()
     assert cell_mod.run_once(c, archive, [c.bisection.push_table(smallest)]).first_fall() is not None
     assert cell_mod.run_once(c, archive, [c.bisection.push_table(largest)]).first_fall() is None
