@@ -267,7 +267,7 @@ def run_cosim(robot: str, plant: str = "mujoco", duration: float = DEFAULT_DURAT
                         sim.set_external_force(force)
                 inputs[n, :3] = profile.vector_at(t)
                 inputs[n, 3:] = truth if sensors_exact else sensor_model.observe(Sensors.from_vector(truth)).vector()
-                plant_values[n] = sim.record_values()
+                sim.record_values(plant_values[n])
                 if stop_after_fall is not None and end_step is None and falls(
                         plant_values[n, tilt_column], plant_values[n, non_foot_column]):
                     end_step = n + 1 + int(round(stop_after_fall / h))

@@ -283,14 +283,22 @@ class DrakePlant:
     def record_names(self) -> tuple[str, ...]:
         return RECORD_NAMES
 
-    def record_values(self) -> np.ndarray:
-        """record()'s values in RECORD_NAMES order (the MuJoCo plant's columns, the same rules)."""
+    def record_values(self, out: np.ndarray | None = None) -> np.ndarray:
+        """record()'s values in RECORD_NAMES order (the MuJoCo plant's columns, the same rules),
+        written into `out` and returned, or a fresh array."""
         forces, other = self.contact_summary()
         R = self.plant.EvalBodyPoseInWorld(self.plant_context, self.trunk).rotation().matrix()
         feet = self.foot_positions()
-        return np.concatenate([
-            [np.arccos(np.clip(R[2, 2], -1.0, 1.0)), np.sum(forces) / self.weight, other],  # tilt: trunk z vs world z
-            feet[:, 2] - self._foot_radius, feet[:, 0], feet[:, 1], forces, self.external_force])
+        row = np.empty(len(RECORD_NAMES)) if out is None else out
+        row[0] = np.arccos(np.clip(R[2, 2], -1.0, 1.0))  # tilt: trunk z vs world z
+        row[1] = np.sum(forces) / self.weight
+        row[2] = other
+        row[3:7] = feet[:, 2] - self._foot_radius
+        row[7:11] = feet[:, 0]
+        row[11:15] = feet[:, 1]
+        row[15:19] = forces
+        row[19:22] = self.external_force
+        return row
 
     def record(self) -> dict[str, float]:
         return dict(zip(RECORD_NAMES, map(float, self.record_values())))

@@ -274,13 +274,14 @@ class MujocoPlant:
     def record_names(self) -> tuple[str, ...]:
         return RECORD_NAMES
 
-    def record_values(self) -> np.ndarray:
-        """record()'s values in RECORD_NAMES order, without building the dict (a fresh array)."""
+    def record_values(self, out: np.ndarray | None = None) -> np.ndarray:
+        """record()'s values in RECORD_NAMES order, without building the dict: written into `out`
+        (a preallocated row, e.g. of the co-simulation loop's table) and returned, or a fresh array."""
         forces, other = self.contact_summary()
         d = self.data
         r22 = float(d.xmat[self.trunk_body, 8])  # R[2, 2]: trunk z axis vs world z
         centres = d.geom_xpos[self._foot_geoms]
-        row = np.empty(len(RECORD_NAMES))
+        row = np.empty(len(RECORD_NAMES)) if out is None else out
         row[0] = np.arccos(min(max(r22, -1.0), 1.0))
         row[1] = sum(forces) / self.weight
         row[2] = other
