@@ -45,7 +45,7 @@ from ..conventions import LEGS, PROJECT_JOINT_NAMES, T_drake, project_q_to_engin
 from ..engines import drake_layout
 from ..terrain import Terrain, terrain_for
 from ..urdf import read_urdf
-from .mujoco import RECORD_NAMES, take_robot_facts, urdf_effort_limits, urdf_foot_collisions
+from .mujoco import RECORD_NAMES, record_row, take_robot_facts, urdf_effort_limits, urdf_foot_collisions
 from .plant import Sensors
 from .setup import PlantSetup
 
@@ -289,16 +289,9 @@ class DrakePlant:
         forces, other = self.contact_summary()
         R = self.plant.EvalBodyPoseInWorld(self.plant_context, self.trunk).rotation().matrix()
         feet = self.foot_positions()
-        row = np.empty(len(RECORD_NAMES)) if out is None else out
-        row[0] = np.arccos(np.clip(R[2, 2], -1.0, 1.0))  # tilt: trunk z vs world z
-        row[1] = np.sum(forces) / self.weight
-        row[2] = other
-        row[3:7] = feet[:, 2] - self._foot_radius
-        row[7:11] = feet[:, 0]
-        row[11:15] = feet[:, 1]
-        row[15:19] = forces
-        row[19:22] = self.external_force
-        return row
+        tilt = np.arccos(np.clip(R[2, 2], -1.0, 1.0))  # trunk z vs world z
+        return record_row(out, tilt, np.sum(forces) / self.weight, other, feet, self._foot_radius, forces,
+                          self.external_force)
 
     def record(self) -> dict[str, float]:
         return dict(zip(RECORD_NAMES, map(float, self.record_values())))

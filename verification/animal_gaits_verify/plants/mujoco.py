@@ -281,16 +281,8 @@ class MujocoPlant:
         d = self.data
         r22 = float(d.xmat[self.trunk_body, 8])  # R[2, 2]: trunk z axis vs world z
         centres = d.geom_xpos[self._foot_geoms]
-        row = np.empty(len(RECORD_NAMES)) if out is None else out
-        row[0] = np.arccos(min(max(r22, -1.0), 1.0))
-        row[1] = sum(forces) / self.weight
-        row[2] = other
-        row[3:7] = centres[:, 2] - self._foot_radius
-        row[7:11] = centres[:, 0]
-        row[11:15] = centres[:, 1]
-        row[15:19] = forces
-        row[19:22] = self.external_force
-        return row
+        return record_row(out, np.arccos(min(max(r22, -1.0), 1.0)), sum(forces) / self.weight, other,
+                          centres, self._foot_radius, forces, self.external_force)
 
     def record(self) -> dict[str, float]:
         return dict(zip(RECORD_NAMES, map(float, self.record_values())))
@@ -302,6 +294,23 @@ RECORD_NAMES = (
     *(f"plant.foot_{axis}.{leg}" for axis in ("z", "x", "y", "fz") for leg in LEGS),
     *(f"plant.push_f{axis}" for axis in "xyz"),
 )
+
+
+def record_row(out: np.ndarray | None, tilt: float, load_ratio: float, non_foot_force: float,
+               foot_centres: np.ndarray, foot_radius, foot_forces, push_force) -> np.ndarray:
+    """One record in RECORD_NAMES order, written into `out` (or a fresh array) and returned: the
+    layout both plants share. foot_centres (4, 3) world, foot_radius a scalar or (4,) (the foot z
+    column is the sphere's lowest point), foot_forces (4,) N, push_force (3,) N."""
+    row = np.empty(len(RECORD_NAMES)) if out is None else out
+    row[0] = tilt
+    row[1] = load_ratio
+    row[2] = non_foot_force
+    row[3:7] = foot_centres[:, 2] - foot_radius
+    row[7:11] = foot_centres[:, 0]
+    row[11:15] = foot_centres[:, 1]
+    row[15:19] = foot_forces
+    row[19:22] = push_force
+    return row
 
 
 def free_body_of(mujoco, spec, urdf: Path):
