@@ -8,6 +8,8 @@
 #   make robustness  - the robustness scorecard sweep (verification/sweeps/robustness.toml) into
 #                      target/sweeps/robustness, then the README's scorecard table.
 #   make bench-sweep - gaits-sweep's cost: cells per minute with 1 and 2 workers, overhead per cell.
+#   make folds  - the motion folds check: each of 4 folds of the mocap clips alone as the planner's
+#                 database, every robot on both plants through the ramp and the turn (gaits-folds).
 
 VENV    := .venv
 PY      := $(VENV)/bin/python
@@ -238,3 +240,20 @@ robustness: setup fmu
 
 bench-sweep: setup fmu
 	$(PY) -m animal_gaits_verify.sweep.bench --estimate $(ROBUSTNESS_GRID)
+
+# ---- motion folds (gaits-folds) -------------------------------------------------------------------
+#   make folds - folds.py: splits the locomotion clips of ../shared/mocap/manifest.csv into 4 folds
+#                ($(FOLDS_OUT)/fold1.csv ... fold4.csv: derived from research-only data, so under
+#                target/ only), runs the ramp and the turn for every fold x robot x plant with that fold
+#                alone as the planner's database, plus the whole manifest for comparison (gaits-sweep on
+#                FOLDS_WORKERS, default 1, into $(FOLDS_OUT)/sweep, resuming what is there), and prints
+#                the survival table ($(FOLDS_OUT)/survival.md). Fails (exit 1) if a run on a fold fell.
+#                Not part of make test: 60 runs, about 6 min on one free core.
+FOLDS_OUT     := target/folds
+FOLDS_WORKERS ?= 1
+FOLDS_ARGS    ?=
+
+.PHONY: folds
+
+folds: setup fmu
+	$(PY) -m animal_gaits_verify.folds --run --baseline --out $(FOLDS_OUT) --workers $(FOLDS_WORKERS) $(FOLDS_ARGS)
