@@ -8,6 +8,12 @@ One row per grid group and gait, one column per robot and plant:
   its worker, counts as not stood; a cell not run yet is not counted: the header says how many ran);
 - a bisect group: the smallest push that felled the robot over the group's directions, in N s,
   with that direction (deg), or `> HIGH` if no push up to the search's upper bound did.
+
+With `--baseline DIR` (another sweep of the same grid's cells, e.g. the controller before a change)
+each entry is `before → after`, both over the cells that both tables ran, so that a partial run
+compares like with like.
+
+    python -m animal_gaits_verify.sweep.scorecard target/sweeps/after --grid GRID --baseline docs/robustness/baseline
 """
 
 from __future__ import annotations
@@ -48,12 +54,18 @@ def _entry(cells: list[Cell], rows: dict[str, dict]) -> str:
     return text
 
 
-def scorecard_table(grid: Grid, rows: dict[str, dict], source: str) -> str:
+def scorecard_table(grid: Grid, rows: dict[str, dict], source: str,
+                    baseline: dict[str, dict] | None = None) -> str:
+    """The table of `rows` over the grid's cells; with `baseline` rows, `before → after` entries
+    over the cells both ran."""
     cells = list(grid.cells)
+    if baseline is not None:
+        cells = [c for c in cells if c.id in rows and c.id in baseline]
     columns = _columns(cells)
     groups = list(dict.fromkeys((c.group, c.gait) for c in cells))
     ran = sum(c.id in rows for c in cells)
-    lines = [f"From `{source}`: {ran} of {len(cells)} cells ran "
+    compared = "" if baseline is None else "Before → after, over the cells both tables ran. "
+    lines = [f"{compared}From `{source}`: {ran} of {len(cells)} cells ran "
              f"({sum(rows[c.id]['status'] != 'ok' for c in cells if c.id in rows)} failed). "
              "Products: cells that stood / cells run; pushes: the smallest impulse (0.1 s) that felled the robot, "
              "over four directions (0° forward, 90° left), with its direction.",
@@ -64,7 +76,12 @@ def scorecard_table(grid: Grid, rows: dict[str, dict], source: str) -> str:
         entries = []
         for robot, plant in columns:
             members = [c for c in cells if (c.group, c.gait, c.robot, c.plant) == (group, gait, robot, plant)]
-            entries.append(_entry(members, rows) if members else "")
+            if not members:
+                entries.append("")
+            elif baseline is None:
+                entries.append(_entry(members, rows))
+            else:
+                entries.append(f"{_entry(members, baseline)} → {_entry(members, rows)}")
         lines.append(f"| {group or 'top level'} | {gait} | " + " | ".join(entries) + " |")
     return "\n".join(lines)
 
@@ -85,6 +102,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("results_dir", help="the sweep's --out folder (results.csv)")
     parser.add_argument("--grid", required=True, help="the grid the sweep ran")
     parser.add_argument("--readme", default=None, help="rewrite the table between the scorecard markers of this file")
+    parser.add_argument("--baseline", default=None,
+                        help="a results folder to compare with: entries become 'before -> after' over the cells both ran")
     args = parser.parse_args(argv)
     out = Path(args.results_dir)
     try:
@@ -92,7 +111,13 @@ def main(argv: list[str] | None = None) -> int:
         if not (out / RESULTS_FILE).is_file():
             raise ScorecardError(f"no {out / RESULTS_FILE}: run the sweep first")
         rows = {r["cell_id"]: r for r in read_rows(out / RESULTS_FILE)}
-        table = scorecard_table(grid, rows, str(out / RESULTS_FILE))
+        baseline = None
+        if args.baseline:
+            base = Path(args.baseline) / RESULTS_FILE
+            if not base.is_file():
+                raise ScorecardError(f"no {base}: the --baseline folder needs a results table")
+            baseline = {r["cell_id"]: r for r in read_rows(base)}
+        table = scorecard_table(grid, rows, str(out / RESULTS_FILE), baseline)
         if args.readme:
             readme = Path(args.readme)
             readme.write_text(replace_between_markers(readme.read_text(), table, readme))
