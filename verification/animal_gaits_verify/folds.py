@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import paths
+from .toml_file import toml_value
 
 LOCOMOTION_CATEGORIES = ("locomotion", "mixed")
 # Dog m/s of a walking clip's median speed: above 0.1 the dog is moving more than half the clip's
@@ -231,10 +232,6 @@ def split_text(folds: list[Fold]) -> str:
 
 # ------------------------------------------------------------------------- the check (--run)
 
-def _toml_list(values) -> str:
-    return "[" + ", ".join(json.dumps(v) for v in values) + "]"
-
-
 def _repo_relative(path: Path) -> str:
     # The sweep runs in the repository root, and the cells' ids hash these strings: relative
     # paths keep the ids the same on every machine with the usual layout (../shared beside it).
@@ -245,19 +242,22 @@ def grid_text(folds: list[Fold], manifests: list[Path], mocap_dir: Path, robots,
               duration: float | None, baseline: Path | None = None) -> str:
     """The --run grid: one perturbation set per fold (and BASELINE_SET, the whole `baseline` manifest)."""
     lines = ['description = "Motion folds: each fold of the locomotion clips alone as the planner\'s database"',
-             f"robots = {_toml_list(robots)}", f"plants = {_toml_list(plants)}", f"scenarios = {_toml_list(scenarios)}"]
+             f"robots = {toml_value(list(robots))}", f"plants = {toml_value(list(plants))}",
+             f"scenarios = {toml_value(list(scenarios))}"]
     if duration is not None:
         lines.append(f"duration = {duration!r}")
     lines += ["", "[perturbations]"]
     sets = [(f.name, m) for f, m in zip(folds, manifests)] + ([(BASELINE_SET, baseline)] if baseline else [])
     for name, manifest in sets:
-        lines.append(f'{name} = [{{ kind = "data", mocap_dir = {json.dumps(_repo_relative(mocap_dir))}, '
-                     f'manifest = {json.dumps(_repo_relative(manifest))} }}]')
+        data = {"kind": "data", "mocap_dir": _repo_relative(mocap_dir), "manifest": _repo_relative(manifest)}
+        lines.append(f"{name} = {toml_value([data])}")
     return "\n".join(lines) + "\n"
 
 
 def run_sweep(grid: Path, out: Path, workers: int, quiet: bool) -> int:
     """gaits-sweep on the grid, in the repository root (where the grid's relative paths start)."""
+    # The sweep and its workers import this very package, whatever the environment's install of it
+    # points at (an editable install can name another checkout).
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parents[1]),
                                          *filter(None, [env.get("PYTHONPATH")])])
@@ -291,10 +291,10 @@ def survival_table(grid_path: Path, sweep_out: Path) -> tuple[str, int, int]:
     """(markdown table fold x robot x plant with a column per scenario, the folds' runs that stood,
     the folds' runs)."""
     from .sweep.grid import load_grid
-    from .sweep.table import RESULTS_FILE, read_rows
+    from .sweep.table import RESULTS_FILE, read_rows_by_id
 
     grid = load_grid(grid_path)
-    rows = {r["cell_id"]: r for r in read_rows(sweep_out / RESULTS_FILE)}
+    rows = read_rows_by_id(sweep_out / RESULTS_FILE)
     scenarios = list(dict.fromkeys(c.scenario for c in grid.cells))
     by_key: dict[tuple, dict] = {}
     for c in grid.cells:

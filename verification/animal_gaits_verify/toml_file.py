@@ -1,5 +1,6 @@
-"""Reading the package's TOML files (scenarios, perturbations, sweep grids) with one kind of error:
-the file's path and what is wrong with it, raised as the caller's own exception class."""
+"""The package's TOML files (scenarios, perturbations, sweep grids): reading them with one kind of
+error (the file's path and what is wrong with it, raised as the caller's own exception class), and
+writing values back as TOML text (a sweep cell's rerun file, the motion-fold grid)."""
 
 from __future__ import annotations
 
@@ -14,3 +15,18 @@ def read_toml(path: Path, error: type[Exception]) -> dict:
         return tomllib.loads(Path(path).read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise error(f"{path}: not valid TOML: {err}") from None
+
+
+def toml_value(value) -> str:
+    """`value` (bool, int, float, str, list or dict of those) as TOML text; a dict as an inline table."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + "}"
+    raise TypeError(f"cannot write {value!r} as TOML")

@@ -106,9 +106,9 @@ def main(argv: list[str] | None = None) -> int:
         except TableError as err:
             return error(str(err))
         print(f"gaits-sweep: report {path}", file=sys.stderr)
-    from .table import RESULTS_FILE, read_rows
+    from .table import RESULTS_FILE, read_rows_by_id
 
-    rows = {r["cell_id"]: r for r in read_rows(out / RESULTS_FILE)}
+    rows = read_rows_by_id(out / RESULTS_FILE)
     return 1 if any(rows.get(c.id, {}).get("status") == "failed" for c in grid.cells) else 0
 
 

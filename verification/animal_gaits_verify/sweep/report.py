@@ -18,6 +18,7 @@ from pathlib import Path
 
 from .. import paths
 from ..scenarios import SCENARIOS_DIR
+from ..toml_file import toml_value
 from .grid import FMU_DEFAULT_GAIT, Cell, Grid
 from .runner import read_cells
 from .table import COLUMNS, RESULTS_FILE, read_rows
@@ -26,20 +27,6 @@ REPORT_FILE = "report.html"
 CELLS_DIR = "cells"
 SLOWEST = 10
 FALL_HISTOGRAM_BINS = 20
-
-
-def _toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + "}"
-    raise TypeError(f"cannot write {value!r} as TOML")
 
 
 def rerun_tables(cell: Cell, row: dict | None) -> list[dict]:
@@ -61,7 +48,7 @@ def write_cell_file(out_dir: Path, cell: Cell, row: dict | None) -> Path:
         lines.append("# A bisect cell: the push below is the smallest failing impulse found (or the upper bound).")
     lines.append(f"# Rerun: {rerun_command(out_dir, cell)}")
     for table in rerun_tables(cell, row):
-        lines += ["", "[[perturbation]]"] + [f"{k} = {_toml_value(v)}" for k, v in table.items()]
+        lines += ["", "[[perturbation]]"] + [f"{k} = {toml_value(v)}" for k, v in table.items()]
     path = directory / f"{cell.id}.toml"
     path.write_text("\n".join(lines) + "\n")
     return path

@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 from .grid import Cell, Grid, GridError, load_grid
-from .table import RESULTS_FILE, TableError, read_rows
+from .table import RESULTS_FILE, TableError, read_rows_by_id
 
 BEGIN = "<!-- scorecard:begin -->"
 END = "<!-- scorecard:end -->"
@@ -110,13 +110,13 @@ def main(argv: list[str] | None = None) -> int:
         grid = load_grid(args.grid)
         if not (out / RESULTS_FILE).is_file():
             raise ScorecardError(f"no {out / RESULTS_FILE}: run the sweep first")
-        rows = {r["cell_id"]: r for r in read_rows(out / RESULTS_FILE)}
+        rows = read_rows_by_id(out / RESULTS_FILE)
         baseline = None
         if args.baseline:
             base = Path(args.baseline) / RESULTS_FILE
             if not base.is_file():
                 raise ScorecardError(f"no {base}: the --baseline folder needs a results table")
-            baseline = {r["cell_id"]: r for r in read_rows(base)}
+            baseline = read_rows_by_id(base)
         table = scorecard_table(grid, rows, str(out / RESULTS_FILE), baseline)
         if args.readme:
             readme = Path(args.readme)

@@ -135,6 +135,11 @@ def read_rows(path: Path) -> list[dict]:
     return [{k: parse_value(v, _TYPES[k]) for k, v in row.items()} for row in reader]
 
 
+def read_rows_by_id(path: Path) -> dict[str, dict]:
+    """read_rows keyed by cell id."""
+    return {r["cell_id"]: r for r in read_rows(path)}
+
+
 class ResultsTable:
     """DIR/results.csv opened for appending; `rows` are the ones already there."""
 
