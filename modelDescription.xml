@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{eba4e842-1d12-8c87-8813-d8c14f67d64d}"
+  guid="{71c144d0-8d79-8d7a-97ad-dd4a21570109}"
   description="Animal Gaits quadruped controller (Unitree A1, Aliengo, Laikago) after Kang, Zimmermann and Coros (IROS 2021). Inputs: a velocity command and the robot's measured state; outputs: joint torques and diagnostics. It rises from the measured pose to the standing pose, then walks with gaits from dog motion capture (motion matching) or a fixed trot: a 30 Hz single-rigid-body MPC plans the ground reaction forces and a 120 Hz whole-body QP turns them into torques. Outside its envelope (a joint past its limit, the trunk tilted beyond 30 degrees, no foot on the ground) it holds and reports `fault`, then rises again."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -418,8 +418,8 @@
       <String start=""/>
     </ScalarVariable>
     <!-- index 94 -->
-    <ScalarVariable name="mpc_solver" valueReference="7" description="QP solver of the MPC: riccati (interior point with a Riccati recursion over the horizon, the fast path) or clarabel (sparse, the reference path)" causality="parameter" variability="fixed" initial="exact">
-      <String start="riccati"/>
+    <ScalarVariable name="mpc_solver" valueReference="7" description="QP solver of the MPC: active_set (dual active set on the Riccati recursion of the LQ problem (the interior point takes the rare QP it cannot finish), the fast path), riccati (interior point with a Riccati recursion over the horizon) or clarabel (sparse, the reference path)" causality="parameter" variability="fixed" initial="exact">
+      <String start="active_set"/>
     </ScalarVariable>
     <!-- index 95 -->
     <ScalarVariable name="mpc.status" valueReference="0" description="Status of the last MPC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet" causality="output" variability="discrete" initial="calculated">

@@ -81,7 +81,8 @@ pub struct ControllerSettings {
     pub joint_output: JointOutput,
     /// The WBC's QP solver: the dense active set (default) or Clarabel (the reference path).
     pub wbc_solver: crate::wbc::WbcSolver,
-    /// The MPC's QP solver: the Riccati interior point (default) or Clarabel (the reference path).
+    /// The MPC's QP solver: the dual active set on the Riccati recursion (default), the Riccati
+    /// interior point, or Clarabel (the reference path).
     pub mpc_solver: crate::mpc::MpcSolver,
     /// Write every MPC and WBC QP to this folder (diagnostic; allocates while writing).
     pub qp_dump_dir: Option<std::path::PathBuf>,
@@ -96,7 +97,7 @@ impl Default for ControllerSettings {
             gait: GaitChoice::Stand,
             joint_output: JointOutput::Held,
             wbc_solver: crate::wbc::WbcSolver::ActiveSet,
-            mpc_solver: crate::mpc::MpcSolver::Riccati,
+            mpc_solver: crate::mpc::MpcSolver::ActiveSet,
             qp_dump_dir: None,
             motion: None,
         }

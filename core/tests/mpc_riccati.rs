@@ -1,5 +1,5 @@
-//! The Riccati interior-point MPC solver against Clarabel on the same QPs, including cases where
-//! each kind of inequality is active, and its multipliers against the standard form's KKT
+//! The two Riccati MPC solvers (the interior point and the dual active set) against Clarabel on the
+//! same QPs, including cases where each kind of inequality is active, and its multipliers against the standard form's KKT
 //! conditions. (The independent checks, OSQP and CasADi on the dumped QPs, are `gaits-verify qp`
 //! in `make test`; this is the fast in-crate guard.)
 
@@ -105,11 +105,17 @@ fn kkt(mpc: &Mpc) -> (f64, f64, f64) {
 }
 
 fn compare(name: &str, inputs: &MpcInputs) {
-    let mut fast = Mpc::with_solver(inputs, MpcSolver::Riccati);
+    for solver in [MpcSolver::Riccati, MpcSolver::ActiveSet] {
+        compare_solver(&format!("{name}, {}", solver.name()), inputs, solver);
+    }
+}
+
+fn compare_solver(name: &str, inputs: &MpcInputs, solver: MpcSolver) {
+    let mut fast = Mpc::with_solver(inputs, solver);
     let mut reference = Mpc::with_solver(inputs, MpcSolver::Clarabel);
     let a = fast.solve(0.0, inputs);
     let b = reference.solve(0.0, inputs);
-    assert!(a.status.is_ok(), "{name}: Riccati {a:?}");
+    assert!(a.status.is_ok(), "{name}: {a:?}");
     assert!(b.status.is_ok(), "{name}: Clarabel {b:?}");
     let weight = MASS * 9.81;
     let (df, dx) = fast.plan.max_difference(&reference.plan);
@@ -117,9 +123,10 @@ fn compare(name: &str, inputs: &MpcInputs) {
     fast.assemble_standard_form(inputs);
     let (dual, primal, gap) = kkt(&fast);
     eprintln!(
-        "{name}: Riccati {} it, Clarabel {} it; max |Δf| {:.2e} m|g|, |Δx| {dx:.2e}, ΔJ {dj:.2e}; \
-         KKT dual {dual:.2e}, primal {primal:.2e}, gap {gap:.2e}",
+        "{name}: {} it (active-set fallbacks, rows: {:?}), Clarabel {} it; max |Δf| {:.2e} m|g|, \
+         |Δx| {dx:.2e}, ΔJ {dj:.2e}; KKT dual {dual:.2e}, primal {primal:.2e}, gap {gap:.2e}",
         a.iterations,
+        fast.active_set_stats(),
         b.iterations,
         df / weight
     );

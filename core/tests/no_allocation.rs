@@ -58,7 +58,7 @@ fn hot_paths_do_not_allocate() {
     });
     assert_eq!(n, 0, "Controller::step allocated {n} times");
 
-    // Walking: trot with the default solvers (Riccati MPC, active-set WBC), on a held robot,
+    // Walking: trot with the default solvers (active-set MPC and WBC), on a held robot,
     // counted over the second second (after the rise and the gait's start).
     let mut walker =
         Controller::load_with_settings(&robots_dir(), "aliengo", quick_rise(GaitChoice::Trot))

@@ -663,12 +663,16 @@ pub const MPC_SOLVER: StringVariable = StringVariable {
     description: "QP solver of the MPC",
     choices: &[
         (
+            MpcSolver::ActiveSet.name(),
+            "dual active set on the Riccati recursion of the LQ problem (the interior point takes the rare QP it cannot finish), the fast path",
+        ),
+        (
             MpcSolver::Riccati.name(),
-            "interior point with a Riccati recursion over the horizon, the fast path",
+            "interior point with a Riccati recursion over the horizon",
         ),
         (MpcSolver::Clarabel.name(), "sparse, the reference path"),
     ],
-    start: MpcSolver::Riccati.name(),
+    start: MpcSolver::ActiveSet.name(),
 };
 
 /// Optional manifest of usable frame ranges for the clips of `mocap_dir`.

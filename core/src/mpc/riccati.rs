@@ -44,6 +44,9 @@ use super::state::NX;
 use crate::qp::{contact_force_row, QpStatus, SolveSummary, CONTACT_FORCE_ROWS};
 use nalgebra::{Matrix6, SMatrix, SVector, Vector3};
 
+mod dual_active_set;
+pub use dual_active_set::{DualActiveSetMpc, DualActiveSetSettings, MAX_ACTIVE};
+
 type M12 = SMatrix<f64, 12, 12>;
 type V12 = SVector<f64, 12>;
 
@@ -155,6 +158,8 @@ pub struct RiccatiMpcSolver {
     /// The upper-right block X of Ā_k.
     a_x: [Matrix6<f64>; HORIZON],
     b: [M12; HORIZON],
+    /// B̄_k with the swing feet's columns too (the swing pins' multipliers need them).
+    b_full: [M12; HORIZON],
     c: V12,
     stance: [[bool; FEET]; HORIZON],
     foot_h: [f64; CONTACT_FORCE_ROWS],
@@ -202,6 +207,7 @@ impl RiccatiMpcSolver {
             a: [zm; HORIZON],
             a_x: [Matrix6::zeros(); HORIZON],
             b: [zm; HORIZON],
+            b_full: [zm; HORIZON],
             c: zv,
             stance: [[false; FEET]; HORIZON],
             foot_h: [0.0; CONTACT_FORCE_ROWS],
@@ -315,7 +321,8 @@ impl RiccatiMpcSolver {
             }
             self.a_x[k] = a.fixed_view::<6, 6>(0, 6).into_owned();
             self.stance[k] = inputs.contact[k];
-            full_input_matrix(inputs, k, &mut self.b[k]);
+            full_input_matrix(inputs, k, &mut self.b_full[k]);
+            self.b[k] = self.b_full[k];
             for foot in 0..FEET {
                 if !inputs.contact[k][foot] {
                     for r in 0..NX {
@@ -589,6 +596,28 @@ impl RiccatiMpcSolver {
                 gx_hat[k + 1][i] += sign * w;
             }
         }
+        self.lq_sweep(&gx_hat, &gu_hat);
+        for k in 0..HORIZON {
+            for (foot, r, j) in stance_rows(self.stance[k]) {
+                let ds = -self.rp[k].foot[j] - self.foot_step_value(k, foot, r);
+                self.ds[k].foot[j] = ds;
+                self.dz[k].foot[j] =
+                    -(self.rc[k].foot[j] + self.z[k].foot[j] * ds) / self.s[k].foot[j];
+            }
+            for (j, &(i, sign)) in ANGLE_ROW.iter().enumerate() {
+                let ds = -self.rp[k].angle[j] - sign * self.dx[k + 1][i];
+                self.ds[k].angle[j] = ds;
+                self.dz[k].angle[j] =
+                    -(self.rc[k].angle[j] + self.z[k].angle[j] * ds) / self.s[k].angle[j];
+            }
+        }
+    }
+
+    /// The equality-constrained LQ step for the linear terms (ĝx, ĝu) on the stored factorisation:
+    /// (Δx, Δu) minimising ½Δwᵀ H̃ Δw + ĝᵀΔw subject to the linearized dynamics with Δx_0 = 0,
+    /// written into `dx` and `du`. A backward sweep (κ_k, the cost-to-go gradient) and a forward
+    /// rollout; the Newton step of the interior point and every step of the active set.
+    fn lq_sweep(&mut self, gx_hat: &[V12; HORIZON + 1], gu_hat: &[V12; HORIZON]) {
         self.pvec[HORIZON] = gx_hat[HORIZON];
         for k in (0..HORIZON).rev() {
             let mut kappa = gu_hat[k] + self.b[k].tr_mul(&self.pvec[k + 1]);
@@ -608,20 +637,6 @@ impl RiccatiMpcSolver {
             self.l[k].tr_solve_lower_triangular_mut(&mut fb);
             self.du[k] = self.kappa[k] - fb;
             self.dx[k + 1] = self.a[k] * self.dx[k] + self.b[k] * self.du[k];
-        }
-        for k in 0..HORIZON {
-            for (foot, r, j) in stance_rows(self.stance[k]) {
-                let ds = -self.rp[k].foot[j] - self.foot_step_value(k, foot, r);
-                self.ds[k].foot[j] = ds;
-                self.dz[k].foot[j] =
-                    -(self.rc[k].foot[j] + self.z[k].foot[j] * ds) / self.s[k].foot[j];
-            }
-            for (j, &(i, sign)) in ANGLE_ROW.iter().enumerate() {
-                let ds = -self.rp[k].angle[j] - sign * self.dx[k + 1][i];
-                self.ds[k].angle[j] = ds;
-                self.dz[k].angle[j] =
-                    -(self.rc[k].angle[j] + self.z[k].angle[j] * ds) / self.s[k].angle[j];
-            }
         }
     }
 
@@ -691,12 +706,10 @@ impl RiccatiMpcSolver {
             x_out[force_index(k, 0)..force_index(k, 0) + NU].copy_from_slice(self.u[k].as_slice());
         }
         self.residuals(inputs);
-        let mut full_b = M12::zeros();
         for k in 0..HORIZON {
             z_out[NX * k..NX * (k + 1)].copy_from_slice(self.nu[k].as_slice());
             // Pins: stationarity in a swing force, R·0 − B̄ᵀν + z_pin = 0.
-            full_input_matrix(inputs, k, &mut full_b);
-            let btnu = full_b.tr_mul(&self.nu[k]);
+            let btnu = self.b_full[k].tr_mul(&self.nu[k]);
             for foot in 0..FEET {
                 for c in 0..3 {
                     let i = 3 * foot + c;

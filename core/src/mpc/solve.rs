@@ -4,7 +4,7 @@ use super::qp::{
     assemble_a, assemble_p, fill_b, fill_q, force_index, state_index, MpcInputs, HORIZON, NU,
     N_EQUALITIES, N_INEQUALITIES, N_VARIABLES,
 };
-use super::riccati::RiccatiMpcSolver;
+use super::riccati::{DualActiveSetMpc, RiccatiMpcSolver};
 use super::state::{MpcState, NX};
 use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
 use crate::snapshot::snapshot_fields;
@@ -12,15 +12,20 @@ use crate::snapshot::snapshot_fields;
 /// Which solver the MPC uses. Both solve the same QP and are verified by the same suite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MpcSolver {
-    /// Interior point with a Riccati recursion over the horizon ([`super::riccati`]): the
-    /// default, about 10x faster than Clarabel on this QP (`cargo bench --bench locomotion`).
+    /// Dual active set on the Riccati recursion of the LQ problem
+    /// ([`super::riccati::DualActiveSetMpc`]), handing the rare QP it cannot finish to the
+    /// interior point: the default (`make bench` times it against the others and the peers).
     #[default]
+    ActiveSet,
+    /// Interior point with a Riccati recursion over the horizon ([`super::riccati`]), about 10x
+    /// faster than Clarabel on this QP.
     Riccati,
     /// Clarabel on the sparse standard form: the reference path.
     Clarabel,
 }
 
 crate::choice::named_choices!(MpcSolver {
+    ActiveSet => "active_set",
     Riccati => "riccati",
     Clarabel => "clarabel",
 });
@@ -91,6 +96,7 @@ pub struct Mpc {
     /// Clarabel path, its solver.
     qp: QpSolver,
     riccati: Box<RiccatiMpcSolver>,
+    active_set: Box<DualActiveSetMpc>,
     solver: MpcSolver,
     /// The plan in use: the last successful one (a failed solve keeps it, which shifts it in time).
     pub plan: MpcPlan,
@@ -107,6 +113,8 @@ snapshot_fields!(Mpc {
     // Cold-started from the inputs at every solve (no warm start): its iterates and
     // factorisation are written before they are read.
     riccati,
+    // The same, plus a count of interior-point fallbacks (a diagnostic, not state).
+    active_set,
     // A setting.
     solver,
 });
@@ -132,6 +140,7 @@ impl Mpc {
         Mpc {
             qp: QpSolver::new(p, a, N_EQUALITIES, settings),
             riccati: Box::default(),
+            active_set: Box::default(),
             solver: MpcSolver::Clarabel,
             plan: MpcPlan::default(),
             last: SolveSummary::default(),
@@ -168,6 +177,16 @@ impl Mpc {
                 self.qp.summary = summary;
                 summary
             }
+            MpcSolver::ActiveSet => {
+                let summary = self.riccati.solve_active_set(
+                    inputs,
+                    &mut self.active_set,
+                    &mut self.qp.x,
+                    &mut self.qp.z,
+                );
+                self.qp.summary = summary;
+                summary
+            }
         };
         if self.last.status.is_ok() {
             let x = &self.qp.x;
@@ -196,6 +215,15 @@ impl Mpc {
         self.qp.a.update(|s| assemble_a(inputs, s));
         fill_q(inputs, &mut self.qp.q);
         fill_b(inputs, &mut self.qp.b);
+    }
+
+    /// Active-set solves handed to the interior point so far, and the rows active at the last
+    /// active-set optimum.
+    pub fn active_set_stats(&self) -> (u64, usize) {
+        (
+            self.active_set.interior_point_fallbacks,
+            self.active_set.last_active_rows,
+        )
     }
 
     pub fn solver(&self) -> MpcSolver {
