@@ -180,6 +180,12 @@ pub struct RiccatiMpcSolver {
     p: [M12; HORIZON + 1],
     l: [M12; HORIZON],
     hux: [M12; HORIZON],
+    // For the active set only: H_uu,k⁻¹ and the feedback gain K_k = −H_uu,k⁻¹ H_ux,k, which make
+    // its right-hand-side sweeps two matrix-vector products a step (it pays one sweep per added
+    // row). The interior point keeps the triangular solves: its barrier terms make H_uu far too
+    // ill-conditioned near the optimum for an explicit inverse.
+    huu_inv: [M12; HORIZON],
+    gain: [M12; HORIZON],
     // Newton direction (the predictor's is kept for the corrector's second-order term).
     dx: [V12; HORIZON + 1],
     du: [V12; HORIZON],
@@ -224,6 +230,8 @@ impl RiccatiMpcSolver {
             p: [zm; HORIZON + 1],
             l: [zm; HORIZON],
             hux: [zm; HORIZON],
+            huu_inv: [zm; HORIZON],
+            gain: [zm; HORIZON],
             dx: [zv; HORIZON + 1],
             du: [zv; HORIZON],
             ds: [StepRows::ZERO; HORIZON],
@@ -265,7 +273,7 @@ impl RiccatiMpcSolver {
             if it == self.settings.max_iter {
                 break;
             }
-            if !self.factor(inputs) {
+            if !self.factor(inputs, false) {
                 status = QpStatus::NumericalError;
                 break;
             }
@@ -499,9 +507,10 @@ impl RiccatiMpcSolver {
         j
     }
 
-    /// The backward Riccati sweep on Q̃_k, R̃_k: P_k, chol(H_uu,k), H_ux,k. False if an H_uu is
-    /// not positive definite (cannot happen with R > 0 and finite data).
-    fn factor(&mut self, inputs: &MpcInputs) -> bool {
+    /// The backward Riccati sweep on Q̃_k, R̃_k: P_k, chol(H_uu,k), H_ux,k, and with `gains` also
+    /// H_uu,k⁻¹ and K_k. False if an H_uu is not positive definite (cannot happen with R > 0 and
+    /// finite data).
+    fn factor(&mut self, inputs: &MpcInputs, gains: bool) -> bool {
         self.p[HORIZON] = self.state_hessian(inputs, HORIZON);
         for k in (0..HORIZON).rev() {
             let pb = mul_b(&self.p[k + 1], &self.b[k]);
@@ -511,6 +520,10 @@ impl RiccatiMpcSolver {
             let Some(chol) = huu.cholesky() else {
                 return false;
             };
+            if gains {
+                self.huu_inv[k] = chol.inverse();
+                self.gain[k] = -(self.huu_inv[k] * hux);
+            }
             let l = chol.unpack();
             if k >= 1 {
                 let mut y = hux;
@@ -637,6 +650,50 @@ impl RiccatiMpcSolver {
             self.l[k].tr_solve_lower_triangular_mut(&mut fb);
             self.du[k] = self.kappa[k] - fb;
             self.dx[k + 1] = self.a[k] * self.dx[k] + self.b[k] * self.du[k];
+        }
+    }
+
+    /// [`Self::lq_sweep`] on the gains of `factor(_, true)`, for linear terms that vanish after
+    /// step `last` (ĝu_k = 0 for k > last, ĝx_k = 0 for k > last + 1): the backward sweep starts
+    /// there, since the cost-to-go gradient of the later steps is zero.
+    fn gain_sweep(&mut self, gx_hat: &[V12; HORIZON + 1], gu_hat: &[V12; HORIZON], last: usize) {
+        self.pvec[last + 1] = gx_hat[last + 1];
+        for k in last + 1..HORIZON {
+            self.kappa[k] = V12::zeros();
+        }
+        // Ā = [I X; 0 I] and B̄ = [0; B̄_low]: Āᵀp = p + [0; Xᵀp_top], Ā dx = dx + [X dx_low; 0].
+        for k in (0..=last).rev() {
+            let p_next = self.pvec[k + 1];
+            let bt_p = self.b[k]
+                .fixed_view::<6, 12>(6, 0)
+                .tr_mul(&p_next.fixed_rows::<6>(6));
+            let kappa = -(self.huu_inv[k] * (gu_hat[k] + bt_p));
+            if k >= 1 {
+                let mut p = gx_hat[k] + p_next + self.hux[k].tr_mul(&kappa);
+                let xt_p = self.a_x[k].tr_mul(&p_next.fixed_rows::<6>(0));
+                let mut low = p.fixed_rows_mut::<6>(6);
+                low += xt_p;
+                self.pvec[k] = p;
+            }
+            self.kappa[k] = kappa;
+        }
+        self.dx[0] = V12::zeros();
+        for k in 0..HORIZON {
+            let du = self.kappa[k] + self.gain[k] * self.dx[k];
+            let dx = self.dx[k];
+            let mut next = dx;
+            let x_dx = self.a_x[k] * dx.fixed_rows::<6>(6);
+            let b_du = self.b[k].fixed_view::<6, 12>(6, 0) * du;
+            {
+                let mut top = next.fixed_rows_mut::<6>(0);
+                top += x_dx;
+            }
+            {
+                let mut low = next.fixed_rows_mut::<6>(6);
+                low += b_du;
+            }
+            self.du[k] = du;
+            self.dx[k + 1] = next;
         }
     }
 

@@ -15,9 +15,10 @@
 //! Let `K` map a change of the linear cost term to the change of the LQ solution: the minimiser of
 //! `½wᵀHw + (g + Nᵀλ)ᵀw` subject to the dynamics is `w(λ) = w_lq − K Nᵀλ`, with `K` symmetric
 //! positive semidefinite (`Z (ZᵀHZ)⁻¹ Zᵀ` on the dynamics' null space) and `K n` one sweep
-//! ([`RiccatiMpcSolver::lq_sweep`] on the linear term `n`). With the active rows `A` held as
+//! ([`RiccatiMpcSolver::gain_sweep`] on the linear term `n`). With the active rows `A` held as
 //! equalities, the multipliers solve `S λ_A = N_A w_lq − h_A`, `S = N_A K N_Aᵀ`: a small dense
-//! matrix (at most [`MAX_ACTIVE`] rows) factorised by Cholesky and grown a row at a time.
+//! matrix (at most [`MAX_ACTIVE`] rows) factorised by Cholesky and grown a row at a time; `w`
+//! itself is formed (one more sweep, on the linear term `N_Aᵀλ_A`) only after each addition.
 //!
 //! From `w_lq` (dual feasible for the empty set) the dual method adds the most violated row `p`,
 //! raising its multiplier `t` while the active rows stay satisfied: `λ_A(t) = λ_A − t r` with
@@ -29,7 +30,7 @@
 //! repeats.
 //!
 //! The solution is then recomputed from the final active set in one piece (`λ_A` from `S`, `w`
-//! from `w_lq` and the stored responses), so no rounding accumulates along the path, and it must
+//! by a sweep), so no rounding accumulates along the path, and it must
 //! pass the interior point's own stopping test (residuals, gap) before it is used. Anything else
 //! — a set larger than [`MAX_ACTIVE`], the iteration limit, a numerically singular `S`, or a
 //! failed final test — hands the QP to the interior point, so the answer is the same QP's
@@ -43,17 +44,18 @@ use crate::mpc::qp::MpcInputs;
 use nalgebra::SMatrix;
 
 /// The largest active set solved here; a QP with more active rows goes to the interior point.
-/// The measured walking and motion-matching QPs have at most a few (see `make bench`); 32 keeps
-/// the workspace at about 140 kB.
-pub const MAX_ACTIVE: usize = 32;
+/// The walking and motion-matching QPs of closed-loop runs have at most a few active rows, but a
+/// trunk far from its plan saturates friction cones over much of the horizon (the held-robot
+/// controller bench: 25 to 45 rows); 64 covers that with the workspace at about 300 kB.
+pub const MAX_ACTIVE: usize = 64;
 
 /// Limits of the active-set path. Its stopping test is the interior point's
 /// ([`super::RiccatiSettings`]), so both paths deliver the same accuracy.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DualActiveSetSettings {
     /// At most this many changes of the active set (additions and removals), then the interior
-    /// point takes over. Default 64: twice the largest set, so a solve that adds every row it can
-    /// hold and frees half of them still finishes here.
+    /// point takes over. Default 128: twice the largest set, so a solve that adds every row it
+    /// can hold and frees half of them still finishes here.
     pub max_changes: u32,
     /// A row is taken as linearly dependent on the active ones (in the metric of `K`) when the
     /// Schur complement `γ` is below this times `n_pᵀKn_p`. Default 1e-10: the Cholesky of `S`
@@ -64,7 +66,7 @@ pub struct DualActiveSetSettings {
 impl Default for DualActiveSetSettings {
     fn default() -> Self {
         DualActiveSetSettings {
-            max_changes: 64,
+            max_changes: 128,
             dependence_tolerance: 1e-10,
         }
     }
@@ -96,6 +98,11 @@ impl Trajectory {
     }
 }
 
+/// Up to this many active rows, w is summed from the stored responses; beyond, one sweep is
+/// cheaper (measured in instructions on the held-robot controller bench: a sweep costs about as
+/// much as 12 to 15 response sums).
+const SWEEP_BREAK_EVEN: usize = 12;
+
 /// One inequality row: row `r` of a stance foot's force at step k, or angle row `j` of x_{k+1}.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Row {
@@ -117,7 +124,8 @@ pub struct DualActiveSetMpc {
     lambda: [f64; MAX_ACTIVE],
     /// −K n_j for each active row j: the change of w per unit of its multiplier.
     response: [Trajectory; MAX_ACTIVE],
-    /// Lower Cholesky factor of S = N_A K N_Aᵀ (its leading `active` × `active` block).
+    /// S = N_A K N_Aᵀ and its lower Cholesky factor (their leading `active` × `active` blocks).
+    schur: SquareActive,
     chol: SquareActive,
     active: usize,
     /// The LQ solution without inequalities, and the current iterate.
@@ -136,6 +144,7 @@ impl Default for DualActiveSetMpc {
             rows: [Row::Angle { k: 0, j: 0 }; MAX_ACTIVE],
             lambda: [0.0; MAX_ACTIVE],
             response: [Trajectory::zero(); MAX_ACTIVE],
+            schur: SquareActive::zeros(),
             chol: SquareActive::zeros(),
             active: 0,
             w_lq: Trajectory::zero(),
@@ -202,13 +211,13 @@ impl RiccatiMpcSolver {
             };
             self.z[k] = StepRows::ZERO;
         }
-        if !self.factor(inputs) {
+        if !self.factor(inputs, true) {
             return Err(Handover::Singular);
         }
         // w_lq = rollout + the LQ step from it (the problem is quadratic: one step is exact).
         self.residuals(inputs);
         let (gx, gu) = (self.gx, self.gu);
-        self.lq_sweep(&gx, &gu);
+        self.gain_sweep(&gx, &gu, HORIZON - 1);
         for k in 0..=HORIZON {
             work.w_lq.x[k] = self.x[k] + self.dx[k];
         }
@@ -221,6 +230,7 @@ impl RiccatiMpcSolver {
         let mut changes = 0u32;
         while let Some(p) = self.most_violated(work, tol) {
             self.response_to(p, &mut work.response_p);
+            let violation_lq = self.row_value(p, &work.w_lq) - self.row_bound(p);
             let mut t_p = 0.0;
             loop {
                 changes += 1;
@@ -229,11 +239,12 @@ impl RiccatiMpcSolver {
                 }
                 // s_p = N_A K n_p, r = S⁻¹ s_p, γ = n_pᵀKn_p − s_pᵀ r.
                 let m = work.active;
-                let mut y = [0.0; MAX_ACTIVE];
+                let mut s_p = [0.0; MAX_ACTIVE];
                 for i in 0..m {
-                    y[i] = -self.row_value(work.rows[i], &work.response_p);
+                    s_p[i] = -self.row_value(work.rows[i], &work.response_p);
                 }
                 let s_pp = -self.row_value(p, &work.response_p);
+                let mut y = s_p;
                 forward_substitute(&work.chol, m, &mut y);
                 let gamma = s_pp - y[..m].iter().map(|v| v * v).sum::<f64>();
                 let mut r = y;
@@ -241,7 +252,11 @@ impl RiccatiMpcSolver {
                 // NaN counts as dependent.
                 let dependent =
                     gamma.is_nan() || gamma <= work.settings.dependence_tolerance * s_pp.abs();
-                let violation = self.row_value(p, &work.w) - self.row_bound(p);
+                // n_pᵀw at the current multipliers, w = w_lq − K (N_Aᵀλ_A + n_p t_p), without
+                // forming w: n_pᵀ K n_i = s_p,i by symmetry.
+                let violation = violation_lq
+                    - (0..m).map(|i| work.lambda[i] * s_p[i]).sum::<f64>()
+                    - s_pp * t_p;
                 let t_full = if dependent {
                     f64::INFINITY
                 } else {
@@ -259,10 +274,7 @@ impl RiccatiMpcSolver {
                 if !t.is_finite() {
                     return Err(Handover::Infeasible);
                 }
-                // w += t (−K n_p + K N_Aᵀ r) = t (response_p − Σ r_i response_i).
-                work.w.add_scaled(t, &work.response_p);
                 for i in 0..m {
-                    work.w.add_scaled(-t * r[i], &work.response[i]);
                     work.lambda[i] -= t * r[i];
                 }
                 t_p += t;
@@ -270,15 +282,19 @@ impl RiccatiMpcSolver {
                     if m == MAX_ACTIVE {
                         return Err(Handover::TooManyActive);
                     }
-                    // Grow the Cholesky factor by the row (y, √γ) and the set by p.
-                    for (i, &yi) in y.iter().enumerate().take(m) {
-                        work.chol[(m, i)] = yi;
+                    // Grow S, its Cholesky factor (by the row (y, √γ)) and the set by p.
+                    for i in 0..m {
+                        work.schur[(m, i)] = s_p[i];
+                        work.schur[(i, m)] = s_p[i];
+                        work.chol[(m, i)] = y[i];
                     }
+                    work.schur[(m, m)] = s_pp;
                     work.chol[(m, m)] = gamma.sqrt();
                     work.rows[m] = p;
                     work.lambda[m] = t_p;
                     work.response[m] = work.response_p;
                     work.active = m + 1;
+                    self.multiplier_iterate(work);
                     break;
                 }
                 self.remove_active(work, leaving)?;
@@ -298,10 +314,8 @@ impl RiccatiMpcSolver {
         }
         forward_substitute(&work.chol, m, &mut lambda);
         backward_substitute(&work.chol, m, &mut lambda);
-        work.w = work.w_lq;
-        for i in 0..m {
-            work.w.add_scaled(lambda[i], &work.response[i]);
-        }
+        work.lambda = lambda;
+        self.multiplier_iterate(work);
         // The dual method keeps every multiplier ≥ 0; the recomputation may undershoot by rounding.
         let lambda_scale = lambda[..m].iter().fold(1.0f64, |s, l| s.max(l.abs()));
         if lambda[..m]
@@ -348,8 +362,8 @@ impl RiccatiMpcSolver {
         }
     }
 
-    /// Drop active row `i`: its multiplier (zero) and response go, and S is factorised anew
-    /// (a removal is rare, and the set small).
+    /// Drop active row `i`: its multiplier (zero) and its row and column of S go, and S is
+    /// factorised anew (a removal is rare).
     fn remove_active(&self, work: &mut DualActiveSetMpc, i: usize) -> Result<(), Handover> {
         let m = work.active;
         for j in i..m - 1 {
@@ -357,10 +371,21 @@ impl RiccatiMpcSolver {
             work.lambda[j] = work.lambda[j + 1];
             work.response[j] = work.response[j + 1];
         }
+        // Delete row and column i of S.
+        for a in 0..m {
+            for b in i..m - 1 {
+                work.schur[(a, b)] = work.schur[(a, b + 1)];
+            }
+        }
+        for a in i..m - 1 {
+            for b in 0..m - 1 {
+                work.schur[(a, b)] = work.schur[(a + 1, b)];
+            }
+        }
         work.active = m - 1;
         for a in 0..work.active {
             for b in 0..=a {
-                let mut v = -self.row_value(work.rows[a], &work.response[b]);
+                let mut v = work.schur[(a, b)];
                 for c in 0..b {
                     v -= work.chol[(a, c)] * work.chol[(b, c)];
                 }
@@ -410,23 +435,61 @@ impl RiccatiMpcSolver {
         best
     }
 
+    /// w = w_lq − K N_Aᵀλ_A at the active set's multipliers: the sum of the stored responses, or,
+    /// for more than [`SWEEP_BREAK_EVEN`] rows, one sweep on the linear term Σ λ_i n_i.
+    fn multiplier_iterate(&mut self, work: &mut DualActiveSetMpc) {
+        if work.active <= SWEEP_BREAK_EVEN {
+            work.w = work.w_lq;
+            for i in 0..work.active {
+                work.w.add_scaled(work.lambda[i], &work.response[i]);
+            }
+            return;
+        }
+        let mut gx = [V12::zeros(); HORIZON + 1];
+        let mut gu = [V12::zeros(); HORIZON];
+        let mut last = 0;
+        for i in 0..work.active {
+            last = last.max(self.add_normal(work.rows[i], work.lambda[i], &mut gx, &mut gu));
+        }
+        self.gain_sweep(&gx, &gu, last);
+        for k in 0..=HORIZON {
+            work.w.x[k] = work.w_lq.x[k] + self.dx[k];
+        }
+        for k in 0..HORIZON {
+            work.w.u[k] = work.w_lq.u[k] + self.du[k];
+        }
+    }
+
+    /// (gx, gu) += a · n for the row's normal n; returns the row's step.
+    fn add_normal(
+        &self,
+        row: Row,
+        a: f64,
+        gx: &mut [V12; HORIZON + 1],
+        gu: &mut [V12; HORIZON],
+    ) -> usize {
+        match row {
+            Row::Foot { k, foot, r } => {
+                let n = contact_force_row(self.mu, r);
+                for c in 0..3 {
+                    gu[k][3 * foot + c] += a * n[c];
+                }
+                k
+            }
+            Row::Angle { k, j } => {
+                let (i, sign) = ANGLE_ROW[j];
+                gx[k + 1][i] += a * sign;
+                k
+            }
+        }
+    }
+
     /// −K n for the row's normal n: the LQ step for the linear term n.
     fn response_to(&mut self, row: Row, out: &mut Trajectory) {
         let mut gx = [V12::zeros(); HORIZON + 1];
         let mut gu = [V12::zeros(); HORIZON];
-        match row {
-            Row::Foot { k, foot, r } => {
-                let a = contact_force_row(self.mu, r);
-                for c in 0..3 {
-                    gu[k][3 * foot + c] = a[c];
-                }
-            }
-            Row::Angle { k, j } => {
-                let (i, sign) = ANGLE_ROW[j];
-                gx[k + 1][i] = sign;
-            }
-        }
-        self.lq_sweep(&gx, &gu);
+        let last = self.add_normal(row, 1.0, &mut gx, &mut gu);
+        self.gain_sweep(&gx, &gu, last);
         out.x = self.dx;
         out.u = self.du;
     }
