@@ -14,7 +14,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 /// Mass properties of the single rigid body.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RigidBody {
     pub mass: f64,
     /// Rotational inertia about the COM, body axes.

@@ -33,7 +33,7 @@ pub const N_EQUALITIES: usize = N_DYNAMICS_ROWS + NU * HORIZON;
 pub const N_INEQUALITIES: usize = (4 * CONTACT_FORCE_ROWS + 4) * HORIZON;
 
 /// Everything the MPC formulation is built from: the raw inputs a re-implementation needs.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MpcInputs {
     /// Step length (s).
     pub dt: f64,

@@ -27,7 +27,7 @@ pub const N_EQ: usize = 6;
 pub const N_INEQ: usize = CONTACT_FORCE_ROWS * NUM_LEGS + 2 * NUM_JOINTS;
 
 /// The raw inputs of one WBC QP (the dynamics come from the state q, v).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WbcInputs {
     /// Generalized position (19) and velocity (18), project convention.
     pub q: [f64; 19],
@@ -66,7 +66,7 @@ snapshot_fields!(WbcInputs {
 });
 
 /// Task weights (factors of ½‖A x − b‖²).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WbcWeights {
     pub base: f64,
     pub stance: f64,

@@ -8,6 +8,7 @@ mod clips;
 mod dynamics;
 mod plan;
 mod plots;
+mod qp_bench;
 
 #[derive(Parser)]
 #[command(name = "gaits", version, about = "Animal Gaits: quadruped controller tools", long_about = None)]
@@ -42,6 +43,10 @@ enum Command {
     /// (per 60 Hz frame: time, command, planned speed, contacts FR FL RR RL, base height) as CSV
     /// and JSON, and its plots (footfalls.png, speed.png) when the verification package is installed.
     Plan(plan::PlanArgs),
+    /// Serve timed solves of dumped QPs by the controller's own solvers, one request per stdin
+    /// line ("mpc|wbc <record index> <solver> <repeats>"), one JSON line each on stdout: the
+    /// benchmark driver interleaves them with other solvers (python -m animal_gaits_verify.bench_qp).
+    QpBench(qp_bench::QpBenchArgs),
     /// Build a motion database from a folder of BVH clips and save it (binary), so that loading
     /// skips parsing. `make fmu` packs the one built from data/ as the FMU's default motion.
     Database {
@@ -165,6 +170,7 @@ fn main() -> ExitCode {
             robots_dir,
         } => dynamics::run(robot, states, out, robots_dir),
         Command::Plan(args) => plan::run(args),
+        Command::QpBench(args) => qp_bench::run(args),
         Command::Database {
             mocap,
             clips,
