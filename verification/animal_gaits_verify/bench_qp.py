@@ -1,22 +1,31 @@
-"""Solve times on the dumped QPs: OSQP and CasADi's solver next to Rust's recorded Clarabel time.
+"""Solve times of the controller's QP solvers and of other QP solvers on the same dumped QPs, in one run.
 
-    python -m animal_gaits_verify.bench_qp DIR [--every K] [--limit N] [--casadi-mpc-solver daqp] [--casadi-wbc-solver qpoases] [--out FILE]
+    python -m animal_gaits_verify.bench_qp DIR [--every K] [--limit N] [--repeats R] [--out FILE]
 
-In one run, for every selected QP of DIR/{mpc,wbc}.jsonl: OSQP on the exported standard form (the
-settings of the verification, tolerances.OSQP_SETTINGS, i.e. eps 1e-10: far tighter than Rust's
-1e-7, so this is the cost of a reference solution, not a like-for-like race) and the CasADi
-re-formulation (casadi_mpc / casadi_wbc; the WBC's Pinocchio dynamics are evaluated outside the
-timed region). Printed per kind: p50 and p99 of each, Rust's recorded `solve_time` p50 and p99,
-and the ratios OSQP/Rust and CasADi/Rust (of the p50s and of the p99s).
+For every selected QP of DIR/mpc.jsonl and DIR/wbc.jsonl (QP dumps, schema animal_gaits.qp_dump.v1),
+in turn: each of the controller's solvers (every name of MpcSolver / WbcSolver, solved by
+`gaits qp-bench`, one Rust process for the whole run), then each peer, R times each; so every
+solver sees the same QPs under the same load. Printed per kind and solver: p50 and p99 over the QPs
+of the per-QP median of the R solves, the ratios to the controller's default solver, and the
+accuracy: max |f - f_ref| / (m|g|) over the QP's forces (MPC: all u_k; WBC: f) against Clarabel
+at tight tolerances (tolerances.BENCH_REFERENCE_CLARABEL, not timed).
 
 What each time includes:
-    Rust    the dumped solve_time, on the machine and load of the run that dumped it: Clarabel's own
-            timer (numeric factorisation + iterations; built once, so no symbolic analysis) for the MPC;
-            for the WBC the wall time of the dense active-set solve (or Clarabel's, if selected)
-    OSQP    OSQP's run_time: setup (scaling + factorisation) + ADMM + polish attempt, fresh per QP
-    CasADi  the conic solver alone (CasADi's t_wall_solver: DAQP for the MPC, cold start; qpOASES for
-            the WBC, hot-started from the previous QP's active set) and, as "CasADi call", the whole
-            qpsol call including the evaluation of H, g, A from the parameters
+    rust:NAME   the wall time of the controller's solve call (Mpc::solve / Wbc::solve), measured in
+                Rust: formulating the QP from the dumped inputs and solving it; the solver is built
+                once, as in the controller; the WBC's rigid-body dynamics are computed outside it
+    peers       "total": from the standard form (scipy CSC) to the answer: the peer's
+                re-formulation, its setup (fresh per QP) and solve, through its Python binding;
+                "solver": the solver call alone, its data already in its shape:
+      daqp      dense dual active set. MPC: the states eliminated by the dynamics (condensing, in
+                total, not in solver), 252 forces; WBC: the dense standard form
+      hpipm     MPC only: HPIPM through CasADi's conic with the OCP structure (x_0 u_0 x_1 ...);
+                total includes the reordering; solver is the conic call
+      proxqp    dense (ProxQP), on the same dense QPs as daqp
+      piqp      sparse interior point on the standard form
+      clarabel  Clarabel's Python binding at the controller's settings (the same Rust core)
+      osqp      OSQP at the verification's settings (eps 1e-10; looser misses the force bound)
+Settings of every peer: tolerances.BENCH_PEER_SETTINGS.
 """
 
 from __future__ import annotations
@@ -29,111 +38,148 @@ from pathlib import Path
 
 import numpy as np
 
-from .qp import load, osqp_check
-from .qp.casadi_common import DEFAULT_PLUGINS
-from .qp.casadi_mpc import MpcCasadi, horizon_of
-from .qp.casadi_wbc import PinocchioDynamics, WbcCasadi
-from .qp.verify import gravity_from_dumps
+from . import tolerances
+from .qp import load, peers
+from .qp.rust_server import RustServer
+
+RUST = "rust:"
 
 
 def _pct(values) -> dict:
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if not v.size:
-        return {"n": 0, "p50": float("nan"), "p99": float("nan")}
-    return {"n": int(v.size), "p50": float(np.median(v)), "p99": float(np.quantile(v, 0.99)),
-            "mean": float(v.mean()), "max": float(v.max())}
+        return {"n": 0, "p50": float("nan"), "p99": float("nan"), "max": float("nan")}
+    return {"n": int(v.size), "p50": float(np.median(v)), "p99": float(np.quantile(v, 0.99)), "max": float(v.max())}
 
 
-def bench(directory: Path, every: int = 1, limit: int | None = None, plugins: dict | None = None,
-          progress: bool = True) -> dict:
-    plugins = {**DEFAULT_PLUGINS, **(plugins or {})}
-    gravity, _ = gravity_from_dumps(directory)
-    dynamics = PinocchioDynamics(gravity)
-    mpc_solvers: dict[int, MpcCasadi] = {}
-    wbc_solver = None
+class _Column:
+    """One solver's figures over the QPs of a kind."""
+
+    def __init__(self):
+        self.total, self.solver, self.error = [], [], []
+        self.failures = 0
+
+    def add(self, solved: bool, total: float, solver: float, forces, reference, weight: float) -> None:
+        if not solved:
+            self.failures += 1
+            total = solver = float("nan")
+            error = float("nan")
+        else:
+            error = float(np.max(np.abs(np.asarray(forces) - reference))) / weight
+        self.total.append(total)
+        self.solver.append(solver)
+        self.error.append(error)
+
+    def summary(self) -> dict:
+        return {"total": _pct(self.total), "solver": _pct(self.solver), "accuracy": _pct(self.error),
+                "failures": self.failures}
+
+
+def _peer_runner(kind: str, name: str, first: load.QpDump):
+    if name == "hpipm":
+        return peers.HpipmMpc(first)       # built once (CasADi's conic), not timed
+    return peers.SIMPLE_PEERS[name]
+
+
+def bench(directory: Path, every: int = 1, limit: int | None = None, repeats: int = 3, progress: bool = True,
+          binary: str | None = None) -> dict:
     results = {}
-    for kind in load.available_kinds(directory):
-        path = load.dump_path(directory, kind)
-        rust, osqp_t, cas_t, cas_call = [], [], [], []
-        failures = {"rust": 0, "osqp": 0, "casadi": 0}
-        bar = None
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=load.selected_count(path, every, limit), desc=f"bench {kind}", unit="QP")
-        for d in load.iter_dump(path, every, limit):
-            if bar is not None:
-                bar.update(1)
-            if d.status not in load.OK_STATUSES:
-                failures["rust"] += 1
+    with RustServer(directory, binary) as server:
+        for kind in load.available_kinds(directory):
+            if not server.records(kind):
                 continue
-            rust.append(d.solve_time)
-            o = osqp_check.solve(d)
-            osqp_t.append(o.run_time if o.solved else np.nan)
-            failures["osqp"] += not o.solved
-            if kind == "mpc":
-                N = horizon_of(d)
-                if N not in mpc_solvers:
-                    mpc_solvers[N] = MpcCasadi(N, plugins["mpc"])
-                c = mpc_solvers[N].solve(d)
-            else:
-                if wbc_solver is None:
-                    wbc_solver = WbcCasadi(plugins["wbc"])
-                dyn = dynamics.evaluate(d.robot, d.inputs["q"], d.inputs["v"])   # not timed
-                c = wbc_solver.solve(d, dyn)
-            cas_t.append(c.solver_time if c.solved else np.nan)
-            cas_call.append(c.wall_time if c.solved else np.nan)
-            failures["casadi"] += not c.solved
-        if bar is not None:
-            bar.close()
-        r, o, c, cc = _pct(rust), _pct(osqp_t), _pct(cas_t), _pct(cas_call)
-        results[kind] = {
-            "qps": len(rust), "failures": failures, "casadi_solver": plugins[kind], "rust": r, "osqp": o, "casadi": c,
-            "casadi_call": cc,
-            "ratio_osqp_rust": {"p50": o["p50"] / r["p50"], "p99": o["p99"] / r["p99"]},
-            "ratio_casadi_rust": {"p50": c["p50"] / r["p50"], "p99": c["p99"] / r["p99"]},
-        }
+            path = load.dump_path(directory, kind)
+            rust = [RUST + s for s in server.solvers(kind)]
+            names = peers.peers_for(kind)
+            columns = {label: _Column() for label in rust + names}
+            runners: dict = {}
+            skipped = {"rust-status": 0, "reference": 0}
+            bar = None
+            if progress:
+                from tqdm import tqdm
+                bar = tqdm(total=load.selected_count(path, every, limit), desc=f"bench {kind}", unit="QP")
+            qps = 0
+            for i, d in enumerate(load.iter_dump(path, every, limit)):
+                if bar is not None:
+                    bar.update(1)
+                if d.status not in load.OK_STATUSES:
+                    skipped["rust-status"] += 1
+                    continue
+                reference = peers.reference_forces(d)
+                if reference is None:
+                    skipped["reference"] += 1
+                    continue
+                qps += 1
+                forces = peers.force_slice(d)
+                weight = None
+                for label in rust:
+                    r = server.solve(kind, i * every, label[len(RUST):], repeats)
+                    weight = r["mass"] * r["gravity"]
+                    x = np.asarray(r["x"], dtype=float)
+                    columns[label].add(r["status"] in load.OK_STATUSES, r["median"], r["median"], x[forces],
+                                       reference, weight)
+                for name in names:
+                    if name not in runners:
+                        runners[name] = _peer_runner(kind, name, d)
+                    runs = [runners[name](d) for _ in range(repeats)]
+                    last = runs[-1]
+                    columns[name].add(all(p.solved for p in runs), float(np.median([p.total for p in runs])),
+                                      float(np.median([p.solver for p in runs])), last.forces, reference, weight)
+            if bar is not None:
+                bar.close()
+            default = RUST + server.default(kind)
+            table = {label: c.summary() for label, c in columns.items()}
+            base = table[default]["total"]
+            for row in table.values():
+                row["ratio"] = {p: row["total"][p] / base[p] for p in ("p50", "p99")}
+            results[kind] = {"qps": qps, "skipped": skipped, "default": default, "repeats": repeats, "solvers": table}
     return results
 
 
 def format_results(results: dict) -> str:
     ms = lambda v: f"{1e3 * v:9.3f}"  # noqa: E731
-    header = (f"{'kind':4}  {'QPs':>5}  {'Rust p50':>9}  {'Rust p99':>9}  {'OSQP p50':>9}  {'OSQP p99':>9}  "
-              f"{'CasADi p50':>10}  {'CasADi p99':>10}  {'OSQP/Rust p50,p99':>18}  {'CasADi/Rust p50,p99':>20}   (ms)")
-    lines = [header, "-" * len(header)]
+    lines = []
     for kind, r in results.items():
-        c = r["casadi"]
-        lines.append(
-            f"{kind:4}  {r['qps']:5d}  {ms(r['rust']['p50'])}  {ms(r['rust']['p99'])}  {ms(r['osqp']['p50'])}  "
-            f"{ms(r['osqp']['p99'])}  {ms(c['p50']):>10}  {ms(c['p99']):>10}  "
-            f"{r['ratio_osqp_rust']['p50']:8.1f},{r['ratio_osqp_rust']['p99']:8.1f}  "
-            f"{r['ratio_casadi_rust']['p50']:9.2f},{r['ratio_casadi_rust']['p99']:9.2f}")
-    lines.append("CasADi = the conic solver inside qpsol (" + ", ".join(f"{k}: {r['casadi_solver']}" for k, r in results.items())
-                 + "); the whole qpsol call (evaluating H, A from the parameters too) p50: "
-                 + ", ".join(f"{k} {1e3 * r['casadi_call']['p50']:.3f} ms" for k, r in results.items()))
-    fails = {k: r["failures"] for k, r in results.items() if any(r["failures"].values())}
-    if fails:
-        lines.append(f"not timed (failed solves): {fails}")
+        header = (f"{kind.upper():4} {'solver':14} {'total p50':>9} {'total p99':>9} {'solver p50':>10} "
+                  f"{'solver p99':>10} {'x default p50':>13} {'p99':>6} {'accuracy max':>12}  failures")
+        lines += [f"{kind}: {r['qps']} QPs, each solver {r['repeats']}x per QP (median); times in ms; "
+                  f"accuracy = max|f - f_ref| / (m|g|); ratios to {r['default']}", header, "-" * len(header)]
+        for label, row in r["solvers"].items():
+            t, s = row["total"], row["solver"]
+            solver_cols = f"{'':>10} {'':>10}" if label.startswith(RUST) else f"{ms(s['p50']):>10} {ms(s['p99']):>10}"
+            lines.append(f"{'':4} {label:14} {ms(t['p50'])} {ms(t['p99'])} {solver_cols} "
+                         f"{row['ratio']['p50']:13.2f} {row['ratio']['p99']:6.2f} {row['accuracy']['max']:12.1e}  "
+                         f"{row['failures']}")
+        if any(r["skipped"].values()):
+            lines.append(f"     not benchmarked: {r['skipped']} (Rust's dumped status not ok / reference not solved)")
+        lines.append("")
+    lines.append(f"accuracy bound of the verification: {tolerances.BENCH_ACCURACY.value:g} m|g|")
     return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m animal_gaits_verify.bench_qp", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m animal_gaits_verify.bench_qp",
+                                     description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n", 2)[2],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("dir", metavar="DIR", help="directory with mpc.jsonl and/or wbc.jsonl")
-    parser.add_argument("--every", type=int, default=1, metavar="K")
+    parser.add_argument("--every", type=int, default=1, metavar="K", help="every K-th QP of each kind (default 1)")
     parser.add_argument("--limit", type=int, default=None, metavar="N", help="at most N QPs per kind")
-    parser.add_argument("--casadi-mpc-solver", default=DEFAULT_PLUGINS["mpc"], metavar="PLUGIN")
-    parser.add_argument("--casadi-wbc-solver", default=DEFAULT_PLUGINS["wbc"], metavar="PLUGIN")
+    parser.add_argument("--repeats", type=int, default=3, metavar="R",
+                        help="solves per QP and solver; the QP's time is their median (default 3)")
+    parser.add_argument("--bin", default=None, help="the gaits binary (default: $GAITS_BIN or target/release/gaits)")
     parser.add_argument("--out", default=None, help="also write the numbers as JSON here")
-    parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     directory = Path(args.dir)
     if not load.available_kinds(directory):
         print(f"error: no mpc.jsonl or wbc.jsonl in {directory}", file=sys.stderr)
         return 2
+    if args.every < 1 or args.repeats < 1:
+        print("error: --every and --repeats must be >= 1", file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
-    plugins = {"mpc": args.casadi_mpc_solver, "wbc": args.casadi_wbc_solver}
-    results = bench(directory, args.every, args.limit, plugins, progress=not args.quiet)
+    results = bench(directory, args.every, args.limit, args.repeats, progress=not args.quiet, binary=args.bin)
     print(format_results(results))
     print(f"({time.perf_counter() - t0:.1f} s)")
     if args.out:

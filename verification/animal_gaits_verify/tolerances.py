@@ -285,3 +285,52 @@ FMI_TOOL_EFFORT_LIMIT_ROUNDOFF_WHY = (
     "N·m a torque may exceed its URDF effort limit: the WBC QP holds its torque bounds to round-off (measured "
     "4.3e-14 N·m over the 33.5 N·m limit of the A1's calves while walking the fmpy cmd.vx ramp), "
     "and any real overshoot (a missing clamp, a wrong limit) is of the order of N·m.")
+
+
+# ============================================================================================
+# The QP bench (bench_qp.py, qp/peers.py; test tests/test_bench_qp.py): the settings each peer
+# solver is raced with, the reference its accuracy is measured against, and the accuracy bound.
+# Added as a separate section; nothing above is changed.
+#
+# Accuracy of a solver on one QP: max_i |f_i - f_ref,i| / (m |g|) over every force entry (MPC: all
+# u_k, WBC: f), the norm of the "osqp-solution" check above, against BENCH_REFERENCE_CLARABEL.
+# ============================================================================================
+
+BENCH_REFERENCE_CLARABEL = dict(
+    tol_gap_abs=1e-11, tol_gap_rel=1e-11, tol_feas=1e-11, max_iter=200, presolve_enable=False, verbose=False)
+BENCH_REFERENCE_CLARABEL_WHY = (
+    "an interior point run to 1e-11 gap and feasibility (iterative refinement on, Clarabel's default): "
+    "the optimum is unique (P >= 1e-5 I on the forces) and Clarabel at the controller's 1e-9/1e-10 gap is already "
+    "within 4.2e-5 m|g| of OSQP and CasADi (see _FORCE_WHY); at 1e-11 every third QP of the trot and the "
+    "motion-matching dumps ends Solved, within 1.9e-6 m|g| of Rust's forces (the WBC's exact active set: 8e-12 m|g|), "
+    "two orders below the bound; at 1e-12 one motion-matching WBC QP stalled at AlmostSolved 1.7e-5 m|g| "
+    "from the optimum. A QP whose reference does not end Solved is left out and counted. The same Rust core "
+    "as Rust's Clarabel path, so it is not an independent check of that path at the same settings: the "
+    "independent peers (DAQP, HPIPM, PIQP, ProxQP, OSQP) are what re-check Rust's answers.")
+BENCH_ACCURACY = QpTolerance("relative", 1e-4, "m|g|", (
+    "the verification's force bound (_FORCE_WHY): a solver whose forces are further from the optimum fails the "
+    "verification, so its time is not a time for the same answer."))
+
+BENCH_PEER_SETTINGS: dict[str, dict] = {
+    # Rust's own Clarabel settings (core/src/qp/solver.rs SolverSettings::default_for_control): the same
+    # core through Python, so its row measures the binding and the fresh setup per QP, not another method.
+    "clarabel": dict(tol_gap_abs=1e-9, tol_gap_rel=1e-10, tol_feas=1e-7, max_iter=30, presolve_enable=False,
+                     iterative_refinement_enable=False, verbose=False),
+    # The verification's OSQP settings (OSQP_SETTINGS): at looser eps OSQP's forces miss the force bound.
+    "osqp": dict(OSQP_SETTINGS),
+    # DAQP: primal_tol is its allowed constraint violation (default 1e-6, in row units N, rad), as for the
+    # CasADi check (qp/casadi_common.py); an active-set method is exact on the active set it stops at.
+    "daqp": dict(primal_tol=1e-10),
+    # PIQP (interior point, proximal): its defaults, eps_abs 1e-8 and eps_rel 1e-9 on the residuals.
+    "piqp": dict(verbose=False),
+    # ProxQP (proximal augmented Lagrangian): eps_abs 1e-9 (default 1e-5, too loose along the flat force
+    # directions: forces off by ~1e-3 m|g|).
+    "proxqp": dict(eps_abs=1e-9, eps_rel=0.0, verbose=False),
+    # HPIPM through CasADi ('balance' mode): CasADi's interface gives HPIPM every infinite bound as a box
+    # constraint at +-1e8 (its 'inf' option), whose complementarity mostly never reaches HPIPM's stop, so it
+    # runs to its iteration limit on most MPCs (measured). It is raced with a budget of 35 iterations and its
+    # answer at the limit is used, judged by the accuracy column: on every 12th MPC of the trot and the
+    # motion-matching dumps the forces are within 3e-6 m|g| of the reference after 35 iterations (after 30:
+    # up to 7e-5 m|g|; 40 changes nothing).
+    "hpipm": dict(mode="balance", iter_max=35, warm_start=0),
+}

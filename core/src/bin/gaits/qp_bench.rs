@@ -14,8 +14,9 @@
 //! ```
 //!
 //! with one JSON line on stdout: `{kind, index, solver, status, iterations, times, min, median, x,
-//! mass}` (times in s; `x` the standard-form solution of the last repeat; `mass` the robot's, for
-//! the force scale m|g|), or `{error}` for a request it cannot serve (the server goes on).
+//! mass, gravity}` (times in s; `x` the standard-form solution of the last repeat; the robot's mass
+//! and |g|, for the force scale m|g|), or `{error}` for a request it cannot serve (the server goes
+//! on). The header also names each kind's `default` solver (the controller's default settings).
 //!
 //! What is timed: the wall time of the controller's `solve` call alone (`Mpc::solve`,
 //! `Wbc::solve`): it formulates the QP from the inputs (and the dynamics, for the WBC) and solves
@@ -59,6 +60,7 @@ struct Record<I> {
 struct KindInfo {
     records: usize,
     solvers: &'static [&'static str],
+    default: &'static str,
 }
 
 #[derive(Serialize)]
@@ -81,6 +83,7 @@ struct Reply<'a> {
     median: f64,
     x: &'a [f64],
     mass: f64,
+    gravity: f64,
 }
 
 fn load<I: DeserializeOwned>(path: &Path) -> Result<Vec<Record<I>>, String> {
@@ -168,15 +171,10 @@ impl Server {
                     summary = mpc.solve(record.time, &record.inputs);
                     times.push(start.elapsed().as_secs_f64());
                 }
-                reply(
-                    kind,
-                    index,
-                    solver,
-                    summary,
-                    times,
-                    &mpc.qp().x,
-                    record.inputs.body.mass,
-                )
+                let g = record.inputs.gravity;
+                let gravity = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+                let weight = (record.inputs.body.mass, gravity);
+                reply(kind, index, solver, summary, times, &mpc.qp().x, weight)
             }
             "wbc" => {
                 let choice = WbcSolver::parse(solver).ok_or_else(|| {
@@ -209,15 +207,8 @@ impl Server {
                     summary = wbc.solve(&record.inputs, dynamics);
                     times.push(start.elapsed().as_secs_f64());
                 }
-                reply(
-                    kind,
-                    index,
-                    solver,
-                    summary,
-                    times,
-                    &wbc.qp().x,
-                    model.total_mass,
-                )
+                let weight = (model.total_mass, model.gravity.norm());
+                reply(kind, index, solver, summary, times, &wbc.qp().x, weight)
             }
             _ => Err(format!("kind '{kind}' is not mpc or wbc")),
         }
@@ -231,7 +222,7 @@ fn reply(
     summary: animal_gaits::qp::SolveSummary,
     times: Vec<f64>,
     x: &[f64],
-    mass: f64,
+    (mass, gravity): (f64, f64),
 ) -> Result<String, String> {
     let reply = Reply {
         kind,
@@ -244,6 +235,7 @@ fn reply(
         times,
         x,
         mass,
+        gravity,
     };
     serde_json::to_string(&reply).map_err(|e| e.to_string())
 }
@@ -257,16 +249,19 @@ pub fn run(args: &QpBenchArgs) -> Result<(), String> {
             args.dir.display()
         ));
     }
+    let defaults = animal_gaits::ControllerSettings::default();
     let header = Header {
         schema: SCHEMA,
         dir: args.dir.display().to_string(),
         mpc: KindInfo {
             records: mpc_records.len(),
             solvers: &MpcSolver::NAMES,
+            default: defaults.mpc_solver.name(),
         },
         wbc: KindInfo {
             records: wbc_records.len(),
             solvers: &WbcSolver::NAMES,
+            default: defaults.wbc_solver.name(),
         },
     };
     let mut server = Server {
