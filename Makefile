@@ -80,17 +80,25 @@ check-motion-data:
 test: test-deps render-deps setup build lint check-robots check-motion-data check-import-cycles check-fmu-portability \
       cargo-test fmu-import-test pytest valgrind-fmu
 
-# Criterion benches, then the Python benches that time Pinocchio, OSQP and CasADi on the same
-# problems in the same run (the QP bench reads the QPs the walking test dumped; it runs that
-# test first if they are missing).
+# Criterion benches, then the Python benches that time Pinocchio and the QP solvers on the same
+# problems in the same run. The QP bench (Rust's solvers through `gaits qp-bench`, then DAQP, HPIPM,
+# ProxQP, PIQP, Clarabel and OSQP, QP by QP) reads two dumps: the fixed trot's, which the walking
+# test writes (run first if missing), and the default gait's (motion matching on the FMU's packed
+# data/, no MANN clips needed), written by a short ramp run (3 s here) if missing.
+QP_TROT_DUMPS := target/verification/qp_walk_dumps/aliengo
+QP_MM_DUMPS   := target/verification/qp_mm_dumps/aliengo
+QP_BENCH_ARGS ?= --every 2
 bench: setup build fmu
 	$(CARGO) bench -p animal_gaits --bench dynamics
 	$(PY) -m animal_gaits_verify.bench_dynamics
 	$(CARGO) bench -p animal_gaits --bench locomotion
 	$(CARGO) bench -p animal_gaits --bench active_set
 	$(CARGO) bench -p animal_gaits --bench planner
-	test -d target/verification/qp_walk_dumps/aliengo || $(PY) -m pytest tests/test_walk_mujoco.py -q
-	$(PY) -m animal_gaits_verify.bench_qp target/verification/qp_walk_dumps/aliengo
+	test -d $(QP_TROT_DUMPS) || $(PY) -m pytest tests/test_walk_mujoco.py -q
+	$(PY) -m animal_gaits_verify.bench_qp $(QP_TROT_DUMPS) $(QP_BENCH_ARGS) --out target/verification/bench_qp_trot.json
+	test -d $(QP_MM_DUMPS) || $(PY) -m animal_gaits_verify.cosim --robot aliengo --command ramp:0.9 --duration 8 \
+	    --qp-dump-dir $(QP_MM_DUMPS) --out target/verification/qp_mm_run --no-plots --quiet
+	$(PY) -m animal_gaits_verify.bench_qp $(QP_MM_DUMPS) $(QP_BENCH_ARGS) --out target/verification/bench_qp_mm.json
 	$(PY) -m animal_gaits_verify.bench_cosim
 
 regen-robots:

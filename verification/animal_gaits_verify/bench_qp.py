@@ -8,7 +8,7 @@ in turn: each of the controller's solvers (every name of MpcSolver / WbcSolver, 
 solver sees the same QPs under the same load. Printed per kind and solver: p50 and p99 over the QPs
 of the per-QP median of the R solves, the ratios to the controller's default solver, and the
 accuracy: max |f - f_ref| / (m|g|) over the QP's forces (MPC: all u_k; WBC: f) against Clarabel
-at tight tolerances (tolerances.BENCH_REFERENCE_CLARABEL, not timed).
+at tight tolerances polished on its active set (qp/reference.py, not timed).
 
 What each time includes:
     rust:NAME   the wall time of the controller's solve call (Mpc::solve / Wbc::solve), measured in
@@ -99,17 +99,19 @@ def bench(directory: Path, every: int = 1, limit: int | None = None, repeats: in
             if progress:
                 from tqdm import tqdm
                 bar = tqdm(total=load.selected_count(path, every, limit), desc=f"bench {kind}", unit="QP")
-            qps = 0
+            qps = unpolished = 0
             for i, d in enumerate(load.iter_dump(path, every, limit)):
                 if bar is not None:
                     bar.update(1)
                 if d.status not in load.OK_STATUSES:
                     skipped["rust-status"] += 1
                     continue
-                reference = peers.reference_forces(d)
-                if reference is None:
+                found = peers.reference_forces(d)
+                if found is None:
                     skipped["reference"] += 1
                     continue
+                reference, polished = found
+                unpolished += not polished
                 qps += 1
                 forces = peers.force_slice(d)
                 weight = None
@@ -133,7 +135,8 @@ def bench(directory: Path, every: int = 1, limit: int | None = None, repeats: in
             base = table[default]["total"]
             for row in table.values():
                 row["ratio"] = {p: row["total"][p] / base[p] for p in ("p50", "p99")}
-            results[kind] = {"qps": qps, "skipped": skipped, "default": default, "repeats": repeats, "solvers": table}
+            results[kind] = {"qps": qps, "skipped": skipped, "unpolished_references": unpolished, "default": default,
+                             "repeats": repeats, "solvers": table}
     return results
 
 
@@ -151,6 +154,8 @@ def format_results(results: dict) -> str:
             lines.append(f"{'':4} {label:14} {ms(t['p50'])} {ms(t['p99'])} {solver_cols} "
                          f"{row['ratio']['p50']:13.2f} {row['ratio']['p99']:6.2f} {row['accuracy']['max']:12.1e}  "
                          f"{row['failures']}")
+        if r["unpolished_references"]:
+            lines.append(f"     {r['unpolished_references']} references not polished (tight Clarabel as it stopped)")
         if any(r["skipped"].values()):
             lines.append(f"     not benchmarked: {r['skipped']} (Rust's dumped status not ok / reference not solved)")
         lines.append("")

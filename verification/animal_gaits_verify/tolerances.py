@@ -299,14 +299,14 @@ FMI_TOOL_EFFORT_LIMIT_ROUNDOFF_WHY = (
 BENCH_REFERENCE_CLARABEL = dict(
     tol_gap_abs=1e-11, tol_gap_rel=1e-11, tol_feas=1e-11, max_iter=200, presolve_enable=False, verbose=False)
 BENCH_REFERENCE_CLARABEL_WHY = (
-    "an interior point run to 1e-11 gap and feasibility (iterative refinement on, Clarabel's default): "
-    "the optimum is unique (P >= 1e-5 I on the forces) and Clarabel at the controller's 1e-9/1e-10 gap is already "
-    "within 4.2e-5 m|g| of OSQP and CasADi (see _FORCE_WHY); at 1e-11 every third QP of the trot and the "
-    "motion-matching dumps ends Solved, within 1.9e-6 m|g| of Rust's forces (the WBC's exact active set: 8e-12 m|g|), "
-    "two orders below the bound; at 1e-12 one motion-matching WBC QP stalled at AlmostSolved 1.7e-5 m|g| "
-    "from the optimum. A QP whose reference does not end Solved is left out and counted. The same Rust core "
-    "as Rust's Clarabel path, so it is not an independent check of that path at the same settings: the "
-    "independent peers (DAQP, HPIPM, PIQP, ProxQP, OSQP) are what re-check Rust's answers.")
+    "an interior point run to 1e-11 gap and feasibility (iterative refinement on, Clarabel's default), then "
+    "polished on its active set (qp/reference.py, BENCH_POLISH): along the forces the cost is flat (R = 1e-5), so "
+    "the interior point alone stopped up to 1.5e-5 m|g| from the optimum on the default gait's MPCs, where DAQP, "
+    "OSQP and Rust agree to 4e-8; polished, every 6th MPC and 24th WBC of the trot and the motion-matching dumps "
+    "is within 1e-12 m|g| of DAQP (138 of 140 polished; the 2 WBC QPs left are Clarabel's answer, 2e-14 from it). "
+    "At 1e-12 one motion-matching WBC QP stalled at AlmostSolved; a QP whose Clarabel run does not end Solved is "
+    "left out and counted. The same Rust core as Rust's Clarabel path, but the polish is not: the accuracy column "
+    "of every solver, Rust's included, is measured against an exact active-set solution.")
 BENCH_ACCURACY = QpTolerance("relative", 1e-4, "m|g|", (
     "the verification's force bound (_FORCE_WHY): a solver whose forces are further from the optimum fails the "
     "verification, so its time is not a time for the same answer."))
@@ -334,3 +334,11 @@ BENCH_PEER_SETTINGS: dict[str, dict] = {
     # up to 7e-5 m|g|; 40 changes nothing).
     "hpipm": dict(mode="balance", iter_max=35, warm_start=0),
 }
+# The reference's polish (qp/reference.py): the equality QP on Clarabel's active set, kept only if it passes
+# these checks. regularization: the quasi-definite shift of the KKT matrix (removed again by the refinement
+# steps; 1e-9 against P's smallest curvature 1e-5 and A's O(1..1e2) entries); feasibility: the largest
+# inequality violation, relative to max(1, |b|) (the rows are in N, N·m, rad; 1e-9 of 250 N is 0.25 µN);
+# dual_sign: the most negative multiplier of an active inequality, relative to max(1, |y|) (a wrongly active
+# row has a clearly negative one); residual: the KKT residual after refinement, relative to max(1, |rhs|).
+# rounds: active-set corrections tried (a wrongly classified row is one whose z and s are both near zero).
+BENCH_POLISH = dict(regularization=1e-9, refinement_steps=5, feasibility=1e-9, dual_sign=1e-9, residual=1e-10, rounds=4)

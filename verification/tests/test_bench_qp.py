@@ -85,7 +85,7 @@ def test_every_solver_is_within_the_force_bound(results):
 def test_the_accuracy_check_sees_a_wrong_answer(dump_dir):
     """A force answer moved by twice the bound fails: the accuracy column is not vacuous."""
     d = next(load.iter_dump(load.dump_path(dump_dir, "mpc")))
-    reference = peers.reference_forces(d)
+    reference, _ = peers.reference_forces(d)
     weight = d.inputs["body"]["mass"] * float(np.linalg.norm(d.inputs["gravity"]))
     column = bench_qp._Column()
     column.add(True, 1e-3, 1e-3, reference + 2 * tolerances.BENCH_ACCURACY.value * weight, reference, weight)

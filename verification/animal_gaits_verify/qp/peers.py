@@ -23,6 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .. import tolerances
+from . import reference
 from .load import QpDump
 from .reformulate import NX, DenseQp, apply_bounds, condense_mpc, dense_qp, split_rows
 
@@ -64,7 +65,7 @@ def _daqp(qp: DenseQp):
     upper = np.concatenate([qp.ub, qp.b_eq, qp.h])
     lower = np.concatenate([qp.lb, qp.b_eq, np.full(qp.h.size, -np.inf)])
     sense = np.concatenate([np.where(fixed, 5, 0), np.full(qp.b_eq.size, 5), np.zeros(qp.h.size)]).astype(np.int32)
-    x, _, flag, info = daqp.solve(qp.H, qp.g, A, upper, lower, sense, **settings("daqp"))
+    x, _, flag, _ = daqp.solve(qp.H, qp.g, A, upper, lower, sense, **settings("daqp"))
     return np.asarray(x), flag == 1, f"exitflag {flag}"
 
 
@@ -145,10 +146,11 @@ def osqp_peer(d: QpDump) -> PeerResult:
                       status=status)
 
 
-def reference_forces(d: QpDump) -> np.ndarray | None:
-    """The accuracy reference: Clarabel at tight tolerances (tolerances.BENCH_REFERENCE_CLARABEL)."""
-    x, status = clarabel_solve(d, tolerances.BENCH_REFERENCE_CLARABEL)
-    return x[force_slice(d)] if status == "Solved" else None
+def reference_forces(d: QpDump) -> tuple[np.ndarray, bool] | None:
+    """The accuracy reference's forces (qp/reference.py: tight Clarabel, polished) and whether the
+    polish was kept; None if Clarabel did not end Solved."""
+    ref = reference.reference(d)
+    return None if ref is None else (ref.x[force_slice(d)], ref.polished)
 
 
 # ---------------------------------------------------------------- HPIPM (CasADi), MPC only
@@ -168,12 +170,12 @@ class HpipmMpc:
         import casadi as ca
         N = self.N = len(d.inputs["yaw"])
         ns = NX * N
-        nu = NU = (d.n - ns) // N
+        nu = (d.n - ns) // N
         self.ns = ns
         # Standard-form column of each OCP variable; x_0 (12 columns) has none (-1).
         order = [-1] * NX
         for k in range(N):
-            order += list(range(ns + NU * k, ns + NU * (k + 1)))
+            order += list(range(ns + nu * k, ns + nu * (k + 1)))
             order += list(range(NX * k, NX * (k + 1)))
         self.order = np.array(order)
         std_cols = self.order >= 0
@@ -186,7 +188,7 @@ class HpipmMpc:
         if np.any(coo.col < ns):
             raise ValueError(f"{d.source}: a general inequality row on the states; HPIPM's shape expects bounds there")
         row_stage = np.zeros(general.size, dtype=int)
-        row_stage[coo.row] = (coo.col - ns) // NU
+        row_stage[coo.row] = (coo.col - ns) // nu
         self.general = general[np.argsort(row_stage, kind="stable")]
         ng = np.bincount(row_stage, minlength=N + 1).tolist()
         # The OCP rows: per stage k the 12 dynamics rows (negated), then its general rows.
