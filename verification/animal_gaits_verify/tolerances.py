@@ -321,8 +321,11 @@ BENCH_PEER_SETTINGS: dict[str, dict] = {
     # DAQP: primal_tol is its allowed constraint violation (default 1e-6, in row units N, rad), as for the
     # CasADi check (qp/casadi_common.py); an active-set method is exact on the active set it stops at.
     "daqp": dict(primal_tol=1e-10),
-    # PIQP (interior point, proximal): its defaults, eps_abs 1e-8 and eps_rel 1e-9 on the residuals.
-    "piqp": dict(verbose=False),
+    # PIQP (interior point, proximal): at its defaults (eps_abs 1e-8, eps_rel 1e-9 on the residuals) its forces
+    # were 1.6e-4 m|g| off on a default-gait MPC, over the bound: the flat cost again. With the residuals at
+    # 1e-10 and a duality-gap stop at 1e-12 they are 2e-8 m|g| off, at no measurable cost.
+    "piqp": dict(verbose=False, eps_abs=1e-10, eps_rel=1e-10, check_duality_gap=True, eps_duality_gap_abs=1e-12,
+                 eps_duality_gap_rel=1e-12),
     # ProxQP (proximal augmented Lagrangian): eps_abs 1e-9 (default 1e-5, too loose along the flat force
     # directions: forces off by ~1e-3 m|g|).
     "proxqp": dict(eps_abs=1e-9, eps_rel=0.0, verbose=False),
