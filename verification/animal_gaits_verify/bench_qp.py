@@ -76,7 +76,7 @@ class _Column:
                 "failures": self.failures}
 
 
-def _peer_runner(kind: str, name: str, first: load.QpDump):
+def _peer_runner(name: str, first: load.QpDump):
     if name == "hpipm":
         return peers.HpipmMpc(first)       # built once (CasADi's conic), not timed
     return peers.SIMPLE_PEERS[name]
@@ -123,7 +123,7 @@ def bench(directory: Path, every: int = 1, limit: int | None = None, repeats: in
                                        reference, weight)
                 for name in names:
                     if name not in runners:
-                        runners[name] = _peer_runner(kind, name, d)
+                        runners[name] = _peer_runner(name, d)
                     runs = [runners[name](d) for _ in range(repeats)]
                     last = runs[-1]
                     columns[name].add(all(p.solved for p in runs), float(np.median([p.total for p in runs])),
