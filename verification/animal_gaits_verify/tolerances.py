@@ -285,3 +285,63 @@ FMI_TOOL_EFFORT_LIMIT_ROUNDOFF_WHY = (
     "N·m a torque may exceed its URDF effort limit: the WBC QP holds its torque bounds to round-off (measured "
     "4.3e-14 N·m over the 33.5 N·m limit of the A1's calves while walking the fmpy cmd.vx ramp), "
     "and any real overshoot (a missing clamp, a wrong limit) is of the order of N·m.")
+
+
+# ============================================================================================
+# The QP bench (bench_qp.py, qp/peers.py; test tests/test_bench_qp.py): the settings each peer
+# solver is raced with, the reference its accuracy is measured against, and the accuracy bound.
+# Added as a separate section; nothing above is changed.
+#
+# Accuracy of a solver on one QP: max_i |f_i - f_ref,i| / (m |g|) over every force entry (MPC: all
+# u_k, WBC: f), the norm of the "osqp-solution" check above, against BENCH_REFERENCE_CLARABEL.
+# ============================================================================================
+
+BENCH_REFERENCE_CLARABEL = dict(
+    tol_gap_abs=1e-11, tol_gap_rel=1e-11, tol_feas=1e-11, max_iter=200, presolve_enable=False, verbose=False)
+BENCH_REFERENCE_CLARABEL_WHY = (
+    "an interior point run to 1e-11 gap and feasibility (iterative refinement on, Clarabel's default), then "
+    "polished on its active set (qp/reference.py, BENCH_POLISH): along the forces the cost is flat (R = 1e-5), so "
+    "the interior point alone stopped up to 1.5e-5 m|g| from the optimum on the default gait's MPCs, where DAQP, "
+    "OSQP and Rust agree to 4e-8; polished, every 6th MPC and 24th WBC of the trot and the motion-matching dumps "
+    "is within 1e-12 m|g| of DAQP (138 of 140 polished; the 2 WBC QPs left are Clarabel's answer, 2e-14 from it). "
+    "At 1e-12 one motion-matching WBC QP stalled at AlmostSolved; a QP whose Clarabel run does not end Solved is "
+    "left out and counted. The same Rust core as Rust's Clarabel path, but the polish is not: the accuracy column "
+    "of every solver, Rust's included, is measured against an exact active-set solution.")
+BENCH_ACCURACY = QpTolerance("relative", 1e-4, "m|g|", (
+    "the verification's force bound (_FORCE_WHY): a solver whose forces are further from the optimum fails the "
+    "verification, so its time is not a time for the same answer."))
+
+BENCH_PEER_SETTINGS: dict[str, dict] = {
+    # Rust's own Clarabel settings (core/src/qp/solver.rs SolverSettings::default_for_control): the same
+    # core through Python, so its row measures the binding and the fresh setup per QP, not another method.
+    "clarabel": dict(tol_gap_abs=1e-9, tol_gap_rel=1e-10, tol_feas=1e-7, max_iter=30, presolve_enable=False,
+                     iterative_refinement_enable=False, verbose=False),
+    # The verification's OSQP settings (OSQP_SETTINGS): at looser eps OSQP's forces miss the force bound.
+    "osqp": dict(OSQP_SETTINGS),
+    # DAQP: primal_tol is its allowed constraint violation (default 1e-6, in row units N, rad), as for the
+    # CasADi check (qp/casadi_common.py); an active-set method is exact on the active set it stops at.
+    "daqp": dict(primal_tol=1e-10),
+    # PIQP (interior point, proximal): at its defaults (eps_abs 1e-8, eps_rel 1e-9 on the residuals) its forces
+    # were 1.6e-4 m|g| off on a default-gait MPC, over the bound: the flat cost again. With the residuals at
+    # 1e-10 and a duality-gap stop at 1e-12 they are 2e-8 m|g| off, at no measurable cost.
+    "piqp": dict(verbose=False, eps_abs=1e-10, eps_rel=1e-10, check_duality_gap=True, eps_duality_gap_abs=1e-12,
+                 eps_duality_gap_rel=1e-12),
+    # ProxQP (proximal augmented Lagrangian): eps_abs 1e-9 (default 1e-5, too loose along the flat force
+    # directions: forces off by ~1e-3 m|g|).
+    "proxqp": dict(eps_abs=1e-9, eps_rel=0.0, verbose=False),
+    # HPIPM through CasADi ('balance' mode): CasADi's interface gives HPIPM every infinite bound as a box
+    # constraint at +-1e8 (its 'inf' option), whose complementarity mostly never reaches HPIPM's stop, so it
+    # runs to its iteration limit on most MPCs (measured). It is raced with a budget of 35 iterations and its
+    # answer at the limit is used, judged by the accuracy column: on every 12th MPC of the trot and the
+    # motion-matching dumps the forces are within 3e-6 m|g| of the reference after 35 iterations (after 30:
+    # up to 7e-5 m|g|; 40 changes nothing).
+    "hpipm": dict(mode="balance", iter_max=35, warm_start=0),
+}
+# The reference's polish (qp/reference.py): the equality QP on Clarabel's active set, kept only if it passes
+# these checks. regularization: the quasi-definite shift of the KKT matrix (removed again by the refinement
+# steps; 1e-9 against P's smallest curvature 1e-5 and A's O(1..1e2) entries); feasibility: the largest
+# inequality violation, relative to max(1, |b|) (the rows are in N, N·m, rad; 1e-9 of 250 N is 0.25 µN);
+# dual_sign: the most negative multiplier of an active inequality, relative to max(1, |y|) (a wrongly active
+# row has a clearly negative one); residual: the KKT residual after refinement, relative to max(1, |rhs|).
+# rounds: active-set corrections tried (a wrongly classified row is one whose z and s are both near zero).
+BENCH_POLISH = dict(regularization=1e-9, refinement_steps=5, feasibility=1e-9, dual_sign=1e-9, residual=1e-10, rounds=4)
