@@ -25,7 +25,7 @@ import scipy.sparse as sp
 from .. import tolerances
 from . import reference
 from .load import QpDump
-from .reformulate import NX, DenseQp, apply_bounds, condense_mpc, dense_qp, split_rows
+from .reformulate import NX, DenseQp, apply_bounds, condense_mpc, dense_qp, eliminate_fixed, split_rows
 
 
 @dataclass
@@ -51,11 +51,14 @@ def settings(name: str) -> dict:
 
 # ---------------------------------------------------------------- dense: DAQP, ProxQP
 
-def _to_dense(d: QpDump) -> tuple[DenseQp, slice]:
-    """The dense shape of d and where its forces are in that shape's variables."""
+def _to_dense(d: QpDump):
+    """The dense shape of d and the map from that shape's solution to the forces: for the MPC
+    the condensed QP in the stance forces alone (the swing forces, pinned to 0, substituted out)."""
     if d.kind == "mpc":
-        return condense_mpc(d, len(d.inputs["yaw"])), slice(None)
-    return dense_qp(d), force_slice(d)
+        reduced = eliminate_fixed(condense_mpc(d, len(d.inputs["yaw"])))
+        return reduced.qp, reduced.expand
+    forces = force_slice(d)
+    return dense_qp(d), lambda x: x[forces]
 
 
 def _daqp(qp: DenseQp):
@@ -88,7 +91,7 @@ def dense_peer(solve):
         t1 = time.perf_counter()
         x, ok, status = solve(qp)
         t2 = time.perf_counter()
-        return PeerResult(forces=x[forces], solved=bool(ok and np.all(np.isfinite(x))), total=t2 - t0,
+        return PeerResult(forces=forces(x), solved=bool(ok and np.all(np.isfinite(x))), total=t2 - t0,
                           solver=t2 - t1, status=status, extra={"reformulate": t1 - t0})
     return run
 

@@ -13,6 +13,9 @@ Here it becomes, without changing the optimum:
   x_{k+1} = A_k x_k + B_k u_k + c_k (x_1 = B_0 u_0 + c_0: Rust moved A_0 x_0 into b). Forward
   recursion over the blocks read from those rows gives x = S u + s, so the cost and the
   inequality rows become dense in the 12N forces; the swing pins and the force bounds are bounds.
+- `eliminate_fixed`: variables whose bounds pin them (lb = ub: the swing feet's forces after
+  condensing) substituted out, which leaves the stance forces alone as variables (a dense solver
+  would otherwise carry every pinned force as an active bound).
 """
 
 from __future__ import annotations
@@ -140,3 +143,31 @@ def condense_mpc(d: QpDump, horizon: int) -> DenseQp:
     A_eq, b_eq = rows_of(split.eq_general)
     G, h = rows_of(split.in_general)
     return DenseQp(H=0.5 * (H + H.T), g=np.asarray(g).ravel(), A_eq=A_eq, b_eq=b_eq, G=G, h=h, lb=lb, ub=ub)
+
+
+@dataclass
+class Reduced:
+    """A DenseQp in its free variables, and how to put a solution back into the full ones."""
+
+    qp: DenseQp
+    free: np.ndarray        # bool mask over the full variables
+    fixed_values: np.ndarray  # the full vector with the pinned values (free entries 0)
+
+    def expand(self, x: np.ndarray) -> np.ndarray:
+        full = self.fixed_values.copy()
+        full[self.free] = x
+        return full
+
+
+def eliminate_fixed(qp: DenseQp) -> Reduced:
+    """Substitute the variables with lb = ub (see the module docstring)."""
+    fixed = qp.lb == qp.ub
+    free = ~fixed
+    values = np.where(fixed, qp.lb, 0.0)
+    xf = values[fixed]
+    g = qp.g[free] + qp.H[np.ix_(free, fixed)] @ xf
+    reduced = DenseQp(H=qp.H[np.ix_(free, free)], g=g,
+                      A_eq=qp.A_eq[:, free], b_eq=qp.b_eq - qp.A_eq[:, fixed] @ xf,
+                      G=qp.G[:, free], h=qp.h - qp.G[:, fixed] @ xf,
+                      lb=qp.lb[free], ub=qp.ub[free])
+    return Reduced(qp=reduced, free=free, fixed_values=values)
