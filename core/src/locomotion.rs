@@ -654,6 +654,7 @@ impl Locomotion {
         self.diagnostics.ref_velocity = base.velocity.into();
         self.diagnostics.planned_speed = frame.speed;
         if let Some(d) = self.dumper.as_mut().filter(|_| summary.status.is_ok()) {
+            self.wbc.assemble_standard_form(&self.wbc_inputs, ws);
             let _ = d.write("wbc", t, &self.robot_name, &self.wbc_inputs, self.wbc.qp());
         }
     }

@@ -26,7 +26,8 @@
 //! the problem infeasible.
 //!
 //! All linear algebra runs on one factorisation:
-//! - the Cholesky factor `P = L Lᵀ`, once per solve;
+//! - the Cholesky factor `P = L Lᵀ`, once per solve (a trailing diagonal block of P, like the
+//!   WBC's force block, costs only its square roots);
 //! - `J = L⁻ᵀ Q`, where `L⁻¹ N = Q [R; 0]` is a QR factorisation of the (transformed) normals `N`
 //!   of the active constraints. Then `JᵀPJ = I`, `JᵀN = [R; 0]`, and with `d = Jᵀ a` for a new
 //!   normal `a`, the primal step is `dx = −J₂ d₂` and the dual step `dz = −R⁻¹ d₁`.
@@ -43,12 +44,23 @@
 //! ("polish": `x = J₁ R⁻ᵀ b_A − J₂ J₂ᵀ q`, `z_A = −R⁻¹ (R⁻ᵀ b_A + J₁ᵀ q)`), which removes the
 //! rounding accumulated over the steps, and feasibility is checked again.
 //!
+//! # Warm start
+//!
+//! [`ActiveSetSolver::solve_warm`] takes a guess of the active inequalities (the previous
+//! control period's, say). After the equalities, the guessed rows are added to the factorisation
+//! as if they were equalities (a row dependent on those already in is skipped), x is moved to the
+//! minimiser over that set, and while some multiplier is negative the most negative one's row is
+//! dropped and the minimiser recomputed. The result is dual feasible, which is all the dual
+//! method needs from its start, so it continues from there as usual: the optimum is the same
+//! (unique, P being positive definite), reached in as few steps as the guess is right. With a
+//! correct guess the solve is the factorisation, one direct solve and one feasibility check.
+//!
 //! Storage is fixed-size (`nalgebra` `SMatrix`/`SVector`, const generics); [`ActiveSetSolver::solve`]
 //! allocates nothing. For the WBC (N = 30, ME = 6, MI = 48) the solver is ≈ 30 kB and a
 //! [`DenseQp`] ≈ 21 kB: keep them in a `Box` or a long-lived struct rather than on a small stack.
 
 use clarabel::algebra::CscMatrix;
-use nalgebra::{Cholesky, SMatrix, SVector};
+use nalgebra::{SMatrix, SVector};
 
 use super::QpStatus;
 
@@ -390,6 +402,8 @@ pub struct ActiveSetSolver<const N: usize, const ME: usize, const MI: usize> {
     pub settings: ActiveSetSettings,
     /// `J = L⁻ᵀ Q` (see the module documentation).
     j: SMatrix<f64, N, N>,
+    /// The Cholesky factor `L` of `P` (lower triangle used).
+    l: SMatrix<f64, N, N>,
     /// Upper triangular, `k × k` block used.
     r: SMatrix<f64, N, N>,
     /// `A_inᵀ`, so that each inequality normal is a contiguous column.
@@ -405,6 +419,13 @@ pub struct ActiveSetSolver<const N: usize, const ME: usize, const MI: usize> {
     u: SVector<f64, N>,
     /// Work vectors.
     d: SVector<f64, N>,
+    /// `w = Jᵀ q` ([`Self::active_set_point`]).
+    w: SVector<f64, N>,
+    /// `y = [R⁻ᵀ b_A; −J₂ᵀ q]` ([`Self::active_set_point`]).
+    y: SVector<f64, N>,
+    /// The nonzero entries of `normal` (first `normal_nnz`), when it is sparse.
+    normal_nz: [usize; N],
+    normal_nnz: usize,
     dz: SVector<f64, N>,
     dx: SVector<f64, N>,
     normal: SVector<f64, N>,
@@ -463,6 +484,7 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         ActiveSetSolver {
             settings,
             j: SMatrix::zeros(),
+            l: SMatrix::zeros(),
             r: SMatrix::zeros(),
             at: SMatrix::zeros(),
             norm1: SVector::zeros(),
@@ -471,6 +493,10 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
             act: [0; N],
             u: SVector::zeros(),
             d: SVector::zeros(),
+            w: SVector::zeros(),
+            y: SVector::zeros(),
+            normal_nz: [0; N],
+            normal_nnz: 0,
             dz: SVector::zeros(),
             dx: SVector::zeros(),
             normal: SVector::zeros(),
@@ -484,9 +510,22 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         &self.sol
     }
 
-    /// Solve `qp`. Allocates nothing.
+    /// Solve `qp` from the empty active set. Allocates nothing.
     pub fn solve(&mut self, qp: &DenseQp<N, ME, MI>) -> &ActiveSetSolution<N, ME, MI> {
-        let status = self.run(qp);
+        self.solve_warm(qp, &[])
+    }
+
+    /// Solve `qp` starting from a guessed active set `guess` (indices into the rows of `A_in`,
+    /// typically the previous solution's [`ActiveSetSolution::active_inequalities`]): see
+    /// "Warm start" in the module documentation. The optimum is the same as from a cold start
+    /// (to rounding); only the path to it, and so its cost, changes. Indices out of range or
+    /// repeated are ignored. Allocates nothing.
+    pub fn solve_warm(
+        &mut self,
+        qp: &DenseQp<N, ME, MI>,
+        guess: &[usize],
+    ) -> &ActiveSetSolution<N, ME, MI> {
+        let status = self.run(qp, guess);
         self.finish(qp, status);
         &self.sol
     }
@@ -517,15 +556,43 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         }
     }
 
+    /// `d = Jᵀ a` for the normal `a` in `self.normal`; returns (‖d₂‖², ‖d‖²). A normal with few
+    /// nonzeros (the WBC's friction and force rows have 1 to 3 of 30) is applied as a sum of
+    /// rows of J, N·nnz instead of N² multiplications.
+    fn project_normal(&mut self) -> (f64, f64) {
+        let k = self.k;
+        self.normal_nnz = 0;
+        for c in 0..N {
+            if self.normal[c] != 0.0 {
+                self.normal_nz[self.normal_nnz] = c;
+                self.normal_nnz += 1;
+            }
+        }
+        if 2 * self.normal_nnz < N {
+            let js = self.j.as_slice();
+            for c in 0..N {
+                let jc = &js[c * N..(c + 1) * N];
+                let mut s = 0.0;
+                for &r in &self.normal_nz[..self.normal_nnz] {
+                    s += jc[r] * self.normal[r];
+                }
+                self.d[c] = s;
+            }
+        } else {
+            for c in 0..N {
+                self.d[c] = dot(self.j_col(c), self.normal.as_slice());
+            }
+        }
+        let d2sq: f64 = (k..N).map(|c| self.d[c] * self.d[c]).sum();
+        let d1sq: f64 = (0..k).map(|c| self.d[c] * self.d[c]).sum();
+        (d2sq, d1sq + d2sq)
+    }
+
     /// For the normal in `self.normal`: `d = Jᵀ a`, `dz[..k] = −R⁻¹ d₁`, `dx = −J₂ d₂`.
     /// Returns (‖d₂‖², ‖d‖²).
     fn step_directions(&mut self) -> (f64, f64) {
         let k = self.k;
-        for c in 0..N {
-            self.d[c] = dot(self.j_col(c), self.normal.as_slice());
-        }
-        let d2sq: f64 = (k..N).map(|c| self.d[c] * self.d[c]).sum();
-        let d1sq: f64 = (0..k).map(|c| self.d[c] * self.d[c]).sum();
+        let norms = self.project_normal();
         // dz = −R⁻¹ d₁, by columns (R is column-major).
         for i in 0..k {
             self.dz[i] = -self.d[i];
@@ -542,7 +609,7 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
                 }
             }
         }
-        (d2sq, d1sq + d2sq)
+        norms
     }
 
     /// Append the constraint whose `d = Jᵀ a` is in `self.d` (position `k`).
@@ -596,36 +663,40 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         }
     }
 
-    /// Recompute x and the active multipliers from the factorisation.
-    fn polish(&mut self, qp: &DenseQp<N, ME, MI>) {
+    /// The minimiser over the current active set, as equalities, straight from the
+    /// factorisation: `x = J₁ R⁻ᵀ b_A − J₂ J₂ᵀ q` into `self.dx`, the multipliers
+    /// `z_A = −R⁻¹ (R⁻ᵀ b_A + J₁ᵀ q)` (of either sign) into `self.dz[..k]`. Returns whether both
+    /// are finite.
+    fn active_set_point(&mut self, qp: &DenseQp<N, ME, MI>) -> bool {
         let k = self.k;
-        // w = Jᵀ q.
-        let mut w = SVector::<f64, N>::zeros();
         for c in 0..N {
-            w[c] = dot(self.j_col(c), qp.q.as_slice());
+            self.w[c] = dot(self.j_col(c), qp.q.as_slice());
         }
         // y₁ = R⁻ᵀ b_A (forward substitution; column i of R is row i of Rᵀ).
-        let mut y = SVector::<f64, N>::zeros();
         for i in 0..k {
             let a = self.act[i];
             let bi = if a < ME { qp.b_eq[a] } else { qp.b_in[a - ME] };
             let ri = &self.r.as_slice()[i * N..i * N + i + 1];
-            let s = bi - dot(&ri[..i], &y.as_slice()[..i]);
-            y[i] = s / ri[i];
+            let s = bi - dot(&ri[..i], &self.y.as_slice()[..i]);
+            self.y[i] = s / ri[i];
         }
         for c in k..N {
-            y[c] = -w[c];
+            self.y[c] = -self.w[c];
         }
         // z = −R⁻¹ (y₁ + w₁), back substitution by columns.
         for i in 0..k {
-            self.dz[i] = -(y[i] + w[i]);
+            self.dz[i] = -(self.y[i] + self.w[i]);
         }
         self.back_substitute_r(k);
-        let mut x = SVector::<f64, N>::zeros();
-        x.gemv(1.0, &self.j, &y, 0.0);
-        if x.iter().all(|v| v.is_finite()) && self.dz.rows(0, k).iter().all(|v| v.is_finite()) {
-            self.sol.x = x;
-            for i in 0..k {
+        self.dx.gemv(1.0, &self.j, &self.y, 0.0);
+        self.dx.iter().all(|v| v.is_finite()) && self.dz.rows(0, k).iter().all(|v| v.is_finite())
+    }
+
+    /// Recompute x and the active multipliers from the factorisation.
+    fn polish(&mut self, qp: &DenseQp<N, ME, MI>) {
+        if self.active_set_point(qp) {
+            self.sol.x.copy_from(&self.dx);
+            for i in 0..self.k {
                 self.u[i] = if i < ME {
                     self.dz[i]
                 } else {
@@ -635,7 +706,115 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         }
     }
 
-    fn run(&mut self, qp: &DenseQp<N, ME, MI>) -> ActiveSetStatus {
+    /// Warm start: add the guessed inequalities to the factorisation (skipping any that are
+    /// already active or dependent on the active ones), then move to the minimiser over that
+    /// set and drop, one at a time, the constraint with the most negative multiplier until all
+    /// are non-negative. What is left is a dual-feasible start for the dual method (x minimises
+    /// the cost over its active set with multipliers ≥ 0), exactly what a cold start reaches
+    /// after its first steps. Returns false when the point is not finite.
+    fn warm_start(&mut self, qp: &DenseQp<N, ME, MI>, guess: &[usize]) -> bool {
+        let dep = self.settings.dependence_tol;
+        for &i in guess {
+            if i >= MI || self.sol.active[i] || self.k >= N {
+                continue;
+            }
+            self.normal.copy_from(&self.at.column(i));
+            self.sol.iterations += 1;
+            let (d2sq, dsq) = self.project_normal();
+            if dsq > 0.0 && d2sq > dep * dep * dsq {
+                self.add_constraint(ME + i, 0.0);
+                self.sol.active[i] = true;
+            }
+        }
+        loop {
+            if !self.active_set_point(qp) {
+                return false;
+            }
+            let mut worst: Option<usize> = None;
+            for pos in ME..self.k {
+                if self.dz[pos] < worst.map_or(0.0, |w| self.dz[w]) {
+                    worst = Some(pos);
+                }
+            }
+            let Some(l) = worst else {
+                break;
+            };
+            self.sol.iterations += 1;
+            self.sol.active[self.act[l] - ME] = false;
+            self.drop_constraint(l);
+        }
+        self.sol.x.copy_from(&self.dx);
+        for i in 0..self.k {
+            self.u[i] = self.dz[i];
+        }
+        true
+    }
+
+    /// `P = L Lᵀ` into `self.l` and `J = L⁻ᵀ` into `self.j` (upper triangular: `Lᵀ J = I`).
+    /// A trailing block of P that is diagonal (the WBC's force block, `w_f I`) is factored as
+    /// square roots, and its part of J as reciprocals: exactly what the full factorisation
+    /// gives there, as its off-diagonal entries are zeros. Returns false if P is not
+    /// (numerically) positive definite.
+    fn factor_hessian(&mut self, p: &SMatrix<f64, N, N>) -> bool {
+        // Start of the diagonal tail: rows s.. have no entry left of their diagonal.
+        let mut s = N;
+        while s > 0 && (0..s - 1).all(|c| p[(s - 1, c)] == 0.0) {
+            s -= 1;
+        }
+        let max_diag = (0..N).map(|i| p[(i, i)]).fold(0.0, f64::max);
+        let min_pivot = self.settings.min_pivot * max_diag;
+        self.l.fill(0.0);
+        let ls = self.l.as_mut_slice();
+        // Left-looking Cholesky of the leading s × s block, by columns.
+        for c in 0..s {
+            for r in c..s {
+                ls[c * N + r] = p[(r, c)];
+            }
+            for m in 0..c {
+                let lcm = ls[m * N + c];
+                if lcm != 0.0 {
+                    let (left, right) = ls.split_at_mut(c * N);
+                    let col_m = &left[m * N..m * N + N];
+                    for r in c..s {
+                        right[r] -= lcm * col_m[r];
+                    }
+                }
+            }
+            let pivot = ls[c * N + c];
+            if !(pivot.is_finite() && pivot > 0.0 && pivot >= min_pivot) {
+                return false;
+            }
+            let lcc = pivot.sqrt();
+            ls[c * N + c] = lcc;
+            for r in c + 1..s {
+                ls[c * N + r] /= lcc;
+            }
+        }
+        for c in s..N {
+            let pivot = p[(c, c)];
+            if !(pivot.is_finite() && pivot > 0.0 && pivot >= min_pivot) {
+                return false;
+            }
+            ls[c * N + c] = pivot.sqrt();
+        }
+        self.j.fill(0.0);
+        let ls = self.l.as_slice();
+        let js = self.j.as_mut_slice();
+        for c in 0..N {
+            let jc = &mut js[c * N..(c + 1) * N];
+            jc[c] = 1.0 / ls[c * N + c];
+            if c < s {
+                for i in (0..c).rev() {
+                    let li = &ls[i * N..(i + 1) * N]; // column i of L
+                    let sum = dot(&li[i + 1..=c], &jc[i + 1..=c]);
+                    jc[i] = -sum / li[i];
+                }
+            }
+        }
+        true
+    }
+
+    fn run(&mut self, qp: &DenseQp<N, ME, MI>, guess: &[usize]) -> ActiveSetStatus {
         let st = self.settings;
         self.sol.iterations = 0;
         self.k = 0;
@@ -644,33 +823,8 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
         if !qp.is_finite() {
             return ActiveSetStatus::NumericalError;
         }
-
-        // P = L Lᵀ and J = L⁻ᵀ (upper triangular: Lᵀ J = I by back substitution).
-        let Some(chol) = Cholesky::new(qp.p) else {
+        if !self.factor_hessian(&qp.p) {
             return ActiveSetStatus::NotPositiveDefinite;
-        };
-        let l = chol.l_dirty();
-        let max_diag = (0..N).map(|i| qp.p[(i, i)]).fold(0.0, f64::max);
-        for i in 0..N {
-            let lii = l[(i, i)];
-            let acceptable = lii.is_finite() && lii * lii >= st.min_pivot * max_diag;
-            if !acceptable {
-                return ActiveSetStatus::NotPositiveDefinite;
-            }
-        }
-        self.j.fill(0.0);
-        {
-            let ls = l.as_slice();
-            let js = self.j.as_mut_slice();
-            for c in 0..N {
-                let jc = &mut js[c * N..(c + 1) * N];
-                jc[c] = 1.0 / ls[c * N + c];
-                for i in (0..c).rev() {
-                    let li = &ls[i * N..(i + 1) * N]; // column i of L
-                    let s = dot(&li[i + 1..=c], &jc[i + 1..=c]);
-                    jc[i] = -s / li[i];
-                }
-            }
         }
 
         // Unconstrained minimiser x = −J Jᵀ q.
@@ -708,7 +862,14 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
             self.add_constraint(e, t);
         }
 
+        // A warm start ends on a point computed like the polish.
         let mut polished = false;
+        if !guess.is_empty() {
+            if !self.warm_start(qp, guess) {
+                return ActiveSetStatus::NumericalError;
+            }
+            polished = true;
+        }
         loop {
             // The most violated inequality (violation scaled by ‖a_i‖₂).
             for i in 0..MI {

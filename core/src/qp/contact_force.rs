@@ -22,18 +22,24 @@ pub fn contact_force_row(mu: f64, row: usize) -> [f64; 3] {
     }
 }
 
-/// Emit the rows `row .. row + CONTACT_FORCE_ROWS` for the force whose x, y, z components are
-/// the variables `col`, `col + 1`, `col + 2`. The pattern is that of μ = 1 (so μ = 0 keeps the
-/// fz entries as structural zeros). Returns the next free row.
-pub fn push_contact_force_rows(s: &mut Sink, row: usize, col: usize, mu: f64) -> usize {
+/// Each structural entry of the rows, as (row 0 .. CONTACT_FORCE_ROWS, axis, value): the pattern
+/// is that of μ = 1 (so μ = 0 keeps the fz entries as structural zeros).
+pub fn for_each_contact_force_entry(mu: f64, mut emit: impl FnMut(usize, usize, f64)) {
     for r in 0..CONTACT_FORCE_ROWS {
         let pattern = contact_force_row(1.0, r);
         let values = contact_force_row(mu, r);
         for axis in 0..3 {
             if pattern[axis] != 0.0 {
-                s.push(row + r, col + axis, values[axis]);
+                emit(r, axis, values[axis]);
             }
         }
     }
+}
+
+/// Emit the rows `row .. row + CONTACT_FORCE_ROWS` for the force whose x, y, z components are
+/// the variables `col`, `col + 1`, `col + 2` (the entries of [`for_each_contact_force_entry`]).
+/// Returns the next free row.
+pub fn push_contact_force_rows(s: &mut Sink, row: usize, col: usize, mu: f64) -> usize {
+    for_each_contact_force_entry(mu, |r, axis, v| s.push(row + r, col + axis, v));
     row + CONTACT_FORCE_ROWS
 }

@@ -14,6 +14,8 @@ pub mod dump;
 pub mod solver;
 pub mod sparse;
 
-pub use contact_force::{contact_force_row, push_contact_force_rows, CONTACT_FORCE_ROWS};
+pub use contact_force::{
+    contact_force_row, for_each_contact_force_entry, push_contact_force_rows, CONTACT_FORCE_ROWS,
+};
 pub use solver::{QpSolver, QpStatus, SolveSummary, SolverSettings};
 pub use sparse::{Sink, SparseMatrix};

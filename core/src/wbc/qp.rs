@@ -17,7 +17,8 @@
 use super::tasks::{Cost, Task};
 use super::{N_ACC, N_FORCE, N_WBC};
 use crate::params;
-use crate::qp::{push_contact_force_rows, Sink, CONTACT_FORCE_ROWS};
+use crate::qp::active_set::DenseQp;
+use crate::qp::{for_each_contact_force_entry, Sink, CONTACT_FORCE_ROWS};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::snapshot::snapshot_fields;
@@ -25,6 +26,9 @@ use nalgebra::Vector3;
 
 pub const N_EQ: usize = 6;
 pub const N_INEQ: usize = CONTACT_FORCE_ROWS * NUM_LEGS + 2 * NUM_JOINTS;
+
+/// The WBC QP in the dense form of the active-set solver.
+pub type WbcDenseQp = DenseQp<N_WBC, N_EQ, N_INEQ>;
 
 /// The raw inputs of one WBC QP (the dynamics come from the state q, v).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -144,16 +148,27 @@ pub fn assemble_p(cost: &Cost, s: &mut Sink) {
     }
 }
 
+/// A in the sparse standard form.
 pub fn assemble_a(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, s: &mut Sink) {
+    for_each_a_entry(inputs, dyn_, |r, c, v| s.push(r, c, v));
+}
+
+/// The structural entries of A, as (row, column, value), always the same entries in the same
+/// order (the sparse pattern; no duplicates).
+fn for_each_a_entry(
+    inputs: &WbcInputs,
+    dyn_: &DynamicsWorkspace,
+    mut emit: impl FnMut(usize, usize, f64),
+) {
     let m = &dyn_.mass_matrix;
     // 1. floating-base rows.
     for r in 0..6 {
         for c in 0..N_ACC {
-            s.push(r, c, m[(r, c)]);
+            emit(r, c, m[(r, c)]);
         }
         for leg in 0..NUM_LEGS {
             for a in 0..3 {
-                s.push(r, N_ACC + 3 * leg + a, -dyn_.foot_jacobian[leg][(a, r)]);
+                emit(r, N_ACC + 3 * leg + a, -dyn_.foot_jacobian[leg][(a, r)]);
             }
         }
     }
@@ -161,18 +176,19 @@ pub fn assemble_a(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, s: &mut Sink) {
     let mu = inputs.friction_coefficient;
     let mut row = N_EQ;
     for leg in 0..NUM_LEGS {
-        row = push_contact_force_rows(s, row, N_ACC + 3 * leg, mu);
+        for_each_contact_force_entry(mu, |r, axis, v| emit(row + r, N_ACC + 3 * leg + axis, v));
+        row += CONTACT_FORCE_ROWS;
     }
     // 3. torque limits: ±(M_j q̈ − J_jᵀ f).
     for sign in [1.0, -1.0] {
         for j in 0..NUM_JOINTS {
             let r = 6 + j;
             for c in 0..N_ACC {
-                s.push(row, c, sign * m[(r, c)]);
+                emit(row, c, sign * m[(r, c)]);
             }
             let leg = j / 3;
             for a in 0..3 {
-                s.push(
+                emit(
                     row,
                     N_ACC + 3 * leg + a,
                     -sign * dyn_.foot_jacobian[leg][(a, r)],
@@ -182,6 +198,34 @@ pub fn assemble_a(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, s: &mut Sink) {
         }
     }
     debug_assert_eq!(row, N_EQ + N_INEQ);
+}
+
+/// The QP written straight into the active-set solver's dense form, without the sparse one:
+/// the same values as the standard form loaded with [`DenseQp::set_from_csc`], bit for bit (P
+/// the upper triangle of `cost.p` mirrored, each entry of A added to a zero).
+pub fn fill_dense(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &Cost, qp: &mut WbcDenseQp) {
+    for c in 0..N_WBC {
+        for r in 0..=c {
+            let v = cost.p[(r, c)];
+            qp.p[(r, c)] = v;
+            qp.p[(c, r)] = v;
+        }
+    }
+    qp.q.copy_from(&cost.q);
+    qp.a_eq.fill(0.0);
+    qp.a_in.fill(0.0);
+    let (a_eq, a_in) = (&mut qp.a_eq, &mut qp.a_in);
+    for_each_a_entry(inputs, dyn_, |r, c, v| {
+        if r < N_EQ {
+            a_eq[(r, c)] += v;
+        } else {
+            a_in[(r - N_EQ, c)] += v;
+        }
+    });
+    let mut b = [0.0; N_EQ + N_INEQ];
+    fill_b(inputs, dyn_, &mut b);
+    qp.b_eq.copy_from_slice(&b[..N_EQ]);
+    qp.b_in.copy_from_slice(&b[N_EQ..]);
 }
 
 pub fn fill_b(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, b: &mut [f64]) {

@@ -1,11 +1,18 @@
 //! The persistent WBC solve and its fallback.
+//!
+//! The active-set path writes the dense QP straight from the cost and the inputs and starts
+//! from the previous solve's active set; the sparse standard form (Clarabel's, and the dumps')
+//! is assembled only by the Clarabel path or on request ([`Wbc::assemble_standard_form`]).
+//! What stays for the next tick is only that active set: P = Σ w AᵀA depends on the foot
+//! Jacobians, so on the state, and its factorisation changes every tick.
 
 use super::qp::{
-    assemble_a, assemble_p, build_cost, fill_b, joint_torques, WbcInputs, N_EQ, N_INEQ,
+    assemble_a, assemble_p, build_cost, fill_b, fill_dense, joint_torques, WbcDenseQp, WbcInputs,
+    N_EQ, N_INEQ,
 };
 use super::tasks::Cost;
 use super::{N_ACC, N_WBC};
-use crate::qp::active_set::{ActiveSetSettings, ActiveSetSolver, DenseQp};
+use crate::qp::active_set::{ActiveSetSettings, ActiveSetSolver};
 use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::NUM_JOINTS;
@@ -26,12 +33,47 @@ crate::choice::named_choices!(WbcSolver {
     Clarabel => "clarabel",
 });
 
+/// The active inequalities of the last successful active-set solve, in the order they entered:
+/// the guess the next solve starts from (empty after a failure, and before the first solve).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarmStart {
+    rows: [usize; N_WBC],
+    len: usize,
+}
+
+impl Default for WarmStart {
+    fn default() -> Self {
+        WarmStart {
+            rows: [0; N_WBC],
+            len: 0,
+        }
+    }
+}
+
+impl WarmStart {
+    pub fn rows(&self) -> &[usize] {
+        // `len` may come from a restored blob: never trust it to index.
+        &self.rows[..self.len.min(N_WBC)]
+    }
+    fn set(&mut self, rows: &[usize]) {
+        self.len = rows.len().min(N_WBC);
+        self.rows[..self.len].copy_from_slice(&rows[..self.len]);
+    }
+}
+
+snapshot_fields!(WarmStart { rows, len });
+
 #[derive(Debug, Clone)]
 pub struct Wbc {
     qp: QpSolver,
     backend: WbcSolver,
-    dense: Box<DenseQp<N_WBC, N_EQ, N_INEQ>>,
+    dense: Box<WbcDenseQp>,
     active_set: Box<ActiveSetSolver<N_WBC, N_EQ, N_INEQ>>,
+    /// Whether the active-set path starts from the last active set (default true; off, every
+    /// solve starts cold: the benches' and tests' reference).
+    pub warm_start: bool,
+    /// The next solve's warm start (it decides the rounding of the solution, so it is state).
+    warm: WarmStart,
     cost: Cost,
     /// Torques and accelerations of the last successful solve (the fallback reuses them).
     pub torques: [f64; NUM_JOINTS],
@@ -49,11 +91,14 @@ snapshot_fields!(Wbc {
     forces,
     has_solution,
     last,
-    failures;
+    failures,
+    warm;
     skip:
-    // A setting.
+    // Settings.
     backend,
-    // Loaded from the assembled QP, cold-started (no warm start) and read back at every solve.
+    warm_start,
+    // Written from the cost and the inputs and read back at every solve (what carries over
+    // from one solve to the next is `warm`).
     dense,
     active_set,
     // Built from the inputs at every solve.
@@ -73,8 +118,10 @@ impl Wbc {
         Wbc {
             qp: QpSolver::new(p, a, N_EQ, SolverSettings::default_for_control()),
             backend,
-            dense: Box::new(DenseQp::zeros()),
+            dense: Box::new(WbcDenseQp::zeros()),
             active_set: Box::new(ActiveSetSolver::new(ActiveSetSettings::default())),
+            warm_start: true,
+            warm: WarmStart::default(),
             cost,
             torques: [0.0; NUM_JOINTS],
             accelerations: [0.0; N_ACC],
@@ -88,14 +135,15 @@ impl Wbc {
     /// Solve; on failure the previous torques stay (callers check `has_solution`).
     pub fn solve(&mut self, inputs: &WbcInputs, dyn_: &DynamicsWorkspace) -> SolveSummary {
         build_cost(inputs, dyn_, &mut self.cost);
-        let cost = &self.cost;
-        self.qp.p.update(|s| assemble_p(cost, s));
-        self.qp.a.update(|s| assemble_a(inputs, dyn_, s));
-        self.qp.q.copy_from_slice(self.cost.q.as_slice());
-        fill_b(inputs, dyn_, &mut self.qp.b);
         self.last = match self.backend {
-            WbcSolver::Clarabel => self.qp.solve(),
-            WbcSolver::ActiveSet => self.solve_active_set(),
+            WbcSolver::Clarabel => {
+                self.assemble_standard_form(inputs, dyn_);
+                self.qp.solve()
+            }
+            WbcSolver::ActiveSet => {
+                fill_dense(inputs, dyn_, &self.cost, &mut self.dense);
+                self.solve_active_set()
+            }
         };
         if self.last.status.is_ok() {
             let tau = joint_torques(&self.qp.x, dyn_);
@@ -112,20 +160,43 @@ impl Wbc {
         self.last
     }
 
-    /// Solve the assembled QP with the dense active-set solver; the solution goes where
-    /// Clarabel's would (`qp.x`, `qp.z`, `qp.summary`), so dumps and fallbacks do not care.
+    /// Write the standard form of the last solve's QP (the cost built by it, `inputs` and
+    /// `dyn_` as given to it) into [`Self::qp`]. Every Clarabel solve does this; the active-set
+    /// path works on the dense form and needs it only for a QP dump (its solution is written
+    /// into `qp().x` and `qp().z` by every solve).
+    pub fn assemble_standard_form(&mut self, inputs: &WbcInputs, dyn_: &DynamicsWorkspace) {
+        let cost = &self.cost;
+        self.qp.p.update(|s| assemble_p(cost, s));
+        self.qp.a.update(|s| assemble_a(inputs, dyn_, s));
+        self.qp.q.copy_from_slice(self.cost.q.as_slice());
+        fill_b(inputs, dyn_, &mut self.qp.b);
+    }
+
+    /// Solve the dense QP with the active-set solver, from the last active set; the solution
+    /// goes where Clarabel's would (`qp.x`, `qp.z`, `qp.summary`), so dumps and fallbacks do not
+    /// care. A warm solve that fails is repeated cold, so the guess never changes the outcome.
     fn solve_active_set(&mut self) -> SolveSummary {
         let start = std::time::Instant::now();
-        let (p, a) = self.qp.matrices();
-        self.dense.set_from_csc(p, &self.qp.q, a, &self.qp.b);
-        let sol = self.active_set.solve(&self.dense);
-        let mut status: QpStatus = sol.status.into();
+        let guess = if self.warm_start {
+            self.warm.rows()
+        } else {
+            &[]
+        };
+        let mut status = self.active_set.solve_warm(&self.dense, guess).status;
+        if !status.is_ok() && !guess.is_empty() {
+            status = self.active_set.solve(&self.dense).status;
+        }
+        let sol = self.active_set.solution();
+        let mut status: QpStatus = status.into();
         if status.is_ok() && sol.x.iter().any(|v| !v.is_finite()) {
             status = QpStatus::NonFinite;
         }
         if status.is_ok() {
             self.qp.x.copy_from_slice(sol.x.as_slice());
             sol.write_standard_z(&mut self.qp.z);
+            self.warm.set(sol.active_inequalities());
+        } else {
+            self.warm = WarmStart::default();
         }
         self.qp.summary = SolveSummary {
             status,
@@ -136,7 +207,20 @@ impl Wbc {
         self.qp.summary
     }
 
+    /// The QP in the sparse standard form and the last solution. On the active-set path the
+    /// form is that of the last [`Self::assemble_standard_form`] (the solution is always the
+    /// last solve's).
     pub fn qp(&self) -> &QpSolver {
         &self.qp
+    }
+
+    /// The last active-set solve's dense QP.
+    pub fn dense_qp(&self) -> &WbcDenseQp {
+        &self.dense
+    }
+
+    /// The active set the next solve starts from.
+    pub fn warm_start_rows(&self) -> &[usize] {
+        self.warm.rows()
     }
 }

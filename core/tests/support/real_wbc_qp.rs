@@ -21,8 +21,8 @@ const CONTACT_PATTERNS: [[bool; 4]; 5] = [
     [false, false, false, false],
 ];
 
-/// `count` cases, each its contact pattern (FR, FL, RR, RL) and the WBC after one solve, whose
-/// `qp()` is the QP in the sparse standard form.
+/// `count` cases, each its contact pattern (FR, FL, RR, RL) and the WBC after one (cold) solve,
+/// whose `qp()` is the QP in the sparse standard form.
 pub fn real_wbc_cases(count: usize) -> Vec<([bool; 4], Box<Wbc>)> {
     let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
     let controller = Controller::load(&robots, "aliengo", StandSettings::default()).unwrap();
@@ -67,6 +67,7 @@ pub fn real_wbc_cases(count: usize) -> Vec<([bool; 4], Box<Wbc>)> {
             };
             let mut wbc = Box::new(Wbc::new(&inputs, &ws));
             wbc.solve(&inputs, &ws);
+            wbc.assemble_standard_form(&inputs, &ws);
             (contact, wbc)
         })
         .collect()
