@@ -13,9 +13,10 @@ use super::qp::{
 use super::tasks::Cost;
 use super::{N_ACC, N_WBC};
 use crate::qp::active_set::{ActiveSetSettings, ActiveSetSolver};
+use crate::qp::CONTACT_FORCE_ROWS;
 use crate::qp::{QpSolver, QpStatus, SolveSummary, SolverSettings, SparseMatrix};
 use crate::robot::dynamics::DynamicsWorkspace;
-use crate::robot::NUM_JOINTS;
+use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::snapshot::snapshot_fields;
 
 /// Which solver the WBC uses. Both solve the same standard-form QP; the dump and the
@@ -33,12 +34,14 @@ crate::choice::named_choices!(WbcSolver {
     Clarabel => "clarabel",
 });
 
-/// The active inequalities of the last successful active-set solve, in the order they entered:
-/// the guess the next solve starts from (empty after a failure, and before the first solve).
+/// The active inequalities of the last successful active-set solve, in the order they entered,
+/// and the contacts they were solved with: what the next solve starts from (empty after a
+/// failure, and before the first solve).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WarmStart {
     rows: [usize; N_WBC],
     len: usize,
+    contact: [bool; NUM_LEGS],
 }
 
 impl Default for WarmStart {
@@ -46,6 +49,7 @@ impl Default for WarmStart {
         WarmStart {
             rows: [0; N_WBC],
             len: 0,
+            contact: [false; NUM_LEGS],
         }
     }
 }
@@ -55,13 +59,31 @@ impl WarmStart {
         // `len` may come from a restored blob: never trust it to index.
         &self.rows[..self.len.min(N_WBC)]
     }
-    fn set(&mut self, rows: &[usize]) {
+
+    fn set(&mut self, rows: &[usize], contact: [bool; NUM_LEGS]) {
         self.len = rows.len().min(N_WBC);
         self.rows[..self.len].copy_from_slice(&rows[..self.len]);
+        self.contact = contact;
+    }
+
+    /// The guess for a solve with `contact`, into `out`: the rows, less the force rows of each
+    /// leg whose contact changed (a leg that lands frees its force; one that lifts off bounds
+    /// it to zero by rows the last solve cannot tell). Returns its length.
+    fn guess(&self, contact: &[bool; NUM_LEGS], out: &mut [usize; N_WBC]) -> usize {
+        let mut len = 0;
+        for &row in self.rows() {
+            let leg = row / CONTACT_FORCE_ROWS;
+            if leg < NUM_LEGS && contact[leg] != self.contact[leg] {
+                continue;
+            }
+            out[len] = row;
+            len += 1;
+        }
+        len
     }
 }
 
-snapshot_fields!(WarmStart { rows, len });
+snapshot_fields!(WarmStart { rows, len, contact });
 
 #[derive(Debug, Clone)]
 pub struct Wbc {
@@ -142,7 +164,7 @@ impl Wbc {
             }
             WbcSolver::ActiveSet => {
                 fill_dense(inputs, dyn_, &self.cost, &mut self.dense);
-                self.solve_active_set()
+                self.solve_active_set(&inputs.contact)
             }
         };
         if self.last.status.is_ok() {
@@ -175,13 +197,15 @@ impl Wbc {
     /// Solve the dense QP with the active-set solver, from the last active set; the solution
     /// goes where Clarabel's would (`qp.x`, `qp.z`, `qp.summary`), so dumps and fallbacks do not
     /// care. A warm solve that fails is repeated cold, so the guess never changes the outcome.
-    fn solve_active_set(&mut self) -> SolveSummary {
+    fn solve_active_set(&mut self, contact: &[bool; NUM_LEGS]) -> SolveSummary {
         let start = std::time::Instant::now();
-        let guess = if self.warm_start {
-            self.warm.rows()
+        let mut guess = [0usize; N_WBC];
+        let guess_len = if self.warm_start {
+            self.warm.guess(contact, &mut guess)
         } else {
-            &[]
+            0
         };
+        let guess = &guess[..guess_len];
         let mut status = self.active_set.solve_warm(&self.dense, guess).status;
         if !status.is_ok() && !guess.is_empty() {
             status = self.active_set.solve(&self.dense).status;
@@ -194,7 +218,7 @@ impl Wbc {
         if status.is_ok() {
             self.qp.x.copy_from_slice(sol.x.as_slice());
             sol.write_standard_z(&mut self.qp.z);
-            self.warm.set(sol.active_inequalities());
+            self.warm.set(sol.active_inequalities(), *contact);
         } else {
             self.warm = WarmStart::default();
         }
@@ -219,7 +243,8 @@ impl Wbc {
         &self.dense
     }
 
-    /// The active set the next solve starts from.
+    /// The active set the last solve ended on (the next solve's guess, less the force rows of
+    /// the legs whose contact changes).
     pub fn warm_start_rows(&self) -> &[usize] {
         self.warm.rows()
     }
