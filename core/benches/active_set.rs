@@ -5,9 +5,24 @@
 //! (`qp::SolverSettings`: gap tolerances 1e-9 abs, 1e-10 rel, presolve and iterative refinement off, built once and
 //! updated in place; time limit 1 s instead of 2 ms so that every solve runs to completion). Prints per-solve p50/p99/max measured with `Instant`, then runs criterion.
 //!
+//! Then the WBC tick's whole QP work (cost, QP data, solve, torques) on consecutive ticks, three
+//! ways in one run: before (the sparse standard form assembled, densified, solved cold), the
+//! dense form written in place and solved cold, and the same solved warm (what `Wbc::solve`
+//! does). On a synthetic trot (`tests/support/real_wbc_qp.rs`), and on the QPs of a real walk
+//! when its dump is there: `WBC_QP_DUMP=<wbc.jsonl>`, by default
+//! `target/verification/qp_walk_dumps/aliengo/wbc.jsonl` (written by the verification's
+//! MuJoCo walk test); each tick is rebuilt from its dumped inputs and checked against the dumped
+//! standard form.
+//!
 //! `cargo bench -p animal_gaits --bench active_set`
 
 use animal_gaits::qp::active_set::{ActiveSetSolver, ActiveSetStatus};
+use animal_gaits::qp::SparseMatrix;
+use animal_gaits::wbc::qp::{
+    assemble_a, assemble_p, build_cost, fill_b, joint_torques, WbcDenseQp, WbcInputs, WbcWeights,
+};
+use animal_gaits::wbc::tasks::Cost;
+use animal_gaits::wbc::Wbc;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -22,7 +37,7 @@ use random_qp::{random_qp, Family, Rng, WbcQp, ME, MI, N};
 
 #[path = "../tests/support/real_wbc_qp.rs"]
 mod real_wbc_qp;
-use real_wbc_qp::real_wbc_cases;
+use real_wbc_qp::{aliengo, real_wbc_cases, wbc_tick, wbc_trot_sequence, TickTasks, WbcTick};
 
 /// The real WBC QPs of `tests/active_set_qp.rs::real_wbc_qps_match_clarabel`, densified.
 fn real_wbc_qps(count: usize) -> Vec<Box<WbcQp>> {
@@ -215,6 +230,190 @@ fn report(name: &str, qps: &[Box<WbcQp>], reps: usize) {
     println!("  median speed-up {:.1}x", cl50 / as50);
 }
 
+/// The WBC tick as it was before the dense form was written in place: the cost, the sparse
+/// standard form assembled, densified and solved cold, the torques.
+struct SparseColdTick {
+    cost: Cost,
+    p: SparseMatrix,
+    a: SparseMatrix,
+    b: Vec<f64>,
+    dense: Box<WbcDenseQp>,
+    solver: Box<ActiveSetSolver<N, ME, MI>>,
+}
+
+impl SparseColdTick {
+    fn new(tick: &WbcTick) -> Self {
+        let mut cost = Cost::default();
+        build_cost(&tick.inputs, &tick.dynamics, &mut cost);
+        let p = SparseMatrix::new(N, N, |s| assemble_p(&cost, s));
+        let a = SparseMatrix::new(ME + MI, N, |s| assemble_a(&tick.inputs, &tick.dynamics, s));
+        SparseColdTick {
+            cost,
+            p,
+            a,
+            b: vec![0.0; ME + MI],
+            dense: Box::new(WbcDenseQp::zeros()),
+            solver: Box::default(),
+        }
+    }
+    fn solve(&mut self, tick: &WbcTick) -> [f64; 12] {
+        let (inputs, dyn_) = (&tick.inputs, &*tick.dynamics);
+        build_cost(inputs, dyn_, &mut self.cost);
+        let cost = &self.cost;
+        self.p.update(|s| assemble_p(cost, s));
+        self.a.update(|s| assemble_a(inputs, dyn_, s));
+        fill_b(inputs, dyn_, &mut self.b);
+        self.dense
+            .set_from_csc(&self.p.csc, self.cost.q.as_slice(), &self.a.csc, &self.b);
+        let sol = self.solver.solve(&self.dense);
+        assert_eq!(sol.status, ActiveSetStatus::Solved);
+        joint_torques(sol.x.as_slice(), dyn_)
+    }
+}
+
+/// p50 and p99 of `t`, all samples and the per-tick fastest repetition.
+fn tick_percentiles(t: &[f64], count: usize) -> (f64, f64, f64, f64) {
+    let (min50, min99, _) = per_problem_min(t, count);
+    let mut all = t.to_vec();
+    (
+        percentile(&mut all, 0.5),
+        percentile(&mut all, 0.99),
+        min50,
+        min99,
+    )
+}
+
+/// Times the tick's QP work three ways, interleaved pass by pass (so load hits all alike), and
+/// checks that they agree.
+fn report_ticks(name: &str, ticks: &[WbcTick], reps: usize) {
+    let mut before = SparseColdTick::new(&ticks[0]);
+    let mut cold = Box::new(Wbc::new(&ticks[0].inputs, &ticks[0].dynamics));
+    cold.warm_start = false;
+    let mut warm = cold.clone();
+    warm.warm_start = true;
+    let n = ticks.len();
+    let (mut t_before, mut t_cold, mut t_warm) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut steps_cold, mut steps_warm, mut worst) = (0u64, 0u64, 0.0f64);
+    for rep in 0..reps {
+        for (k, tick) in ticks.iter().enumerate() {
+            let start = Instant::now();
+            let tau_before = black_box(before.solve(black_box(tick)));
+            t_before.push(start.elapsed().as_secs_f64() * 1e6);
+            let start = Instant::now();
+            let c = black_box(cold.solve(black_box(&tick.inputs), &tick.dynamics));
+            t_cold.push(start.elapsed().as_secs_f64() * 1e6);
+            let start = Instant::now();
+            let w = black_box(warm.solve(black_box(&tick.inputs), &tick.dynamics));
+            t_warm.push(start.elapsed().as_secs_f64() * 1e6);
+            assert!(c.status.is_ok() && w.status.is_ok(), "{name} tick {k}");
+            if rep == 0 {
+                steps_cold += u64::from(c.iterations);
+                steps_warm += u64::from(w.iterations);
+                for j in 0..12 {
+                    let scale = tau_before[j].abs().max(1.0);
+                    worst = worst
+                        .max((cold.torques[j] - tau_before[j]).abs() / scale)
+                        .max((warm.torques[j] - tau_before[j]).abs() / scale);
+                }
+            }
+        }
+    }
+    println!(
+        "{name}: {n} consecutive WBC ticks x {reps}, whole QP work per tick (cost, QP data, \
+         solve, torques); active-set steps per tick {:.1} cold, {:.1} warm; torques agree to \
+         {worst:.1e} (relative)",
+        steps_cold as f64 / n as f64,
+        steps_warm as f64 / n as f64
+    );
+    let rows = [
+        ("before: CSC + densify + cold", &t_before),
+        ("in-place dense + cold        ", &t_cold),
+        ("in-place dense + warm        ", &t_warm),
+    ];
+    let (b50, b99, _, _) = tick_percentiles(&t_before, n);
+    for (label, t) in rows {
+        let (p50, p99, min50, min99) = tick_percentiles(t, n);
+        println!(
+            "  {label} p50 {p50:6.1} µs  p99 {p99:6.1} µs  (per-tick fastest: p50 {min50:6.1} \
+             p99 {min99:6.1})  vs before: p50 {:.2}x p99 {:.2}x",
+            b50 / p50,
+            b99 / p99
+        );
+    }
+}
+
+/// The ticks of a dumped walk (`qp_dump.v1` records), rebuilt from their inputs; prints how
+/// many rebuilt standard forms are bit-identical to the dumped ones.
+fn dumped_walk(path: &std::path::Path) -> Option<Vec<WbcTick>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let controller = aliengo();
+    let mut ticks = Vec::new();
+    let mut identical = 0;
+    let f = |v: &serde_json::Value| v.as_f64().expect("number");
+    let arr = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array().expect("array").iter().map(f).collect()
+    };
+    let a3 = |v: &serde_json::Value| -> [f64; 3] { arr(v).try_into().expect("3 numbers") };
+    for line in text.lines() {
+        let r: serde_json::Value = serde_json::from_str(line).expect("a JSON record");
+        let i = &r["inputs"];
+        let contact: Vec<bool> = i["contact"]
+            .as_array()?
+            .iter()
+            .map(|c| c.as_bool().unwrap())
+            .collect();
+        let w = &i["weights"];
+        let mut tick = wbc_tick(
+            &controller,
+            arr(&i["q"]).try_into().ok()?,
+            arr(&i["v"]).try_into().ok()?,
+            TickTasks {
+                contact: contact.try_into().ok()?,
+                base_linear_acceleration: a3(&i["base_linear_acceleration"]),
+                base_angular_acceleration: a3(&i["base_angular_acceleration"]),
+                foot_acceleration: std::array::from_fn(|leg| a3(&i["foot_acceleration"][leg])),
+                force_reference: arr(&i["force_reference"]).try_into().ok()?,
+            },
+        );
+        let inputs: &mut WbcInputs = &mut tick.inputs;
+        inputs.friction_coefficient = f(&i["friction_coefficient"]);
+        inputs.force_min = f(&i["force_min"]);
+        inputs.force_max = f(&i["force_max"]);
+        inputs.torque_limit = arr(&i["torque_limit"]).try_into().ok()?;
+        inputs.weights = WbcWeights {
+            base: f(&w["base"]),
+            stance: f(&w["stance"]),
+            swing: f(&w["swing"]),
+            force: f(&w["force"]),
+            regularization: f(&w["regularization"]),
+        };
+        let mut wbc = Wbc::new(&tick.inputs, &tick.dynamics);
+        wbc.solve(&tick.inputs, &tick.dynamics);
+        wbc.assemble_standard_form(&tick.inputs, &tick.dynamics);
+        let (qp, sf) = (wbc.qp(), &r["standard_form"]);
+        let (p, a) = qp.matrices();
+        let same = |mine: &[f64], dumped: &serde_json::Value| {
+            let d = arr(dumped);
+            d.len() == mine.len() && d.iter().zip(mine).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        if same(&p.nzval, &sf["P"]["nzval"])
+            && same(&a.nzval, &sf["A"]["nzval"])
+            && same(&qp.q, &sf["q"])
+            && same(&qp.b, &sf["b"])
+        {
+            identical += 1;
+        }
+        ticks.push(tick);
+    }
+    println!(
+        "walk dump {}: {} WBC ticks, {identical} rebuilt standard forms bit-identical to the \
+         dumped ones",
+        path.display(),
+        ticks.len()
+    );
+    Some(ticks)
+}
+
 fn bench(c: &mut Criterion) {
     let mut rng = Rng(0xBE7C_0001);
     let random: Vec<Box<WbcQp>> = (0..200)
@@ -223,6 +422,21 @@ fn bench(c: &mut Criterion) {
     let real = real_wbc_qps(40);
     report("random WBC-size", &random, 10);
     report("real WBC (Aliengo, perturbed standing states)", &real, 25);
+    report_ticks(
+        "synthetic trot (Aliengo, 0.5 s period)",
+        &wbc_trot_sequence(480),
+        20,
+    );
+    let dump = std::env::var_os("WBC_QP_DUMP")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../target/verification/qp_walk_dumps/aliengo/wbc.jsonl")
+        });
+    match dumped_walk(&dump) {
+        Some(ticks) => report_ticks("real walk (Aliengo, MuJoCo, dumped)", &ticks, 10),
+        None => println!("no walk dump at {} (set WBC_QP_DUMP)", dump.display()),
+    }
 
     let mut group = c.benchmark_group("wbc_size_qp");
     group

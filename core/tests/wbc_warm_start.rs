@@ -210,3 +210,21 @@ fn warm_solve_does_not_allocate() {
     let n = counting_allocator::allocations() - before;
     assert_eq!(n, 0, "Wbc::solve allocated {n} times");
 }
+
+#[test]
+fn cost_built_by_blocks_is_the_sum_of_the_full_tasks() {
+    use animal_gaits::wbc::qp::{build_cost, build_cost_from_full_tasks};
+    use animal_gaits::wbc::tasks::Cost;
+    let (mut blocks, mut full) = (Cost::default(), Cost::default());
+    let ticks = wbc_trot_sequence(60);
+    for (k, tick) in ticks.iter().enumerate() {
+        build_cost(&tick.inputs, &tick.dynamics, &mut blocks);
+        build_cost_from_full_tasks(&tick.inputs, &tick.dynamics, &mut full);
+        for (i, (a, b)) in blocks.p.iter().zip(full.p.iter()).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "tick {k}: P[{i}] {a:e} vs {b:e}");
+        }
+        for (i, (a, b)) in blocks.q.iter().zip(full.q.iter()).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "tick {k}: q[{i}] {a:e} vs {b:e}");
+        }
+    }
+}

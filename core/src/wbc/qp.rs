@@ -22,7 +22,7 @@ use crate::qp::{for_each_contact_force_entry, Sink, CONTACT_FORCE_ROWS};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::snapshot::snapshot_fields;
-use nalgebra::Vector3;
+use nalgebra::{SVector, Vector3};
 
 pub const N_EQ: usize = 6;
 pub const N_INEQ: usize = CONTACT_FORCE_ROWS * NUM_LEGS + 2 * NUM_JOINTS;
@@ -99,8 +99,47 @@ impl Default for WbcWeights {
     }
 }
 
-/// Build the cost from the tasks.
+/// Build the cost from the tasks. Each task touches only its own variables (the base task the
+/// base accelerations, a foot task the 18 accelerations, the force task the forces), so each is
+/// added as its block ([`Cost::add_block`], [`Cost::add_identity`]): the same P and q, bit for
+/// bit, as adding the full 30-column tasks ([`build_cost_from_full_tasks`]), at a fraction of
+/// the multiplications.
 pub fn build_cost(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &mut Cost) {
+    cost.clear();
+    let w = &inputs.weights;
+    let mut base = SVector::<f64, 6>::zeros();
+    base.fixed_rows_mut::<3>(0)
+        .copy_from(&Vector3::from(inputs.base_linear_acceleration));
+    base.fixed_rows_mut::<3>(3)
+        .copy_from(&Vector3::from(inputs.base_angular_acceleration));
+    cost.add_identity(w.base, 0, &base);
+    for leg in 0..NUM_LEGS {
+        let (weight, target) = foot_task(inputs, leg);
+        let b = target - dyn_.foot_jdot_v[leg];
+        cost.add_block(weight, 0, &dyn_.foot_jacobian[leg], &b);
+    }
+    cost.add_identity(w.force, N_ACC, &SVector::from(inputs.force_reference));
+    for i in 0..N_ACC {
+        cost.p[(i, i)] += w.regularization;
+    }
+}
+
+/// A foot task's weight and target acceleration: a stance foot stays put, a swing foot follows
+/// its trajectory.
+fn foot_task(inputs: &WbcInputs, leg: usize) -> (f64, Vector3<f64>) {
+    if inputs.contact[leg] {
+        (inputs.weights.stance, Vector3::zeros())
+    } else {
+        (
+            inputs.weights.swing,
+            Vector3::from(inputs.foot_acceleration[leg]),
+        )
+    }
+}
+
+/// [`build_cost`] written as the sum of its full tasks (the definition; the tests check that
+/// both give the same bits).
+pub fn build_cost_from_full_tasks(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &mut Cost) {
     cost.clear();
     let w = &inputs.weights;
     let mut base = Task::<6>::zeros(w.base);
@@ -115,16 +154,11 @@ pub fn build_cost(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &mut Cost)
         .copy_from(&Vector3::from(inputs.base_angular_acceleration));
     cost.add(&base);
     for leg in 0..NUM_LEGS {
-        let stance = inputs.contact[leg];
-        let mut foot = Task::<3>::zeros(if stance { w.stance } else { w.swing });
+        let (weight, target) = foot_task(inputs, leg);
+        let mut foot = Task::<3>::zeros(weight);
         foot.a
             .fixed_view_mut::<3, N_ACC>(0, 0)
             .copy_from(&dyn_.foot_jacobian[leg]);
-        let target = if stance {
-            Vector3::zeros()
-        } else {
-            Vector3::from(inputs.foot_acceleration[leg])
-        };
         foot.b = target - dyn_.foot_jdot_v[leg];
         cost.add(&foot);
     }

@@ -49,6 +49,43 @@ impl Cost {
         self.p += task.weight * task.a.transpose() * task.a;
         self.q -= task.weight * task.a.transpose() * task.b;
     }
+
+    /// [`Self::add`] of a task whose A is `a` in the columns `first .. first + C` and zero
+    /// elsewhere, bit for bit: each entry is the same sum over the task's rows in the same order
+    /// (the columns outside only ever add exact zeros, which change no sum), in C²·R instead of
+    /// N²·R multiplications.
+    pub fn add_block<const R: usize, const C: usize>(
+        &mut self,
+        weight: f64,
+        first: usize,
+        a: &SMatrix<f64, R, C>,
+        b: &SVector<f64, R>,
+    ) {
+        for j in 0..C {
+            for i in 0..C {
+                let mut s = (weight * a[(0, i)]) * a[(0, j)];
+                for k in 1..R {
+                    s += (weight * a[(k, i)]) * a[(k, j)];
+                }
+                self.p[(first + i, first + j)] += s;
+            }
+        }
+        for i in 0..C {
+            let mut s = (weight * a[(0, i)]) * b[0];
+            for k in 1..R {
+                s += (weight * a[(k, i)]) * b[k];
+            }
+            self.q[first + i] -= s;
+        }
+    }
+
+    /// [`Self::add`] of the task `x[first + i] ≈ b[i]` (A rows of the identity), bit for bit.
+    pub fn add_identity<const R: usize>(&mut self, weight: f64, first: usize, b: &SVector<f64, R>) {
+        for i in 0..R {
+            self.p[(first + i, first + i)] += weight;
+            self.q[first + i] -= weight * b[i];
+        }
+    }
 }
 
 /// Implicit PD (eq. 5): the acceleration that the PD law asks for when it is evaluated at the
