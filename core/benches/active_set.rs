@@ -19,7 +19,8 @@
 use animal_gaits::qp::active_set::{ActiveSetSolver, ActiveSetStatus};
 use animal_gaits::qp::SparseMatrix;
 use animal_gaits::wbc::qp::{
-    assemble_a, assemble_p, build_cost, fill_b, joint_torques, WbcDenseQp, WbcInputs, WbcWeights,
+    assemble_a, assemble_p, build_cost_from_full_tasks, fill_b, joint_torques, WbcDenseQp,
+    WbcInputs, WbcWeights,
 };
 use animal_gaits::wbc::tasks::Cost;
 use animal_gaits::wbc::Wbc;
@@ -230,7 +231,7 @@ fn report(name: &str, qps: &[Box<WbcQp>], reps: usize) {
     println!("  median speed-up {:.1}x", cl50 / as50);
 }
 
-/// The WBC tick as it was before the dense form was written in place: the cost, the sparse
+/// The WBC tick as it was before: the cost summed from the full tasks, the sparse
 /// standard form assembled, densified and solved cold, the torques.
 struct SparseColdTick {
     cost: Cost,
@@ -244,7 +245,7 @@ struct SparseColdTick {
 impl SparseColdTick {
     fn new(tick: &WbcTick) -> Self {
         let mut cost = Cost::default();
-        build_cost(&tick.inputs, &tick.dynamics, &mut cost);
+        build_cost_from_full_tasks(&tick.inputs, &tick.dynamics, &mut cost);
         let p = SparseMatrix::new(N, N, |s| assemble_p(&cost, s));
         let a = SparseMatrix::new(ME + MI, N, |s| assemble_a(&tick.inputs, &tick.dynamics, s));
         SparseColdTick {
@@ -258,7 +259,7 @@ impl SparseColdTick {
     }
     fn solve(&mut self, tick: &WbcTick) -> [f64; 12] {
         let (inputs, dyn_) = (&tick.inputs, &*tick.dynamics);
-        build_cost(inputs, dyn_, &mut self.cost);
+        build_cost_from_full_tasks(inputs, dyn_, &mut self.cost);
         let cost = &self.cost;
         self.p.update(|s| assemble_p(cost, s));
         self.a.update(|s| assemble_a(inputs, dyn_, s));
@@ -293,6 +294,8 @@ fn report_ticks(name: &str, ticks: &[WbcTick], reps: usize) {
     warm.warm_start = true;
     let n = ticks.len();
     let (mut t_before, mut t_cold, mut t_warm) = (Vec::new(), Vec::new(), Vec::new());
+    // The solver alone, as `Wbc::solve` times it (its `solve_time`).
+    let (mut s_cold, mut s_warm) = (Vec::new(), Vec::new());
     let (mut steps_cold, mut steps_warm, mut worst) = (0u64, 0u64, 0.0f64);
     for rep in 0..reps {
         for (k, tick) in ticks.iter().enumerate() {
@@ -306,6 +309,8 @@ fn report_ticks(name: &str, ticks: &[WbcTick], reps: usize) {
             let w = black_box(warm.solve(black_box(&tick.inputs), &tick.dynamics));
             t_warm.push(start.elapsed().as_secs_f64() * 1e6);
             assert!(c.status.is_ok() && w.status.is_ok(), "{name} tick {k}");
+            s_cold.push(c.solve_time * 1e6);
+            s_warm.push(w.solve_time * 1e6);
             if rep == 0 {
                 steps_cold += u64::from(c.iterations);
                 steps_warm += u64::from(w.iterations);
@@ -338,6 +343,13 @@ fn report_ticks(name: &str, ticks: &[WbcTick], reps: usize) {
              p99 {min99:6.1})  vs before: p50 {:.2}x p99 {:.2}x",
             b50 / p50,
             b99 / p99
+        );
+    }
+    for (label, t) in [("cold", &s_cold), ("warm", &s_warm)] {
+        let (p50, p99, min50, min99) = tick_percentiles(t, n);
+        println!(
+            "  solver alone, {label}: p50 {p50:6.1} µs  p99 {p99:6.1} µs  (per-tick fastest: p50 \
+             {min50:6.1} p99 {min99:6.1})"
         );
     }
 }
