@@ -827,11 +827,14 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
             return ActiveSetStatus::NotPositiveDefinite;
         }
 
-        // Unconstrained minimiser x = −J Jᵀ q.
-        for c in 0..N {
-            self.d[c] = -dot(self.j_col(c), qp.q.as_slice());
+        // Unconstrained minimiser x = −J Jᵀ q (where the cold start's steps begin).
+        let warm = !guess.is_empty();
+        if !warm {
+            for c in 0..N {
+                self.d[c] = -dot(self.j_col(c), qp.q.as_slice());
+            }
+            self.sol.x.gemv(1.0, &self.j, &self.d, 0.0);
         }
-        self.sol.x.gemv(1.0, &self.j, &self.d, 0.0);
 
         // Inequality normals as columns, and their norms.
         qp.a_in.transpose_to(&mut self.at);
@@ -841,17 +844,26 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
             self.norm2[i] = dot(col, col).sqrt();
         }
 
-        // Equalities: all of them, in order, with full steps of either sign.
+        // Equalities: all of them, in order, with full steps of either sign. A warm start
+        // computes its point from the factorisation afterwards, so it only factors them in.
         for e in 0..ME {
             for c in 0..N {
                 self.normal[c] = qp.a_eq[(e, c)];
             }
             self.sol.iterations += 1;
-            let (d2sq, dsq) = self.step_directions();
+            let (d2sq, dsq) = if warm {
+                self.project_normal()
+            } else {
+                self.step_directions()
+            };
             let dep = st.dependence_tol;
             let independent = dsq > 0.0 && d2sq > dep * dep * dsq;
             if !independent {
                 return ActiveSetStatus::NumericalError;
+            }
+            if warm {
+                self.add_constraint(e, 0.0);
+                continue;
             }
             let s = self.normal.dot(&self.sol.x) - qp.b_eq[e];
             let t = s / d2sq;
@@ -864,7 +876,7 @@ impl<const N: usize, const ME: usize, const MI: usize> ActiveSetSolver<N, ME, MI
 
         // A warm start ends on a point computed like the polish.
         let mut polished = false;
-        if !guess.is_empty() {
+        if warm {
             if !self.warm_start(qp, guess) {
                 return ActiveSetStatus::NumericalError;
             }
