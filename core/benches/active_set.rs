@@ -314,11 +314,11 @@ fn report_ticks(name: &str, ticks: &[WbcTick], reps: usize) {
             if rep == 0 {
                 steps_cold += u64::from(c.iterations);
                 steps_warm += u64::from(w.iterations);
-                for j in 0..12 {
-                    let scale = tau_before[j].abs().max(1.0);
+                for (j, tau) in tau_before.iter().enumerate() {
+                    let scale = tau.abs().max(1.0);
                     worst = worst
-                        .max((cold.torques[j] - tau_before[j]).abs() / scale)
-                        .max((warm.torques[j] - tau_before[j]).abs() / scale);
+                        .max((cold.torques[j] - tau).abs() / scale)
+                        .max((warm.torques[j] - tau).abs() / scale);
                 }
             }
         }

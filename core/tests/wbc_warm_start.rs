@@ -139,7 +139,7 @@ fn warm_start_from_wrong_and_random_guesses_gives_the_cold_optimum() {
     let mut rng = Rng(0x3A7E);
     let mut cold = Box::new(ActiveSetSolver::<N, ME, MI>::default());
     let mut warm = Box::new(ActiveSetSolver::<N, ME, MI>::default());
-    let mut random_guess = |rng: &mut Rng, len: usize| -> Vec<usize> {
+    let random_guess = |rng: &mut Rng, len: usize| -> Vec<usize> {
         // Rows repeat and some are out of range: both are to be ignored.
         (0..len)
             .map(|_| (rng.uniform() * (MI + 3) as f64) as usize)

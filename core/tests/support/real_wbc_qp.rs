@@ -152,7 +152,7 @@ pub fn wbc_trot_sequence(count: usize) -> Vec<WbcTick> {
                 q[7 + j] += 0.1 * pj.sin();
                 v[6 + j] = 0.1 * omega * pj.cos();
             }
-            let first_pair = (t / (0.5 * period)).floor() as usize % 2 == 0;
+            let first_pair = ((t / (0.5 * period)).floor() as usize).is_multiple_of(2);
             let contact = [first_pair, !first_pair, !first_pair, first_pair];
             let mut force_reference = [0.0; 12];
             let mut foot_acceleration = [[0.0; 3]; 4];
