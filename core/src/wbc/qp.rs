@@ -17,14 +17,18 @@
 use super::tasks::{Cost, Task};
 use super::{N_ACC, N_FORCE, N_WBC};
 use crate::params;
-use crate::qp::{push_contact_force_rows, Sink, CONTACT_FORCE_ROWS};
+use crate::qp::active_set::DenseQp;
+use crate::qp::{for_each_contact_force_entry, Sink, CONTACT_FORCE_ROWS};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::snapshot::snapshot_fields;
-use nalgebra::Vector3;
+use nalgebra::{SVector, Vector3};
 
 pub const N_EQ: usize = 6;
 pub const N_INEQ: usize = CONTACT_FORCE_ROWS * NUM_LEGS + 2 * NUM_JOINTS;
+
+/// The WBC QP in the dense form of the active-set solver.
+pub type WbcDenseQp = DenseQp<N_WBC, N_EQ, N_INEQ>;
 
 /// The raw inputs of one WBC QP (the dynamics come from the state q, v).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -95,8 +99,47 @@ impl Default for WbcWeights {
     }
 }
 
-/// Build the cost from the tasks.
+/// Build the cost from the tasks. Each task touches only its own variables (the base task the
+/// base accelerations, a foot task the 18 accelerations, the force task the forces), so each is
+/// added as its block ([`Cost::add_block`], [`Cost::add_identity`]): the same P and q, bit for
+/// bit, as adding the full 30-column tasks ([`build_cost_from_full_tasks`]), at a fraction of
+/// the multiplications.
 pub fn build_cost(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &mut Cost) {
+    cost.clear();
+    let w = &inputs.weights;
+    let mut base = SVector::<f64, 6>::zeros();
+    base.fixed_rows_mut::<3>(0)
+        .copy_from(&Vector3::from(inputs.base_linear_acceleration));
+    base.fixed_rows_mut::<3>(3)
+        .copy_from(&Vector3::from(inputs.base_angular_acceleration));
+    cost.add_identity(w.base, 0, &base);
+    for leg in 0..NUM_LEGS {
+        let (weight, target) = foot_task(inputs, leg);
+        let b = target - dyn_.foot_jdot_v[leg];
+        cost.add_block(weight, 0, &dyn_.foot_jacobian[leg], &b);
+    }
+    cost.add_identity(w.force, N_ACC, &SVector::from(inputs.force_reference));
+    for i in 0..N_ACC {
+        cost.p[(i, i)] += w.regularization;
+    }
+}
+
+/// A foot task's weight and target acceleration: a stance foot stays put, a swing foot follows
+/// its trajectory.
+fn foot_task(inputs: &WbcInputs, leg: usize) -> (f64, Vector3<f64>) {
+    if inputs.contact[leg] {
+        (inputs.weights.stance, Vector3::zeros())
+    } else {
+        (
+            inputs.weights.swing,
+            Vector3::from(inputs.foot_acceleration[leg]),
+        )
+    }
+}
+
+/// [`build_cost`] written as the sum of its full tasks (the definition; the tests check that
+/// both give the same bits).
+pub fn build_cost_from_full_tasks(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &mut Cost) {
     cost.clear();
     let w = &inputs.weights;
     let mut base = Task::<6>::zeros(w.base);
@@ -111,16 +154,11 @@ pub fn build_cost(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &mut Cost)
         .copy_from(&Vector3::from(inputs.base_angular_acceleration));
     cost.add(&base);
     for leg in 0..NUM_LEGS {
-        let stance = inputs.contact[leg];
-        let mut foot = Task::<3>::zeros(if stance { w.stance } else { w.swing });
+        let (weight, target) = foot_task(inputs, leg);
+        let mut foot = Task::<3>::zeros(weight);
         foot.a
             .fixed_view_mut::<3, N_ACC>(0, 0)
             .copy_from(&dyn_.foot_jacobian[leg]);
-        let target = if stance {
-            Vector3::zeros()
-        } else {
-            Vector3::from(inputs.foot_acceleration[leg])
-        };
         foot.b = target - dyn_.foot_jdot_v[leg];
         cost.add(&foot);
     }
@@ -144,16 +182,27 @@ pub fn assemble_p(cost: &Cost, s: &mut Sink) {
     }
 }
 
+/// A in the sparse standard form.
 pub fn assemble_a(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, s: &mut Sink) {
+    for_each_a_entry(inputs, dyn_, |r, c, v| s.push(r, c, v));
+}
+
+/// The structural entries of A, as (row, column, value), always the same entries in the same
+/// order (the sparse pattern; no duplicates).
+fn for_each_a_entry(
+    inputs: &WbcInputs,
+    dyn_: &DynamicsWorkspace,
+    mut emit: impl FnMut(usize, usize, f64),
+) {
     let m = &dyn_.mass_matrix;
     // 1. floating-base rows.
     for r in 0..6 {
         for c in 0..N_ACC {
-            s.push(r, c, m[(r, c)]);
+            emit(r, c, m[(r, c)]);
         }
         for leg in 0..NUM_LEGS {
             for a in 0..3 {
-                s.push(r, N_ACC + 3 * leg + a, -dyn_.foot_jacobian[leg][(a, r)]);
+                emit(r, N_ACC + 3 * leg + a, -dyn_.foot_jacobian[leg][(a, r)]);
             }
         }
     }
@@ -161,18 +210,19 @@ pub fn assemble_a(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, s: &mut Sink) {
     let mu = inputs.friction_coefficient;
     let mut row = N_EQ;
     for leg in 0..NUM_LEGS {
-        row = push_contact_force_rows(s, row, N_ACC + 3 * leg, mu);
+        for_each_contact_force_entry(mu, |r, axis, v| emit(row + r, N_ACC + 3 * leg + axis, v));
+        row += CONTACT_FORCE_ROWS;
     }
     // 3. torque limits: ±(M_j q̈ − J_jᵀ f).
     for sign in [1.0, -1.0] {
         for j in 0..NUM_JOINTS {
             let r = 6 + j;
             for c in 0..N_ACC {
-                s.push(row, c, sign * m[(r, c)]);
+                emit(row, c, sign * m[(r, c)]);
             }
             let leg = j / 3;
             for a in 0..3 {
-                s.push(
+                emit(
                     row,
                     N_ACC + 3 * leg + a,
                     -sign * dyn_.foot_jacobian[leg][(a, r)],
@@ -182,6 +232,34 @@ pub fn assemble_a(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, s: &mut Sink) {
         }
     }
     debug_assert_eq!(row, N_EQ + N_INEQ);
+}
+
+/// The QP written straight into the active-set solver's dense form, without the sparse one:
+/// the same values as the standard form loaded with [`DenseQp::set_from_csc`], bit for bit (P
+/// the upper triangle of `cost.p` mirrored, each entry of A added to a zero).
+pub fn fill_dense(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &Cost, qp: &mut WbcDenseQp) {
+    for c in 0..N_WBC {
+        for r in 0..=c {
+            let v = cost.p[(r, c)];
+            qp.p[(r, c)] = v;
+            qp.p[(c, r)] = v;
+        }
+    }
+    qp.q.copy_from(&cost.q);
+    qp.a_eq.fill(0.0);
+    qp.a_in.fill(0.0);
+    let (a_eq, a_in) = (&mut qp.a_eq, &mut qp.a_in);
+    for_each_a_entry(inputs, dyn_, |r, c, v| {
+        if r < N_EQ {
+            a_eq[(r, c)] += v;
+        } else {
+            a_in[(r - N_EQ, c)] += v;
+        }
+    });
+    let mut b = [0.0; N_EQ + N_INEQ];
+    fill_b(inputs, dyn_, &mut b);
+    qp.b_eq.copy_from_slice(&b[..N_EQ]);
+    qp.b_in.copy_from_slice(&b[N_EQ..]);
 }
 
 pub fn fill_b(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, b: &mut [f64]) {
