@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{71c144d0-8d79-8d7a-97ad-dd4a21570109}"
+  guid="{429c7d6d-c7e9-862f-9114-9584827197a7}"
   description="Animal Gaits quadruped controller (Unitree A1, Aliengo, Laikago) after Kang, Zimmermann and Coros (IROS 2021). Inputs: a velocity command and the robot's measured state; outputs: joint torques and diagnostics. It rises from the measured pose to the standing pose, then walks with gaits from dog motion capture (motion matching) or a fixed trot: a 30 Hz single-rigid-body MPC plans the ground reaction forces and a 120 Hz whole-body QP turns them into torques. Outside its envelope (a joint past its limit, the trunk tilted beyond 30 degrees, no foot on the ground) it holds and reports `fault`, then rises again."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -426,7 +426,7 @@
       <Integer/>
     </ScalarVariable>
     <!-- index 96 -->
-    <ScalarVariable name="mpc.iterations" valueReference="1" description="Interior-point iterations of the last MPC solve" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="mpc.iterations" valueReference="1" description="Iterations of the last MPC solve: changes of the active set (rows added or removed; 0 when no inequality is active), interior-point iterations on the riccati solver or when the active set hands a QP to it, Clarabel's on clarabel" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <!-- index 97 -->

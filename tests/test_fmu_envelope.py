@@ -137,8 +137,10 @@ def test_a_calf_past_its_limit_holds_then_recovers_and_walks(archive):
     statuses = run.steps(0.6)
     assert statuses[-1] == OK and run.fault() == FAULT_NONE
     run.steps(0.5 + 0.2 + 0.3)
-    iterations = run.fmu.getInteger([archive.vr("mpc.iterations")])[0]
-    assert iterations > 0, "the MPC solves again after the rise"
+    # The hold and the rise report no MPC solve (status -1, not solved); walking again, it solves.
+    # (Not its iteration count: the default active set reports 0 changes when no row is active.)
+    status = run.fmu.getInteger([archive.vr("mpc.status")])[0]
+    assert status == 0, f"the MPC solves again after the rise (status {status})"
     seen_swing = False
     for _ in range(240):
         run.step()
@@ -266,7 +268,8 @@ def test_outputs_are_bit_reproducible_and_solve_times_are_zero_by_default(archiv
         run.close()
     assert np.array_equal(outputs[0][0], outputs[1][0])
     assert outputs[0][1] == [0.0, 0.0] == outputs[1][1]
-    assert outputs[0][2] == outputs[1][2] and outputs[0][2][0] == 0 and outputs[0][2][1] > 0
+    # Solved (status 0), with the same iteration count (the active set's changes; 0 is possible).
+    assert outputs[0][2] == outputs[1][2] and outputs[0][2][0] == 0 and outputs[0][2][1] >= 0
     fmu = archive.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.setBoolean([archive.vr("report_solve_times")], [True])

@@ -737,7 +737,7 @@ pub const INTEGER_VARIABLES: [IntegerVariable; vr::N_INTEGERS] = [
     IntegerVariable {
         name: "mpc.iterations",
         vr: vr::MPC_ITERATIONS,
-        description: "Interior-point iterations of the last MPC solve",
+        description: "Iterations of the last MPC solve: changes of the active set (rows added or removed; 0 when no inequality is active), interior-point iterations on the riccati solver or when the active set hands a QP to it, Clarabel's on clarabel",
         initial_value: 0,
     },
     IntegerVariable {
