@@ -1,29 +1,48 @@
-//! One motion-matching planner update (query, search, inertialized blend, extraction), with the
-//! brute-force search and with the bounding-box search, in one run (target: p50 ≤ 1 ms).
+//! The motion-matching planner, in one run:
+//! - **load**: the packed database (`MotionDatabase::load`: file read, then decode) and the
+//!   planner construction (`MotionMatching::new`: the search index) that the FMU does at
+//!   instantiation, on the database the FMU packs (`gaits database --mocap data`, written under
+//!   target/) and on the MANN one;
+//! - **update**: one planner update that replans (query, search, inertialized blend,
+//!   extraction), brute force vs bounding boxes, p50/p90/p99 over 1000 replans (the command
+//!   cycling along a 0 -> 0.9 m/s ramp, so the queries vary as in use);
+//! - **search**: the search alone on the inputs the planner asked in those 1000 replans, both
+//!   methods on each input (checked to agree), and the ratio brute / bounding boxes.
 //!
-//! Data: the MANN clips from ../shared/mocap (research-only, read in place) when present, else
-//! the synthetic data/ set. Besides the criterion estimates, a direct measurement of 1000
-//! replans per method (the command cycling along a 0 -> 0.9 m/s ramp, so the queries vary as in
-//! use) prints p50/p90/p99 and writes them to target/criterion/planner_percentiles.json.
+//! Data: the synthetic data/ set always, and the MANN clips from ../shared/mocap (research-only,
+//! read in place; the packed copy stays under target/) when present. Criterion then times the
+//! update on MANN if present, else on data/. The figures go to
+//! target/criterion/planner_percentiles.json as well.
 
-use animal_gaits::gait::matching::SearchMethod;
+use animal_gaits::gait::matching::{SearchInput, SearchMethod};
 use animal_gaits::gait::motion_matching::{MotionMatching, MotionMatchingSettings};
 use animal_gaits::gait::plan::GaitSource;
 use animal_gaits::mocap::{DatabaseOptions, MotionDatabase};
 use animal_gaits::robot::config::RobotConfig;
 use animal_gaits::Command;
 use criterion::{criterion_group, criterion_main, Criterion};
+use std::fmt::Write as _;
+use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+const REPLANS: usize = 1000;
+const LOADS: usize = 15;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-fn database() -> (Arc<MotionDatabase>, &'static str) {
-    let mann = root().join("../shared/mocap");
+/// The databases: (label, database, packed file under target/).
+fn databases() -> Vec<(&'static str, Arc<MotionDatabase>, PathBuf)> {
+    let out = root().join("target/bench_planner");
+    std::fs::create_dir_all(&out).expect("target/bench_planner");
     let opts = DatabaseOptions::default();
+    // What the Makefile's fmu target packs: `gaits database --mocap data` (default options).
+    let (db, _) = MotionDatabase::build(&root().join("data"), None, &opts).expect("data/");
+    let mut dbs = vec![("data", Arc::new(db), out.join("default.agdb"))];
+    let mann = root().join("../shared/mocap");
     if mann.join("manifest.csv").is_file() {
         let (db, _) = MotionDatabase::build(
             &mann.join("mann-dog"),
@@ -31,12 +50,14 @@ fn database() -> (Arc<MotionDatabase>, &'static str) {
             &opts,
         )
         .expect("MANN database");
-        (Arc::new(db), "MANN")
+        dbs.push(("MANN", Arc::new(db), out.join("mann.agdb")));
     } else {
-        eprintln!("MANN clips not found beside the repository: benchmarking the synthetic data/");
-        let (db, _) = MotionDatabase::build(&root().join("data"), None, &opts).expect("data/");
-        (Arc::new(db), "synthetic")
+        eprintln!("MANN clips not found beside the repository: data/ only");
     }
+    for (_, db, file) in &dbs {
+        db.save(file).expect("save the packed database");
+    }
+    dbs
 }
 
 /// The command at search n: a 0 -> 0.9 m/s ramp over 60 searches (30 s), repeated, with a slow
@@ -50,6 +71,14 @@ fn command(n: usize) -> Command {
     }
 }
 
+fn planner(db: &Arc<MotionDatabase>, robot: &RobotConfig, search: SearchMethod) -> MotionMatching {
+    let settings = MotionMatchingSettings {
+        search,
+        ..Default::default()
+    };
+    MotionMatching::new(db.clone(), robot, settings).expect("planner")
+}
+
 struct Driver {
     mm: MotionMatching,
     n: usize,
@@ -57,11 +86,7 @@ struct Driver {
 
 impl Driver {
     fn new(db: &Arc<MotionDatabase>, robot: &RobotConfig, search: SearchMethod) -> Self {
-        let settings = MotionMatchingSettings {
-            search,
-            ..Default::default()
-        };
-        let mut mm = MotionMatching::new(db.clone(), robot, settings).expect("planner");
+        let mut mm = planner(db, robot, search);
         mm.update(0.0, &command(0));
         Driver { mm, n: 0 }
     }
@@ -79,51 +104,156 @@ fn percentiles(mut x: Vec<f64>) -> [f64; 3] {
     [p(0.5), p(0.9), p(0.99)]
 }
 
-fn bench(c: &mut Criterion) {
-    let (db, label) = database();
-    let robot = RobotConfig::from_file(&root().join("robots/aliengo.toml")).expect("aliengo.toml");
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Load the packed file `LOADS` times: whole load, its file read and its decode, and the
+/// planner construction on the loaded database.
+fn bench_load(label: &str, file: &Path, robot: &RobotConfig, json: &mut String) {
+    let size = std::fs::metadata(file).map_or(0, |m| m.len());
+    let (mut load, mut read, mut decode, mut build) = (vec![], vec![], vec![], vec![]);
+    for _ in 0..LOADS {
+        let t = Instant::now();
+        let db = MotionDatabase::load(file).expect("load");
+        load.push(ms(t));
+        let t = Instant::now();
+        let bytes = std::fs::read(file).expect("read");
+        read.push(ms(t));
+        let t = Instant::now();
+        black_box(MotionDatabase::from_bytes(&bytes, file).expect("decode"));
+        decode.push(ms(t));
+        let db = Arc::new(db);
+        let t = Instant::now();
+        black_box(planner(&db, robot, SearchMethod::BoundingBoxes));
+        build.push(ms(t));
+    }
+    let [load50, _, load_max] = percentiles(load);
+    let [read50, ..] = percentiles(read);
+    let [decode50, ..] = percentiles(decode);
+    let [build50, ..] = percentiles(build);
+    println!(
+        "database load ({label}, {:.1} MB): p50 {load50:.2} ms (max {load_max:.2} ms) = \
+         read {read50:.2} ms + decode {decode50:.2} ms; planner construction p50 {build50:.2} ms; \
+         instantiation (load + construction) {:.2} ms",
+        size as f64 / 1e6,
+        load50 + build50
+    );
+    let _ = write!(
+        json,
+        ", \"load_{label}\": {{\"bytes\": {size}, \"load_p50\": {load50:.4}, \"load_max\": {load_max:.4}, \
+         \"read_p50\": {read50:.4}, \"decode_p50\": {decode50:.4}, \"construction_p50\": {build50:.4}}}"
+    );
+}
+
+/// The update percentiles of both methods, and the search alone on the inputs the planner asked.
+fn bench_update(label: &str, db: &Arc<MotionDatabase>, robot: &RobotConfig, json: &mut String) {
     let methods = [
         ("brute_force", SearchMethod::BruteForce),
         ("bounding_boxes", SearchMethod::BoundingBoxes),
     ];
-
-    // Direct percentiles, both methods interleaved so machine load affects them alike.
+    // Both methods interleaved so machine load affects them alike.
     let mut drivers: Vec<Driver> = methods
         .iter()
-        .map(|&(_, m)| Driver::new(&db, &robot, m))
+        .map(|&(_, m)| Driver::new(db, robot, m))
         .collect();
-    let mut times = vec![Vec::with_capacity(1000); methods.len()];
-    for _ in 0..1000 {
+    let mut times = vec![Vec::with_capacity(REPLANS); methods.len()];
+    let mut inputs: Vec<SearchInput> = Vec::with_capacity(REPLANS);
+    for _ in 0..REPLANS {
         for (d, t) in drivers.iter_mut().zip(times.iter_mut()) {
             let s = Instant::now();
             d.replan();
-            t.push(s.elapsed().as_secs_f64() * 1e3);
+            t.push(ms(s));
         }
+        inputs.push(*drivers[1].mm.last_search_input());
     }
-    let mut json = format!(
-        "{{\"database\": \"{label}\", \"frames\": {}, \"searchable_rows\": {}, \"unit\": \"ms\"",
+    let index = drivers[0].mm.search_index();
+    let _ = write!(
+        json,
+        ", \"{label}\": {{\"frames\": {}, \"searchable_rows\": {}",
         db.num_frames(),
-        drivers[0].mm.search_index().len()
+        index.len()
     );
-    for ((name, _), t) in methods.iter().zip(times) {
+    let mut update_p50 = [0.0; 2];
+    for (k, ((name, _), t)) in methods.iter().zip(times).enumerate() {
         let [p50, p90, p99] = percentiles(t);
+        update_p50[k] = p50;
         println!(
             "planner update ({label}, {name}): p50 {p50:.3} ms, p90 {p90:.3} ms, p99 {p99:.3} ms"
         );
-        json +=
-            &format!(", \"{name}\": {{\"p50\": {p50:.4}, \"p90\": {p90:.4}, \"p99\": {p99:.4}}}");
+        let _ = write!(
+            json,
+            ", \"update_{name}\": {{\"p50\": {p50:.4}, \"p90\": {p90:.4}, \"p99\": {p99:.4}}}"
+        );
+    }
+
+    let mut search = vec![Vec::with_capacity(REPLANS); methods.len()];
+    let mut total = [0.0; 2];
+    for input in &inputs {
+        let mut found = [None; 2];
+        for (k, &(_, m)) in methods.iter().enumerate() {
+            let s = Instant::now();
+            let hit = black_box(index.search(black_box(input), m));
+            let t = ms(s);
+            search[k].push(t);
+            total[k] += t;
+            found[k] = Some((hit.row, hit.cost.to_bits()));
+        }
+        assert_eq!(found[0], found[1], "{label}: the searches disagree");
+    }
+    let mut search_p50 = [0.0; 2];
+    for (k, ((name, _), t)) in methods.iter().zip(search).enumerate() {
+        let [p50, p90, p99] = percentiles(t);
+        search_p50[k] = p50;
+        println!(
+            "search only ({label}, {name}): p50 {p50:.4} ms, p90 {p90:.4} ms, p99 {p99:.4} ms; \
+             rest of the update (query, blend, extraction) p50 ~{:.3} ms",
+            update_p50[k] - p50
+        );
+        let _ = write!(
+            json,
+            ", \"search_{name}\": {{\"p50\": {p50:.5}, \"p90\": {p90:.5}, \"p99\": {p99:.5}}}"
+        );
+    }
+    let (ratio_p50, ratio_mean) = (search_p50[0] / search_p50[1], total[0] / total[1]);
+    let ratio_update = update_p50[0] / update_p50[1];
+    println!(
+        "search brute / bounding boxes ({label}): {ratio_p50:.1}x at p50, {ratio_mean:.1}x in the \
+         mean; whole update {ratio_update:.1}x at p50 ({} identical matches)",
+        inputs.len()
+    );
+    let _ = write!(
+        json,
+        ", \"search_ratio_p50\": {ratio_p50:.3}, \"search_ratio_mean\": {ratio_mean:.3}, \
+         \"update_ratio_p50\": {ratio_update:.3}}}"
+    );
+}
+
+fn bench(c: &mut Criterion) {
+    let robot = RobotConfig::from_file(&root().join("robots/aliengo.toml")).expect("aliengo.toml");
+    let dbs = databases();
+    let mut json = String::from("{\"unit\": \"ms\"");
+    for (label, _, file) in &dbs {
+        bench_load(label, file, &robot, &mut json);
+    }
+    for (label, db, _) in &dbs {
+        bench_update(label, db, &robot, &mut json);
     }
     json += "}\n";
     let out = root().join("target/criterion");
     let _ = std::fs::create_dir_all(&out);
     let _ = std::fs::write(out.join("planner_percentiles.json"), json);
 
+    let (label, db, _) = dbs.last().expect("a database");
     let mut g = c.benchmark_group(format!("planner_update_{label}"));
     g.warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(5))
         .sample_size(50);
-    for &(name, m) in &methods {
-        let mut d = Driver::new(&db, &robot, m);
+    for (name, m) in [
+        ("brute_force", SearchMethod::BruteForce),
+        ("bounding_boxes", SearchMethod::BoundingBoxes),
+    ] {
+        let mut d = Driver::new(db, &robot, m);
         g.bench_function(name, |b| b.iter(|| d.replan()));
     }
     g.finish();

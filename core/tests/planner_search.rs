@@ -5,7 +5,7 @@
 #[path = "mocap_support.rs"]
 mod support;
 
-use animal_gaits::gait::matching::{Row, SearchIndex, SearchMethod, PADDED_DIM};
+use animal_gaits::gait::matching::{Row, SearchIndex, SearchInput, SearchMethod, PADDED_DIM};
 use animal_gaits::mocap::features::{FeatureScaling, FeatureWeights, Normalization, FEATURE_DIM};
 use animal_gaits::mocap::MotionDatabase;
 use std::time::Instant;
@@ -64,11 +64,16 @@ fn check_same(db: &MotionDatabase, label: &str) {
             let current =
                 (k % 2 == 1).then(|| (rng.next() * idx.len() as f64) as usize % idx.len());
             let exclude = current.map(|r| idx.exclusion(db, r, 20));
+            let input = SearchInput {
+                query: *q,
+                current,
+                exclude,
+            };
             let t = Instant::now();
-            let a = idx.search(q, current, exclude, SearchMethod::BruteForce);
+            let a = idx.search(&input, SearchMethod::BruteForce);
             t_brute += t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let b = idx.search(q, current, exclude, SearchMethod::BoundingBoxes);
+            let b = idx.search(&input, SearchMethod::BoundingBoxes);
             t_boxes += t.elapsed().as_secs_f64();
             assert_eq!(a.row, b.row, "{label} {mode:?} query {k}");
             assert_eq!(
@@ -111,9 +116,12 @@ fn a_database_row_finds_itself() {
     let db = support::synthetic_db();
     let idx = index(&db, Normalization::GroupWise);
     for r in (0..idx.len()).step_by(97) {
-        let q = *idx.row(r);
+        let input = SearchInput {
+            query: *idx.row(r),
+            ..Default::default()
+        };
         for m in [SearchMethod::BruteForce, SearchMethod::BoundingBoxes] {
-            let hit = idx.search(&q, None, None, m);
+            let hit = idx.search(&input, m);
             assert_eq!(hit.cost, 0.0);
             // Exact duplicates may exist (standing frames): the first of them wins.
             assert!(hit.row <= r);

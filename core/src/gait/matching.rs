@@ -36,6 +36,25 @@ pub enum SearchMethod {
     BoundingBoxes,
 }
 
+/// What one search is asked: the normalized query, the row the character would play if it kept
+/// going (kept unless something is strictly better) and the rows excluded around it (inclusive).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchInput {
+    pub query: Row,
+    pub current: Option<usize>,
+    pub exclude: Option<(usize, usize)>,
+}
+
+impl Default for SearchInput {
+    fn default() -> Self {
+        SearchInput {
+            query: [0.0; PADDED_DIM],
+            current: None,
+            exclude: None,
+        }
+    }
+}
+
 /// The search result.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Match {
@@ -214,15 +233,15 @@ impl SearchIndex {
         )
     }
 
-    /// The best row for `query`, starting from `current` (kept unless something is strictly
-    /// better) and skipping the rows in `exclude` (inclusive bounds).
-    pub fn search(
-        &self,
-        query: &Row,
-        current: Option<usize>,
-        exclude: Option<(usize, usize)>,
-        method: SearchMethod,
-    ) -> Match {
+    /// The best row for `input.query`, starting from `input.current` (kept unless something is
+    /// strictly better) and skipping the rows in `input.exclude` (inclusive bounds).
+    pub fn search(&self, input: &SearchInput, method: SearchMethod) -> Match {
+        let SearchInput {
+            query,
+            current,
+            exclude,
+        } = input;
+        let (query, current, exclude) = (query, *current, *exclude);
         let (mut best, mut best_row) = match current {
             Some(r) => (cost(query, &self.rows[r]), r),
             None => (f32::INFINITY, usize::MAX),

@@ -26,7 +26,7 @@
 
 use super::extract::{ExtractionSettings, Extractor};
 use super::inertialization::{RotationOffset, VectorOffset};
-use super::matching::{Match, Row, SearchIndex, SearchMethod, PADDED_DIM};
+use super::matching::{Match, SearchIndex, SearchInput, SearchMethod};
 use super::plan::{GaitPlan, GaitSource, PlanFrame, PLAN_CAPACITY, PLAN_RATE_HZ};
 use super::support::{ensure_support, MIN_FLOWN_SWING_TIME, MIN_SUPPORT_FEET, MIN_SWING_TIME};
 use super::transfer::GaitTransfer;
@@ -332,7 +332,8 @@ pub struct MotionMatching {
     last_time: f64,
     replans: usize,
     raw_query: [f64; FEATURE_DIM],
-    query: Row,
+    /// The last search's query and "keep playing" candidate.
+    search_input: SearchInput,
     last_match: Option<MatchInfo>,
 }
 
@@ -437,7 +438,7 @@ impl MotionMatching {
             last_time: 0.0,
             replans: 0,
             raw_query: [0.0; FEATURE_DIM],
-            query: [0.0; PADDED_DIM],
+            search_input: SearchInput::default(),
             last_match: None,
             db,
         };
@@ -457,9 +458,10 @@ impl MotionMatching {
         for c in &mut raw[FeatureGroup::Contacts.range()] {
             *c = 1.0;
         }
-        self.index.normalize(&raw, &mut self.query);
+        self.search_input = SearchInput::default();
+        self.index.normalize(&raw, &mut self.search_input.query);
         self.index
-            .search(&self.query, None, None, SearchMethod::BruteForce)
+            .search(&self.search_input, SearchMethod::BruteForce)
             .frame
     }
 
@@ -489,6 +491,10 @@ impl MotionMatching {
     /// (t_n + t_shift). For diagnostics and tests.
     pub fn blended_key_points(&self) -> (&[KeyPoints], usize) {
         (&self.buffers[self.current].keys, self.context)
+    }
+    /// What the last search was asked (for benchmarks and diagnostics).
+    pub fn last_search_input(&self) -> &SearchInput {
+        &self.search_input
     }
     /// Use another search method from now on (both return the same matches).
     pub fn set_search_method(&mut self, method: SearchMethod) {
@@ -568,7 +574,8 @@ impl MotionMatching {
         let future = command_trajectory(v, w, self.dt);
         trajectory_features(&CharacterFrame::default(), &future, &mut self.raw_query);
         state_features(state, &mut self.raw_query);
-        self.index.normalize(&self.raw_query, &mut self.query);
+        self.index
+            .normalize(&self.raw_query, &mut self.search_input.query);
         [v[0], v[1], w]
     }
 
@@ -596,9 +603,9 @@ impl MotionMatching {
             None
         };
         let exclude = current_row.map(|r| self.index.exclusion(&self.db, r, s.ignore_surrounding));
-        let m: Match = self
-            .index
-            .search(&self.query, current_row, exclude, s.search);
+        self.search_input.current = current_row;
+        self.search_input.exclude = exclude;
+        let m: Match = self.index.search(&self.search_input, s.search);
 
         // Re-anchor the match onto the current character frame, then inertialize from the
         // current pose (buffer index i_now) and its predecessor.
@@ -713,14 +720,14 @@ impl Snapshot for MotionMatching {
             len: _,
             initial_frame: _,
             // Scratch, written before it is read at every replan: the extraction buffers, the
-            // forward kinematics, the target pose, the offsets, the new segment and the query.
+            // forward kinematics, the target pose, the offsets, the new segment and the search input.
             extractor: _,
             fk: _,
             target_rotations: _,
             rotation_offsets: _,
             new_segment: _,
             raw_query: _,
-            query: _,
+            search_input: _,
         } = self;
         self.db.num_frames().save(out);
         self.db.num_joints().save(out);
