@@ -6,8 +6,11 @@
 mod support;
 
 use animal_gaits::gait::matching::{Row, SearchIndex, SearchInput, SearchMethod, PADDED_DIM};
+use animal_gaits::gait::motion_matching::{MotionMatching, MotionMatchingSettings};
+use animal_gaits::gait::plan::GaitSource;
 use animal_gaits::mocap::features::{FeatureScaling, FeatureWeights, Normalization, FEATURE_DIM};
 use animal_gaits::mocap::MotionDatabase;
+use animal_gaits::Command;
 use std::time::Instant;
 
 /// xorshift64*: a small deterministic generator for the test queries.
@@ -35,16 +38,22 @@ fn index(db: &MotionDatabase, mode: Normalization) -> SearchIndex {
     SearchIndex::new(db, scaling, 61)
 }
 
-/// Queries: database rows with noise of several sizes, and random points near the data.
+/// Queries: database rows with noise of several sizes (from none, where exact duplicates tie,
+/// to far outside the data), and midpoints of two rows (near-ties between two parts of the
+/// database).
 fn queries(db: &MotionDatabase, idx: &SearchIndex, n: usize) -> Vec<Row> {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let mut out = Vec::with_capacity(n);
+    let mut pick =
+        |rng: &mut Rng| (rng.next() * db.features.len() as f64) as usize % db.features.len();
     for k in 0..n {
-        let i = (rng.next() * db.features.len() as f64) as usize % db.features.len();
-        let noise = [0.0, 0.05, 0.3, 1.0][k % 4];
+        let (i, j) = (pick(&mut rng), pick(&mut rng));
+        let noise = [0.0, 0.05, 0.3, 1.0, 4.0, 0.0][k % 6];
+        let mix = if k % 6 == 5 { 0.5 } else { 0.0 };
         let mut raw = [0.0; FEATURE_DIM];
         for (d, x) in raw.iter_mut().enumerate() {
-            *x = db.features[i][d] as f64 + noise * db.feature_std[d] * rng.normal();
+            let base = (1.0 - mix) * db.features[i][d] as f64 + mix * db.features[j][d] as f64;
+            *x = base + noise * db.feature_std[d] * rng.normal();
         }
         let mut q = [0.0f32; PADDED_DIM];
         idx.normalize(&raw, &mut q);
@@ -56,7 +65,7 @@ fn queries(db: &MotionDatabase, idx: &SearchIndex, n: usize) -> Vec<Row> {
 fn check_same(db: &MotionDatabase, label: &str) {
     for mode in [Normalization::GroupWise, Normalization::PerDimension] {
         let idx = index(db, mode);
-        let qs = queries(db, &idx, 400);
+        let qs = queries(db, &idx, 600);
         let mut rng = Rng(7);
         let (mut t_brute, mut t_boxes) = (0.0, 0.0);
         for (k, q) in qs.iter().enumerate() {
@@ -127,4 +136,55 @@ fn a_database_row_finds_itself() {
             assert!(hit.row <= r);
         }
     }
+}
+
+/// The planner's own searches along a varied command (speed ramps up and down, turns, sideways
+/// and backwards steps): both methods must agree on every search input it asks.
+fn check_planner_queries(db: std::sync::Arc<MotionDatabase>, label: &str) {
+    let mut mm = MotionMatching::new(
+        db,
+        &support::robot("aliengo"),
+        MotionMatchingSettings::default(),
+    )
+    .unwrap();
+    let mut with_current = 0;
+    let searches = 400;
+    for n in 0..searches {
+        let s = n as f64;
+        let cmd = Command {
+            vx: 0.9 * (0.5 - 0.5 * (s * 0.07).cos()) - if n % 97 < 8 { 0.4 } else { 0.0 },
+            vy: if n % 53 < 6 { 0.2 } else { 0.0 },
+            wz: 0.8 * (s * 0.031).sin(),
+        };
+        mm.update(0.5 * s, &cmd);
+        let input = *mm.last_search_input();
+        with_current += usize::from(input.current.is_some());
+        let a = mm.search_index().search(&input, SearchMethod::BruteForce);
+        let b = mm
+            .search_index()
+            .search(&input, SearchMethod::BoundingBoxes);
+        assert_eq!(
+            (a.row, a.cost.to_bits()),
+            (b.row, b.cost.to_bits()),
+            "{label} search {n}"
+        );
+    }
+    // Both kinds of search happened: with a "keep playing" row and without (range ends).
+    assert!(
+        with_current > searches / 2,
+        "{label}: {with_current} searches with a current row"
+    );
+}
+
+#[test]
+fn the_planners_searches_agree_on_synthetic_data() {
+    check_planner_queries(support::synthetic_db(), "synthetic");
+}
+
+#[test]
+fn the_planners_searches_agree_on_mann_data() {
+    let Some(db) = support::mann_db() else {
+        return;
+    };
+    check_planner_queries(db, "MANN");
 }

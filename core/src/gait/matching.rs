@@ -2,20 +2,29 @@
 //! Holden-style bounding boxes. Both return the same match (same costs, same tie-breaking).
 //!
 //! The index holds the normalized, weighted features of the candidate frames (those with enough
-//! future in their range), padded from 43 to [`PADDED_DIM`] dimensions (zeros) so the cost is
-//! summed in 8 fixed lanes that the compiler vectorizes. The cost is the squared Euclidean
-//! distance in f32, always summed in the same order, so:
+//! future in their range), normalized once when the index is built, as one contiguous array of
+//! rows in frame order, each padded from 43 to [`PADDED_DIM`] dimensions (zeros) and aligned to
+//! a cache line, so the cost is summed in 8 fixed lanes that the compiler vectorizes. The cost
+//! is the squared Euclidean distance in f32, always summed in the same order ([`cost`]), so:
 //! - **brute force** scans every row and keeps the first strictly smaller cost;
-//! - **bounding boxes** (per-dimension min/max over blocks of [`SMALL_BLOCK`] and [`LARGE_BLOCK`]
-//!   consecutive rows) skip a block when the distance from the query to the box is already
-//!   ≥ the best cost, and stop summing a row once its partial sum is ≥ the best. Both bounds are
-//!   exact in floating point (the clamped difference is never larger than the true one, and
-//!   sums of non-negative terms only grow), so nothing that brute force would pick is skipped.
+//! - **bounding boxes** (`bounding_boxes.rs`: per-dimension min/max over runs of
+//!   [`SMALL_BLOCK`] and [`LARGE_BLOCK`] consecutive rows) skip a box whose distance to the
+//!   query already exceeds the best cost (with the rounding margin of
+//!   [`super::bounding_boxes::prune_threshold`]), and stop summing a row once a partial sum of
+//!   its own cost is ≥ the best (exact: partial sums of non-negative terms only grow). It visits
+//!   the rows in the same order as brute force, so nothing that brute force would pick is
+//!   skipped and ties go to the same (first) row.
 //!
 //! Both start from the cost of the frame the character would play if it kept going (the
 //! "current" candidate) and skip the rows within `ignore_surrounding` frames of it, as Holden
 //! does, so a transition happens only when another part of the database is strictly better.
+//!
+//! Block sizes (measured on the MANN database, the planner's own queries, caches cold after a
+//! brute-force scan): 16-row small boxes under 128-row large boxes (8 small per large, one
+//! group of the layout) beat 8 under 64 and 32 under 256; Holden's 16 under 64 in the
+//! row-by-row layout was 1.6x slower.
 
+use super::bounding_boxes::{prune_threshold, BoxLevel, BOX_LANES};
 use crate::mocap::features::{FeatureScaling, FEATURE_DIM};
 use crate::mocap::MotionDatabase;
 
@@ -24,10 +33,15 @@ pub const PADDED_DIM: usize = 48;
 const LANES: usize = 8;
 /// Rows per small bounding box.
 pub const SMALL_BLOCK: usize = 16;
-/// Rows per large bounding box (a multiple of the small block).
-pub const LARGE_BLOCK: usize = 64;
+/// Rows per large bounding box: one group of small boxes.
+pub const LARGE_BLOCK: usize = SMALL_BLOCK * BOX_LANES;
 
 pub type Row = [f32; PADDED_DIM];
+
+/// A row on its own cache lines (48 f32 = 3 lines of 64 bytes): an early-out row reads 1 or 2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+pub(crate) struct AlignedRow(pub(crate) Row);
 
 /// Which search to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -65,23 +79,18 @@ pub struct Match {
     pub cost: f32,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Bounds {
-    min: Row,
-    max: Row,
-}
-
 /// The searchable, normalized matching database.
 #[derive(Debug, Clone)]
 pub struct SearchIndex {
-    rows: Vec<Row>,
+    rows: Vec<AlignedRow>,
     row_frame: Vec<u32>,
     /// Row of each database frame (`u32::MAX` = not a candidate).
     frame_row: Vec<u32>,
     /// Candidate rows of each database range: `start..end`.
     range_rows: Vec<(u32, u32)>,
-    small: Vec<Bounds>,
-    large: Vec<Bounds>,
+    /// Box `b` of `small` is rows `SMALL_BLOCK * b ..`; box `b` of `large` is small group `b`.
+    small: BoxLevel,
+    large: BoxLevel,
     scaling: FeatureScaling,
 }
 
@@ -109,46 +118,19 @@ pub fn cost(q: &Row, x: &Row) -> f32 {
     reduce(&acc)
 }
 
-/// The same sum as [`cost`], abandoned (None) as soon as a partial sum reaches `best`.
+/// The same sum as [`cost`], abandoned (None) as soon as a partial sum reaches `best` (tested
+/// after every 8 dimensions: most rows a box lets through are rejected by their first 16).
 #[inline]
 fn cost_below(q: &Row, x: &Row, best: f32) -> Option<f32> {
     let mut acc = [0f32; LANES];
-    for c in 0..PADDED_DIM / LANES {
+    for c in 0..PADDED_DIM / LANES - 1 {
         accumulate(&mut acc, q, x, c);
-        if c % 2 == 1 && reduce(&acc) >= best {
+        if reduce(&acc) >= best {
             return None;
         }
     }
+    accumulate(&mut acc, q, x, PADDED_DIM / LANES - 1);
     Some(reduce(&acc))
-}
-
-/// Squared distance from the query to a box: a lower bound of the cost of every row inside.
-#[inline]
-fn box_distance(q: &Row, b: &Bounds) -> f32 {
-    let mut acc = [0f32; LANES];
-    for c in 0..PADDED_DIM / LANES {
-        let o = c * LANES;
-        for l in 0..LANES {
-            let i = o + l;
-            let d = q[i] - q[i].clamp(b.min[i], b.max[i]);
-            acc[l] += d * d;
-        }
-    }
-    reduce(&acc)
-}
-
-fn bounds_of(rows: &[Row]) -> Bounds {
-    let mut b = Bounds {
-        min: [f32::INFINITY; PADDED_DIM],
-        max: [f32::NEG_INFINITY; PADDED_DIM],
-    };
-    for r in rows {
-        for i in 0..PADDED_DIM {
-            b.min[i] = b.min[i].min(r[i]);
-            b.max[i] = b.max[i].max(r[i]);
-        }
-    }
-    b
 }
 
 impl SearchIndex {
@@ -174,15 +156,15 @@ impl SearchIndex {
             for i in 0..FEATURE_DIM {
                 raw[i] = f[i] as f64;
             }
-            let mut row = [0f32; PADDED_DIM];
-            scaling.apply(&raw, &mut row[..FEATURE_DIM]);
+            let mut row = AlignedRow([0f32; PADDED_DIM]);
+            scaling.apply(&raw, &mut row.0[..FEATURE_DIM]);
             frame_row[frame as usize] = rows.len() as u32;
             rows.push(row);
             row_frame.push(frame);
             range_rows[r].1 = rows.len() as u32;
         }
-        let small = rows.chunks(SMALL_BLOCK).map(bounds_of).collect();
-        let large = rows.chunks(LARGE_BLOCK).map(bounds_of).collect();
+        let small = BoxLevel::new(&rows, SMALL_BLOCK);
+        let large = BoxLevel::new(&rows, LARGE_BLOCK);
         SearchIndex {
             rows,
             row_frame,
@@ -204,7 +186,7 @@ impl SearchIndex {
         &self.scaling
     }
     pub fn row(&self, row: usize) -> &Row {
-        &self.rows[row]
+        &self.rows[row].0
     }
     pub fn frame_of_row(&self, row: usize) -> usize {
         self.row_frame[row] as usize
@@ -243,7 +225,7 @@ impl SearchIndex {
         } = input;
         let (query, current, exclude) = (query, *current, *exclude);
         let (mut best, mut best_row) = match current {
-            Some(r) => (cost(query, &self.rows[r]), r),
+            Some(r) => (cost(query, &self.rows[r].0), r),
             None => (f32::INFINITY, usize::MAX),
         };
         let (lo, hi) = exclude.unwrap_or((usize::MAX, 0));
@@ -253,7 +235,7 @@ impl SearchIndex {
                     if r >= lo && r <= hi {
                         continue;
                     }
-                    let c = cost(query, x);
+                    let c = cost(query, &x.0);
                     if c < best {
                         best = c;
                         best_row = r;
@@ -261,27 +243,44 @@ impl SearchIndex {
                 }
             }
             SearchMethod::BoundingBoxes => {
-                let per_large = LARGE_BLOCK / SMALL_BLOCK;
-                for (li, lb) in self.large.iter().enumerate() {
-                    if box_distance(query, lb) >= best {
+                // Large group g holds large boxes 8g.. ; large box b is small group b, whose
+                // box k is small box 8b + k: the rows are visited in index order.
+                for g in 0..self.large.groups() {
+                    let Some(large) = self.large.lower_bounds(query, g, prune_threshold(best))
+                    else {
                         continue;
-                    }
-                    let s0 = li * per_large;
-                    let s1 = (s0 + per_large).min(self.small.len());
-                    for si in s0..s1 {
-                        if box_distance(query, &self.small[si]) >= best {
+                    };
+                    for (lane, &bound) in large.iter().enumerate() {
+                        let b = g * BOX_LANES + lane;
+                        if b >= self.large.boxes() {
+                            break;
+                        }
+                        // `best` may have dropped since the group's bounds were summed.
+                        if bound > prune_threshold(best) {
                             continue;
                         }
-                        let r0 = si * SMALL_BLOCK;
-                        let r1 = (r0 + SMALL_BLOCK).min(self.rows.len());
-                        for r in r0..r1 {
-                            if r >= lo && r <= hi {
+                        let Some(small) = self.small.lower_bounds(query, b, prune_threshold(best))
+                        else {
+                            continue;
+                        };
+                        for (k, &bound) in small.iter().enumerate() {
+                            if bound > prune_threshold(best) {
                                 continue;
                             }
-                            if let Some(c) = cost_below(query, &self.rows[r], best) {
-                                if c < best {
-                                    best = c;
-                                    best_row = r;
+                            let r0 = (b * BOX_LANES + k) * SMALL_BLOCK;
+                            if r0 >= self.rows.len() {
+                                break; // the empty lanes after the last small box
+                            }
+                            let r1 = (r0 + SMALL_BLOCK).min(self.rows.len());
+                            for r in r0..r1 {
+                                if r >= lo && r <= hi {
+                                    continue;
+                                }
+                                if let Some(c) = cost_below(query, &self.rows[r].0, best) {
+                                    if c < best {
+                                        best = c;
+                                        best_row = r;
+                                    }
                                 }
                             }
                         }

@@ -1,6 +1,7 @@
 //! Gait sources: where the contact schedule, base speed profile and base height come from.
 //! `plan.rs` holds the interface; each source lives in its own file.
 
+pub mod bounding_boxes;
 pub mod extract;
 pub mod inertialization;
 pub mod matching;
