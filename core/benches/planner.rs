@@ -128,21 +128,28 @@ fn bench_load(label: &str, file: &Path, robot: &RobotConfig, json: &mut String) 
         black_box(planner(&db, robot, SearchMethod::BoundingBoxes));
         build.push(ms(t));
     }
+    // The fastest of the loads too: on a shared machine it is the least disturbed one.
+    let min = |x: &[f64]| x.iter().copied().fold(f64::INFINITY, f64::min);
+    let (load_min, read_min, decode_min, build_min) =
+        (min(&load), min(&read), min(&decode), min(&build));
     let [load50, _, load_max] = percentiles(load);
     let [read50, ..] = percentiles(read);
     let [decode50, ..] = percentiles(decode);
     let [build50, ..] = percentiles(build);
     println!(
-        "database load ({label}, {:.1} MB): p50 {load50:.2} ms (max {load_max:.2} ms) = \
-         read {read50:.2} ms + decode {decode50:.2} ms; planner construction p50 {build50:.2} ms; \
-         instantiation (load + construction) {:.2} ms",
+        "database load ({label}, {:.1} MB): p50 {load50:.2} ms (min {load_min:.2}, max \
+         {load_max:.2}) = read {read50:.2} (min {read_min:.2}) + decode {decode50:.2} (min \
+         {decode_min:.2}); planner construction p50 {build50:.2} ms (min {build_min:.2}); \
+         instantiation (load + construction) p50 {:.2} ms, min {:.2} ms",
         size as f64 / 1e6,
-        load50 + build50
+        load50 + build50,
+        load_min + build_min
     );
     let _ = write!(
         json,
-        ", \"load_{label}\": {{\"bytes\": {size}, \"load_p50\": {load50:.4}, \"load_max\": {load_max:.4}, \
-         \"read_p50\": {read50:.4}, \"decode_p50\": {decode50:.4}, \"construction_p50\": {build50:.4}}}"
+        ", \"load_{label}\": {{\"bytes\": {size}, \"load_p50\": {load50:.4}, \"load_min\": \
+         {load_min:.4}, \"load_max\": {load_max:.4}, \"read_p50\": {read50:.4}, \"decode_p50\": \
+         {decode50:.4}, \"construction_p50\": {build50:.4}, \"construction_min\": {build_min:.4}}}"
     );
 }
 

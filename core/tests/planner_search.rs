@@ -44,8 +44,7 @@ fn index(db: &MotionDatabase, mode: Normalization) -> SearchIndex {
 fn queries(db: &MotionDatabase, idx: &SearchIndex, n: usize) -> Vec<Row> {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let mut out = Vec::with_capacity(n);
-    let mut pick =
-        |rng: &mut Rng| (rng.next() * db.features.len() as f64) as usize % db.features.len();
+    let pick = |rng: &mut Rng| (rng.next() * db.features.len() as f64) as usize % db.features.len();
     for k in 0..n {
         let (i, j) = (pick(&mut rng), pick(&mut rng));
         let noise = [0.0, 0.05, 0.3, 1.0, 4.0, 0.0][k % 6];

@@ -20,7 +20,7 @@
 //! bounds meaningless), which visits a handful more boxes and never skips one brute force would
 //! need.
 
-use super::matching::{AlignedRow, Row};
+use super::matching::{AlignedRow, Row, PADDED_DIM};
 use crate::mocap::features::FEATURE_DIM;
 
 /// Boxes per group (the lanes of the bound's sum).
@@ -33,6 +33,26 @@ pub const EXIT_EVERY: usize = 8;
 struct LaneBounds {
     min: [f32; BOX_LANES],
     max: [f32; BOX_LANES],
+}
+
+/// One box: per-dimension min and max (padding dimensions included, all zero).
+#[derive(Debug, Clone, Copy)]
+struct Bounds {
+    min: Row,
+    max: Row,
+}
+
+impl Bounds {
+    const EMPTY: Bounds = Bounds {
+        min: [f32::INFINITY; PADDED_DIM],
+        max: [f32::NEG_INFINITY; PADDED_DIM],
+    };
+    fn include(&mut self, min: &Row, max: &Row) {
+        for d in 0..PADDED_DIM {
+            self.min[d] = self.min[d].min(min[d]);
+            self.max[d] = self.max[d].max(max[d]);
+        }
+    }
 }
 
 /// The bound a box must exceed to be skipped when the best cost so far is `best`.
@@ -51,27 +71,70 @@ pub struct BoxLevel {
 }
 
 impl BoxLevel {
+    /// The boxes of `rows_per_box` consecutive rows (the last one fewer).
     pub(crate) fn new(rows: &[AlignedRow], rows_per_box: usize) -> BoxLevel {
-        let boxes = rows.len().div_ceil(rows_per_box);
+        let boxes: Vec<Bounds> = rows
+            .chunks(rows_per_box)
+            .map(|chunk| {
+                let mut b = Bounds::EMPTY;
+                for row in chunk {
+                    b.include(&row.0, &row.0);
+                }
+                b
+            })
+            .collect();
+        BoxLevel::from_boxes(rows_per_box, &boxes)
+    }
+
+    /// The boxes that each join `per` consecutive boxes of `finer` (cheaper than from the rows).
+    pub(crate) fn coarser(finer: &BoxLevel, per: usize) -> BoxLevel {
+        let boxes: Vec<Bounds> = (0..finer.boxes.div_ceil(per))
+            .map(|c| {
+                let mut b = Bounds::EMPTY;
+                for k in c * per..((c + 1) * per).min(finer.boxes) {
+                    let f = finer.bounds_of(k);
+                    b.include(&f.min, &f.max);
+                }
+                b
+            })
+            .collect();
+        BoxLevel::from_boxes(finer.rows_per_box * per, &boxes)
+    }
+
+    /// Box `k` as one min/max pair.
+    fn bounds_of(&self, k: usize) -> Bounds {
+        let (group, lane) = (k / BOX_LANES, k % BOX_LANES);
+        let mut b = Bounds::EMPTY;
+        for (d, e) in self.bounds[group * FEATURE_DIM..(group + 1) * FEATURE_DIM]
+            .iter()
+            .enumerate()
+        {
+            b.min[d] = e.min[lane];
+            b.max[d] = e.max[lane];
+        }
+        b
+    }
+
+    /// The lane layout of `boxes`: each box's bounds are summed over its rows contiguously
+    /// (vectorized) and only then spread over the lanes.
+    fn from_boxes(rows_per_box: usize, boxes: &[Bounds]) -> BoxLevel {
         // Lanes past the last box are empty boxes (min +inf, max -inf): never near a query.
         let empty = LaneBounds {
             min: [f32::INFINITY; BOX_LANES],
             max: [f32::NEG_INFINITY; BOX_LANES],
         };
-        let mut bounds = vec![empty; boxes.div_ceil(BOX_LANES) * FEATURE_DIM];
-        for (b, chunk) in rows.chunks(rows_per_box).enumerate() {
-            let (group, lane) = (b / BOX_LANES, b % BOX_LANES);
+        let mut bounds = vec![empty; boxes.len().div_ceil(BOX_LANES) * FEATURE_DIM];
+        for (k, b) in boxes.iter().enumerate() {
+            let (group, lane) = (k / BOX_LANES, k % BOX_LANES);
             let entries = &mut bounds[group * FEATURE_DIM..(group + 1) * FEATURE_DIM];
-            for row in chunk {
-                for (e, &x) in entries.iter_mut().zip(&row.0) {
-                    e.min[lane] = e.min[lane].min(x);
-                    e.max[lane] = e.max[lane].max(x);
-                }
+            for (d, e) in entries.iter_mut().enumerate() {
+                e.min[lane] = b.min[d];
+                e.max[lane] = b.max[d];
             }
         }
         BoxLevel {
             rows_per_box,
-            boxes,
+            boxes: boxes.len(),
             bounds,
         }
     }
@@ -122,7 +185,7 @@ impl BoxLevel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gait::matching::{cost, PADDED_DIM};
+    use crate::gait::matching::cost;
 
     /// xorshift64*: deterministic test values in [-1, 1).
     fn values(seed: u64, n: usize) -> Vec<f32> {
@@ -179,6 +242,13 @@ mod tests {
         // A query equal to a row is inside its box: bound 0.
         let lb = level.lower_bounds(&rows[5].0, 0, f32::INFINITY).unwrap();
         assert_eq!(lb[1], 0.0);
+    }
+
+    #[test]
+    fn a_coarser_level_equals_one_built_from_the_rows() {
+        let rows = rows(150, 9);
+        let fine = BoxLevel::new(&rows, 4);
+        assert_eq!(BoxLevel::coarser(&fine, 8), BoxLevel::new(&rows, 32));
     }
 
     #[test]

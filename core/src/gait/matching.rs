@@ -137,14 +137,19 @@ impl SearchIndex {
     /// Index the database rows whose frame has at least `min_future` frames after it inside its
     /// range (the blended horizon and the next search must not run off the clip).
     pub fn new(db: &MotionDatabase, scaling: FeatureScaling, min_future: usize) -> SearchIndex {
-        let mut rows = Vec::new();
-        let mut row_frame = Vec::new();
+        let mut rows = Vec::with_capacity(db.features.len());
+        let mut row_frame = Vec::with_capacity(db.features.len());
         let mut frame_row = vec![u32::MAX; db.num_frames()];
         let mut range_rows = vec![(0u32, 0u32); db.ranges.len()];
         let mut raw = [0f64; FEATURE_DIM];
         let mut current_range = usize::MAX;
+        // The rows come range by range: look the range up (a binary search) only on a change.
+        let mut r = 0;
         for (f, &frame) in db.features.iter().zip(&db.feature_frames) {
-            let r = db.range_of(frame as usize);
+            let range = &db.ranges[r];
+            if !(range.start..range.end).contains(&frame) {
+                r = db.range_of(frame as usize);
+            }
             let end = db.ranges[r].end as usize;
             if frame as usize + min_future >= end {
                 continue;
@@ -164,7 +169,7 @@ impl SearchIndex {
             range_rows[r].1 = rows.len() as u32;
         }
         let small = BoxLevel::new(&rows, SMALL_BLOCK);
-        let large = BoxLevel::new(&rows, LARGE_BLOCK);
+        let large = BoxLevel::coarser(&small, BOX_LANES);
         SearchIndex {
             rows,
             row_frame,

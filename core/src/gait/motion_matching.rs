@@ -460,8 +460,9 @@ impl MotionMatching {
         }
         self.search_input = SearchInput::default();
         self.index.normalize(&raw, &mut self.search_input.query);
+        // Both methods give this match; the boxes are the faster one.
         self.index
-            .search(&self.search_input, SearchMethod::BruteForce)
+            .search(&self.search_input, SearchMethod::BoundingBoxes)
             .frame
     }
 

@@ -146,9 +146,16 @@ impl MotionDatabase {
         if nj == 0 || nf == 0 || nr == 0 || nrows == 0 || frame_time <= 0.0 {
             return Err(r.err(format!("empty database (joints {nj}, frames {nf}, ranges {nr}, rows {nrows}) or bad frame time {frame_time}")));
         }
-        // The frame and row sections alone must fit: reject absurd counts before allocating.
-        let needed = nf * (12 + 16 * nj + 12) + nrows * (4 + 4 * FEATURE_DIM);
-        if needed > bytes.len() {
+        // The smallest size of every counted section must fit: reject absurd counts before
+        // allocating for them (in u128: counts read from a corrupt file must not overflow the
+        // sum). A joint takes at least 37 bytes (empty name, parent, offset, no channel, no
+        // site), a clip name 4, a range 20.
+        let needed = nf as u128 * (12 + 16 * nj as u128 + 12)
+            + nrows as u128 * (4 + 4 * FEATURE_DIM as u128)
+            + nj as u128 * 37
+            + nc as u128 * 4
+            + nr as u128 * 20;
+        if needed > bytes.len() as u128 {
             return Err(r.err(format!(
                 "the counts need at least {needed} bytes, but the file has {} (truncated?)",
                 bytes.len()
@@ -247,20 +254,16 @@ impl MotionDatabase {
         if expect_start as usize != nf {
             return Err(r.err(format!("ranges cover {expect_start} frames, expected {nf}")));
         }
-        let root_positions = r.f32_arrays::<3>(nf, "root positions")?;
-        let rotations = r.f32_arrays::<4>(nf * nj, "rotations")?;
-        if rotations.iter().any(|q| {
-            let n2: f32 = q.iter().map(|x| x * x).sum();
-            (n2 - 1.0).abs() > 1e-3
-        }) {
-            return Err(r.err("a stored rotation is not a unit quaternion".into()));
-        }
-        let character = r.f32_arrays::<3>(nf, "character frames")?;
-        let mut feature_frames = Vec::with_capacity(nrows);
-        for _ in 0..nrows {
-            feature_frames.push(r.index("feature frame", nf)? as u32);
-        }
-        let features = r.f32_arrays::<FEATURE_DIM>(nrows, "features")?;
+        let root_positions = r.f32_arrays(nf, |k| format!("root position {k}"), "", |_| true)?;
+        let rotations = r.f32_arrays(
+            nf * nj,
+            |k| format!("rotation {k} (frame {}, joint {})", k / nj, k % nj),
+            "a unit quaternion",
+            |q| (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] - 1.0).abs() <= 1e-3,
+        )?;
+        let character = r.f32_arrays(nf, |k| format!("character frame {k}"), "", |_| true)?;
+        let feature_frames = r.u32s(nrows, nf, "feature frame")?;
+        let features = r.f32_arrays(nrows, |k| format!("feature row {k}"), "", |_| true)?;
         let mut feature_mean = [0.0; FEATURE_DIM];
         let mut feature_std = [0.0; FEATURE_DIM];
         for m in feature_mean.iter_mut() {
@@ -313,7 +316,7 @@ struct Reader<'a> {
     file: &'a Path,
 }
 
-impl Reader<'_> {
+impl<'a> Reader<'a> {
     fn err(&self, message: String) -> MocapError {
         MocapError::Database {
             file: self.file.to_path_buf(),
@@ -368,29 +371,145 @@ impl Reader<'_> {
         self.pos += n;
         Ok(s)
     }
+    /// The next `len` bytes, or an error naming `what` if the file ends first.
+    fn slice(&mut self, len: Option<usize>, what: &str) -> Result<&'a [u8], MocapError> {
+        match len {
+            Some(len) if len <= self.bytes.len() - self.pos => {
+                let s = &self.bytes[self.pos..self.pos + len];
+                self.pos += len;
+                Ok(s)
+            }
+            _ => Err(self.err(format!("file ends early: expected {what} (truncated?)"))),
+        }
+    }
+    /// `count` arrays of N little-endian f32 (item k named `name(k)` in errors), each finite
+    /// and `valid` (a rule the error states as `rule`), in one pass over the section.
     fn f32_arrays<const N: usize>(
         &mut self,
         count: usize,
-        what: &str,
+        name: impl Fn(usize) -> String,
+        rule: &str,
+        valid: impl Fn(&[f32; N]) -> bool,
     ) -> Result<Vec<[f32; N]>, MocapError> {
-        let len = count * N * 4;
-        if self.pos + len > self.bytes.len() {
-            return Err(self.err(format!(
-                "file ends early: expected {count} {what} (truncated?)"
-            )));
-        }
-        let mut out = Vec::with_capacity(count);
-        for chunk in self.bytes[self.pos..self.pos + len].chunks_exact(N * 4) {
+        let start = self.pos;
+        let bytes = self.slice(count.checked_mul(4 * N), &format!("{count} × {}", name(0)))?;
+        let mut out: Vec<[f32; N]> = Vec::with_capacity(count);
+        for (k, chunk) in bytes.chunks_exact(4 * N).enumerate() {
             let mut a = [0f32; N];
             for (x, b) in a.iter_mut().zip(chunk.chunks_exact(4)) {
                 *x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
             }
-            if a.iter().any(|x| !x.is_finite()) {
-                return Err(self.err(format!("non-finite value in {what}")));
+            let finite = a.iter().all(|x| x.is_finite());
+            if !(finite && valid(&a)) {
+                self.pos = start + 4 * N * k;
+                let problem = if finite { rule } else { "finite" };
+                return Err(self.err(format!("{} is not {problem}: {a:?}", name(k))));
             }
             out.push(a);
         }
-        self.pos += len;
         Ok(out)
+    }
+    /// `count` little-endian u32, each below `bound`, decoded and checked like `f32_arrays`.
+    fn u32s(&mut self, count: usize, bound: usize, what: &str) -> Result<Vec<u32>, MocapError> {
+        let start = self.pos;
+        let bytes = self.slice(count.checked_mul(4), &format!("{count} {what}s"))?;
+        let out: Vec<u32> = bytes
+            .chunks_exact(4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .collect();
+        if !out.iter().fold(true, |ok, &i| ok & ((i as usize) < bound)) {
+            let k = out.iter().position(|&i| i as usize >= bound).unwrap_or(0);
+            self.pos = start + 4 * k;
+            return Err(self.err(format!(
+                "{what} {} out of range (< {bound} expected)",
+                out[k]
+            )));
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mocap::DatabaseOptions;
+    use std::sync::OnceLock;
+
+    /// The product's data/ database and its bytes (built once).
+    fn saved() -> &'static (MotionDatabase, Vec<u8>) {
+        static DB: OnceLock<(MotionDatabase, Vec<u8>)> = OnceLock::new();
+        DB.get_or_init(|| {
+            let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+            let (db, _) = MotionDatabase::build(&data, None, &DatabaseOptions::default()).unwrap();
+            let bytes = db.to_bytes();
+            (db, bytes)
+        })
+    }
+
+    /// Byte offsets of the rotations, the feature frames and the features (the layout above).
+    fn offsets(db: &MotionDatabase, len: usize) -> (usize, usize, usize) {
+        let (nf, nj, rows) = (db.num_frames(), db.num_joints(), db.features.len());
+        let features = len - 8 - 2 * 8 * FEATURE_DIM - rows * 4 * FEATURE_DIM;
+        let frames = features - rows * 4;
+        let rotations = frames - nf * 12 - nf * nj * 16;
+        (rotations, frames, features)
+    }
+
+    fn error(bytes: &[u8]) -> String {
+        let e = MotionDatabase::from_bytes(bytes, Path::new("bad.agdb")).unwrap_err();
+        assert!(matches!(e, MocapError::Database { .. }), "{e}");
+        let s = e.to_string();
+        assert!(s.starts_with("bad.agdb: "), "{s}");
+        s
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let (db, bytes) = saved();
+        let back = MotionDatabase::from_bytes(bytes, Path::new("x")).unwrap();
+        assert_eq!(&back, db);
+    }
+
+    #[test]
+    fn corrupt_sections_are_named_with_their_position() {
+        let (db, bytes) = saved();
+        let (rotations, frames, features) = offsets(db, bytes.len());
+        let nj = db.num_joints();
+
+        let mut v = bytes.clone();
+        let k = 5 * FEATURE_DIM + 7;
+        v[features + 4 * k..features + 4 * k + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+        let s = error(&v);
+        assert!(s.contains("feature row 5 is not finite"), "{s}");
+        assert!(
+            s.contains(&format!("at byte {}", features + 4 * 5 * FEATURE_DIM)),
+            "{s}"
+        );
+
+        let mut v = bytes.clone();
+        let k = 3 * nj + 2; // frame 3, joint 2: its w scaled to 2
+        v[rotations + 16 * k..rotations + 16 * k + 4].copy_from_slice(&2f32.to_le_bytes());
+        let s = error(&v);
+        assert!(
+            s.contains("(frame 3, joint 2) is not a unit quaternion"),
+            "{s}"
+        );
+
+        let mut v = bytes.clone();
+        let nf = db.num_frames() as u32;
+        v[frames + 8..frames + 12].copy_from_slice(&nf.to_le_bytes());
+        let s = error(&v);
+        assert!(
+            s.contains(&format!("feature frame {nf} out of range")),
+            "{s}"
+        );
+
+        // Absurd counts are rejected before anything is allocated for them.
+        // (Joint, frame, range, clip, row counts: after the magic, the version, the frame time.)
+        for at in [20, 24, 28, 32, 36] {
+            let mut v = bytes.clone();
+            v[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+            error(&v);
+        }
     }
 }
