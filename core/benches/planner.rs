@@ -1,8 +1,11 @@
 //! The motion-matching planner, in one run:
-//! - **load**: the packed database (`MotionDatabase::load`: file read, then decode) and the
-//!   planner construction (`MotionMatching::new`: the search index) that the FMU does at
-//!   instantiation, on the database the FMU packs (`gaits database --mocap data`, written under
-//!   target/) and on the MANN one;
+//! - **load**: the packed database (`MotionDatabase::load`, which decodes while it reads; and,
+//!   apart, reading the whole file and decoding it from memory) and the planner construction
+//!   (`MotionMatching::new`: the search index) that the FMU does at instantiation, on the
+//!   database the FMU packs (`gaits database --mocap data`, written under target/) and on the
+//!   MANN one. Repeated in one process, the loads reuse freed pages; the FMU's first load in a
+//!   fresh process also pays a page fault for each new page of the database (measured apart:
+//!   about 10,900 on MANN);
 //! - **update**: one planner update that replans (query, search, inertialized blend,
 //!   extraction), brute force vs bounding boxes, p50/p90/p99 over 1000 replans (the command
 //!   cycling along a 0 -> 0.9 m/s ramp, so the queries vary as in use);
@@ -138,9 +141,10 @@ fn bench_load(label: &str, file: &Path, robot: &RobotConfig, json: &mut String) 
     let [build50, ..] = percentiles(build);
     println!(
         "database load ({label}, {:.1} MB): p50 {load50:.2} ms (min {load_min:.2}, max \
-         {load_max:.2}) = read {read50:.2} (min {read_min:.2}) + decode {decode50:.2} (min \
-         {decode_min:.2}); planner construction p50 {build50:.2} ms (min {build_min:.2}); \
-         instantiation (load + construction) p50 {:.2} ms, min {:.2} ms",
+         {load_max:.2}); its parts: reading the whole file {read50:.2} (min {read_min:.2}), \
+         decoding it from memory {decode50:.2} (min {decode_min:.2}); planner construction p50 \
+         {build50:.2} ms (min {build_min:.2}); instantiation (load + construction) p50 {:.2} ms, \
+         min {:.2} ms",
         size as f64 / 1e6,
         load50 + build50,
         load_min + build_min

@@ -17,6 +17,7 @@ use super::features::{ContactRule, SwingWhen, FEATURE_DIM};
 use super::skeleton::{Skeleton, SkeletonJoint};
 use super::MocapError;
 use nalgebra::Vector3;
+use std::io::Read;
 use std::path::Path;
 
 pub const MAGIC: &[u8; 8] = b"AGMMDB\0\0";
@@ -32,13 +33,23 @@ impl MotionDatabase {
         })
     }
 
-    /// Load a database written by [`Self::save`].
+    /// Load a database written by [`Self::save`]. The file is decoded as it is read, through
+    /// one reused block buffer: a whole-file buffer would be as large again as the database
+    /// and, in a fresh process (the FMU's instantiation), every one of its pages costs a page
+    /// fault (measured on the 44 MB MANN database: half of the load's time).
     pub fn load(path: &Path) -> Result<MotionDatabase, MocapError> {
-        let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
+        let io = |source| MocapError::Io {
             path: path.to_path_buf(),
             source,
-        })?;
-        Self::from_bytes(&bytes, path)
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let len = file.metadata().map_err(io)?.len();
+        Self::read_from(std::io::BufReader::new(file), len, path)
+    }
+
+    /// Parse the binary format; `file` names the source in errors.
+    pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<MotionDatabase, MocapError> {
+        Self::read_from(bytes, bytes.len() as u64, file)
     }
 
     pub fn to_bytes(&self) -> Vec<u8> {
@@ -116,17 +127,23 @@ impl MotionDatabase {
         w
     }
 
-    /// Parse the binary format; `file` names the source in errors.
-    pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<MotionDatabase, MocapError> {
+    /// Parse the binary format from `source` of `len` bytes; `file` names it in errors.
+    fn read_from(source: impl Read, len: u64, file: &Path) -> Result<MotionDatabase, MocapError> {
         let mut r = Reader {
-            bytes,
+            source,
+            len,
             pos: 0,
             file,
+            block: Vec::new(),
         };
-        if bytes.len() < 8 || &bytes[..8] != MAGIC {
-            return Err(r.err("wrong magic: expected a file written by MotionDatabase::save (starts with \"AGMMDB\")".into()));
+        let magic_error = || {
+            "wrong magic: expected a file written by MotionDatabase::save (starts with \"AGMMDB\")"
+                .to_string()
+        };
+        if len < 8 || r.take::<8>("magic")? != *MAGIC {
+            r.pos = 0;
+            return Err(r.err(magic_error()));
         }
-        r.pos = 8;
         let version = r.u32("format version")?;
         if version != FORMAT_VERSION {
             return Err(r.err(format!(
@@ -155,10 +172,9 @@ impl MotionDatabase {
             + nj as u128 * 37
             + nc as u128 * 4
             + nr as u128 * 20;
-        if needed > bytes.len() as u128 {
+        if needed > len as u128 {
             return Err(r.err(format!(
-                "the counts need at least {needed} bytes, but the file has {} (truncated?)",
-                bytes.len()
+                "the counts need at least {needed} bytes, but the file has {len} (truncated?)"
             )));
         }
         let contact_rule = ContactRule {
@@ -275,10 +291,10 @@ impl MotionDatabase {
         if r.take::<8>("end marker")? != *END_MAGIC {
             return Err(r.err("missing end marker (corrupt or truncated file)".into()));
         }
-        if r.pos != bytes.len() {
+        if r.pos != len || r.source.read(&mut [0u8; 1]).map_or(true, |n| n > 0) {
             return Err(r.err(format!(
                 "{} unexpected bytes after the end marker",
-                bytes.len() - r.pos
+                len.saturating_sub(r.pos).max(1)
             )));
         }
         Ok(MotionDatabase {
@@ -310,27 +326,46 @@ fn put_str(w: &mut Vec<u8>, s: &str) {
     w.extend_from_slice(s.as_bytes());
 }
 
-struct Reader<'a> {
-    bytes: &'a [u8],
-    pos: usize,
+/// Bytes decoded per block of a bulk section.
+const BLOCK_BYTES: usize = 1 << 16;
+
+/// A sequential reader of `len` bytes from `source`; `pos` is the offset of the next byte.
+struct Reader<'a, R: Read> {
+    source: R,
+    len: u64,
+    pos: u64,
     file: &'a Path,
+    /// The reused buffer of the bulk sections.
+    block: Vec<u8>,
 }
 
-impl<'a> Reader<'a> {
+impl<R: Read> Reader<'_, R> {
     fn err(&self, message: String) -> MocapError {
         MocapError::Database {
             file: self.file.to_path_buf(),
             message: format!("at byte {}: {message}", self.pos),
         }
     }
-    fn take<const N: usize>(&mut self, what: &str) -> Result<[u8; N], MocapError> {
-        let end = self.pos + N;
-        if end > self.bytes.len() {
-            return Err(self.err(format!("file ends early: expected {what} (truncated?)")));
+    fn truncated(&self, what: &str) -> MocapError {
+        self.err(format!("file ends early: expected {what} (truncated?)"))
+    }
+    /// Fill `buf` from the source; an early end (or a read error) is a truncated file.
+    fn fill(&mut self, buf: &mut [u8], what: &str) -> Result<(), MocapError> {
+        if buf.len() as u64 > self.len - self.pos {
+            return Err(self.truncated(what));
         }
+        match self.source.read_exact(buf) {
+            Ok(()) => {
+                self.pos += buf.len() as u64;
+                Ok(())
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => Err(self.truncated(what)),
+            Err(e) => Err(self.err(format!("cannot read {what}: {e}"))),
+        }
+    }
+    fn take<const N: usize>(&mut self, what: &str) -> Result<[u8; N], MocapError> {
         let mut b = [0u8; N];
-        b.copy_from_slice(&self.bytes[self.pos..end]);
-        self.pos = end;
+        self.fill(&mut b, what)?;
         Ok(b)
     }
     fn u8(&mut self, what: &str) -> Result<u8, MocapError> {
@@ -362,28 +397,49 @@ impl<'a> Reader<'a> {
     }
     fn string(&mut self, what: &str) -> Result<String, MocapError> {
         let n = self.u32(what)? as usize;
-        if n > 4096 || self.pos + n > self.bytes.len() {
+        if n > 4096 || n as u64 > self.len - self.pos {
             return Err(self.err(format!("bad {what} length {n}")));
         }
-        let s = std::str::from_utf8(&self.bytes[self.pos..self.pos + n])
-            .map_err(|_| self.err(format!("{what} is not UTF-8")))?
-            .to_string();
-        self.pos += n;
-        Ok(s)
+        let mut b = vec![0u8; n];
+        self.fill(&mut b, what)?;
+        String::from_utf8(b).map_err(|_| self.err(format!("{what} is not UTF-8")))
     }
-    /// The next `len` bytes, or an error naming `what` if the file ends first.
-    fn slice(&mut self, len: Option<usize>, what: &str) -> Result<&'a [u8], MocapError> {
-        match len {
-            Some(len) if len <= self.bytes.len() - self.pos => {
-                let s = &self.bytes[self.pos..self.pos + len];
-                self.pos += len;
-                Ok(s)
-            }
-            _ => Err(self.err(format!("file ends early: expected {what} (truncated?)"))),
+    /// A bulk section of `count` items of `size` bytes, passed to `each` block by block (the
+    /// block's bytes and the index of its first item). `each` returns the offending item's
+    /// index in the block and what is wrong with it, if one is.
+    fn blocks(
+        &mut self,
+        count: usize,
+        size: usize,
+        what: &str,
+        mut each: impl FnMut(&[u8], usize) -> Option<(usize, String)>,
+    ) -> Result<(), MocapError> {
+        let fits = count
+            .checked_mul(size)
+            .is_some_and(|n| n as u64 <= self.len - self.pos);
+        if !fits {
+            return Err(self.truncated(&format!("{count} × {what}")));
         }
+        let per_block = (BLOCK_BYTES / size).max(1);
+        let mut block = std::mem::take(&mut self.block);
+        let mut k = 0;
+        let mut result = Ok(());
+        while k < count && result.is_ok() {
+            let n = per_block.min(count - k);
+            block.resize(n * size, 0);
+            let at = self.pos;
+            result = self.fill(&mut block, what);
+            if let (Ok(()), Some((i, message))) = (&result, each(&block, k)) {
+                self.pos = at + (i * size) as u64;
+                result = Err(self.err(message));
+            }
+            k += n;
+        }
+        self.block = block;
+        result
     }
     /// `count` arrays of N little-endian f32 (item k named `name(k)` in errors), each finite
-    /// and `valid` (a rule the error states as `rule`), in one pass over the section.
+    /// and `valid` (a rule the error states as `rule`).
     fn f32_arrays<const N: usize>(
         &mut self,
         count: usize,
@@ -391,40 +447,37 @@ impl<'a> Reader<'a> {
         rule: &str,
         valid: impl Fn(&[f32; N]) -> bool,
     ) -> Result<Vec<[f32; N]>, MocapError> {
-        let start = self.pos;
-        let bytes = self.slice(count.checked_mul(4 * N), &format!("{count} × {}", name(0)))?;
         let mut out: Vec<[f32; N]> = Vec::with_capacity(count);
-        for (k, chunk) in bytes.chunks_exact(4 * N).enumerate() {
-            let mut a = [0f32; N];
-            for (x, b) in a.iter_mut().zip(chunk.chunks_exact(4)) {
-                *x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+        self.blocks(count, 4 * N, &name(0), |bytes, first| {
+            for (i, chunk) in bytes.chunks_exact(4 * N).enumerate() {
+                let mut a = [0f32; N];
+                for (x, b) in a.iter_mut().zip(chunk.chunks_exact(4)) {
+                    *x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                }
+                let finite = a.iter().all(|x| x.is_finite());
+                if !(finite && valid(&a)) {
+                    let problem = if finite { rule } else { "finite" };
+                    return Some((i, format!("{} is not {problem}: {a:?}", name(first + i))));
+                }
+                out.push(a);
             }
-            let finite = a.iter().all(|x| x.is_finite());
-            if !(finite && valid(&a)) {
-                self.pos = start + 4 * N * k;
-                let problem = if finite { rule } else { "finite" };
-                return Err(self.err(format!("{} is not {problem}: {a:?}", name(k))));
-            }
-            out.push(a);
-        }
+            None
+        })?;
         Ok(out)
     }
-    /// `count` little-endian u32, each below `bound`, decoded and checked like `f32_arrays`.
+    /// `count` little-endian u32, each below `bound`.
     fn u32s(&mut self, count: usize, bound: usize, what: &str) -> Result<Vec<u32>, MocapError> {
-        let start = self.pos;
-        let bytes = self.slice(count.checked_mul(4), &format!("{count} {what}s"))?;
-        let out: Vec<u32> = bytes
-            .chunks_exact(4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-            .collect();
-        if !out.iter().fold(true, |ok, &i| ok & ((i as usize) < bound)) {
-            let k = out.iter().position(|&i| i as usize >= bound).unwrap_or(0);
-            self.pos = start + 4 * k;
-            return Err(self.err(format!(
-                "{what} {} out of range (< {bound} expected)",
-                out[k]
-            )));
-        }
+        let mut out = Vec::with_capacity(count);
+        self.blocks(count, 4, what, |bytes, _| {
+            for (i, b) in bytes.chunks_exact(4).enumerate() {
+                let x = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                if x as usize >= bound {
+                    return Some((i, format!("{what} {x} out of range (< {bound} expected)")));
+                }
+                out.push(x);
+            }
+            None
+        })?;
         Ok(out)
     }
 }
