@@ -17,6 +17,7 @@ use super::features::{ContactRule, SwingWhen, FEATURE_DIM};
 use super::skeleton::{Skeleton, SkeletonJoint};
 use super::MocapError;
 use nalgebra::Vector3;
+use std::io::Read;
 use std::path::Path;
 
 pub const MAGIC: &[u8; 8] = b"AGMMDB\0\0";
@@ -32,13 +33,23 @@ impl MotionDatabase {
         })
     }
 
-    /// Load a database written by [`Self::save`].
+    /// Load a database written by [`Self::save`]. The file is decoded as it is read, through
+    /// one reused block buffer: a whole-file buffer would be as large again as the database
+    /// and, in a fresh process (the FMU's instantiation), every one of its pages costs a page
+    /// fault (measured on the 44 MB MANN database: half of the load's time).
     pub fn load(path: &Path) -> Result<MotionDatabase, MocapError> {
-        let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
+        let io = |source| MocapError::Io {
             path: path.to_path_buf(),
             source,
-        })?;
-        Self::from_bytes(&bytes, path)
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let len = file.metadata().map_err(io)?.len();
+        Self::read_from(std::io::BufReader::new(file), len, path)
+    }
+
+    /// Parse the binary format; `file` names the source in errors.
+    pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<MotionDatabase, MocapError> {
+        Self::read_from(bytes, bytes.len() as u64, file)
     }
 
     pub fn to_bytes(&self) -> Vec<u8> {
@@ -116,17 +127,23 @@ impl MotionDatabase {
         w
     }
 
-    /// Parse the binary format; `file` names the source in errors.
-    pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<MotionDatabase, MocapError> {
+    /// Parse the binary format from `source` of `len` bytes; `file` names it in errors.
+    fn read_from(source: impl Read, len: u64, file: &Path) -> Result<MotionDatabase, MocapError> {
         let mut r = Reader {
-            bytes,
+            source,
+            len,
             pos: 0,
             file,
+            block: Vec::new(),
         };
-        if bytes.len() < 8 || &bytes[..8] != MAGIC {
-            return Err(r.err("wrong magic: expected a file written by MotionDatabase::save (starts with \"AGMMDB\")".into()));
+        let magic_error = || {
+            "wrong magic: expected a file written by MotionDatabase::save (starts with \"AGMMDB\")"
+                .to_string()
+        };
+        if len < 8 || r.take::<8>("magic")? != *MAGIC {
+            r.pos = 0;
+            return Err(r.err(magic_error()));
         }
-        r.pos = 8;
         let version = r.u32("format version")?;
         if version != FORMAT_VERSION {
             return Err(r.err(format!(
@@ -146,12 +163,18 @@ impl MotionDatabase {
         if nj == 0 || nf == 0 || nr == 0 || nrows == 0 || frame_time <= 0.0 {
             return Err(r.err(format!("empty database (joints {nj}, frames {nf}, ranges {nr}, rows {nrows}) or bad frame time {frame_time}")));
         }
-        // The frame and row sections alone must fit: reject absurd counts before allocating.
-        let needed = nf * (12 + 16 * nj + 12) + nrows * (4 + 4 * FEATURE_DIM);
-        if needed > bytes.len() {
+        // The smallest size of every counted section must fit: reject absurd counts before
+        // allocating for them (in u128: counts read from a corrupt file must not overflow the
+        // sum). A joint takes at least 37 bytes (empty name, parent, offset, no channel, no
+        // site), a clip name 4, a range 20.
+        let needed = nf as u128 * (12 + 16 * nj as u128 + 12)
+            + nrows as u128 * (4 + 4 * FEATURE_DIM as u128)
+            + nj as u128 * 37
+            + nc as u128 * 4
+            + nr as u128 * 20;
+        if needed > len as u128 {
             return Err(r.err(format!(
-                "the counts need at least {needed} bytes, but the file has {} (truncated?)",
-                bytes.len()
+                "the counts need at least {needed} bytes, but the file has {len} (truncated?)"
             )));
         }
         let contact_rule = ContactRule {
@@ -247,20 +270,16 @@ impl MotionDatabase {
         if expect_start as usize != nf {
             return Err(r.err(format!("ranges cover {expect_start} frames, expected {nf}")));
         }
-        let root_positions = r.f32_arrays::<3>(nf, "root positions")?;
-        let rotations = r.f32_arrays::<4>(nf * nj, "rotations")?;
-        if rotations.iter().any(|q| {
-            let n2: f32 = q.iter().map(|x| x * x).sum();
-            (n2 - 1.0).abs() > 1e-3
-        }) {
-            return Err(r.err("a stored rotation is not a unit quaternion".into()));
-        }
-        let character = r.f32_arrays::<3>(nf, "character frames")?;
-        let mut feature_frames = Vec::with_capacity(nrows);
-        for _ in 0..nrows {
-            feature_frames.push(r.index("feature frame", nf)? as u32);
-        }
-        let features = r.f32_arrays::<FEATURE_DIM>(nrows, "features")?;
+        let root_positions = r.f32_arrays(nf, |k| format!("root position {k}"), "", |_| true)?;
+        let rotations = r.f32_arrays(
+            nf * nj,
+            |k| format!("rotation {k} (frame {}, joint {})", k / nj, k % nj),
+            "a unit quaternion",
+            |q| (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] - 1.0).abs() <= 1e-3,
+        )?;
+        let character = r.f32_arrays(nf, |k| format!("character frame {k}"), "", |_| true)?;
+        let feature_frames = r.u32s(nrows, nf, "feature frame")?;
+        let features = r.f32_arrays(nrows, |k| format!("feature row {k}"), "", |_| true)?;
         let mut feature_mean = [0.0; FEATURE_DIM];
         let mut feature_std = [0.0; FEATURE_DIM];
         for m in feature_mean.iter_mut() {
@@ -272,10 +291,10 @@ impl MotionDatabase {
         if r.take::<8>("end marker")? != *END_MAGIC {
             return Err(r.err("missing end marker (corrupt or truncated file)".into()));
         }
-        if r.pos != bytes.len() {
+        if r.pos != len || r.source.read(&mut [0u8; 1]).map_or(true, |n| n > 0) {
             return Err(r.err(format!(
                 "{} unexpected bytes after the end marker",
-                bytes.len() - r.pos
+                len.saturating_sub(r.pos).max(1)
             )));
         }
         Ok(MotionDatabase {
@@ -307,27 +326,46 @@ fn put_str(w: &mut Vec<u8>, s: &str) {
     w.extend_from_slice(s.as_bytes());
 }
 
-struct Reader<'a> {
-    bytes: &'a [u8],
-    pos: usize,
+/// Bytes decoded per block of a bulk section.
+const BLOCK_BYTES: usize = 1 << 16;
+
+/// A sequential reader of `len` bytes from `source`; `pos` is the offset of the next byte.
+struct Reader<'a, R: Read> {
+    source: R,
+    len: u64,
+    pos: u64,
     file: &'a Path,
+    /// The reused buffer of the bulk sections.
+    block: Vec<u8>,
 }
 
-impl Reader<'_> {
+impl<R: Read> Reader<'_, R> {
     fn err(&self, message: String) -> MocapError {
         MocapError::Database {
             file: self.file.to_path_buf(),
             message: format!("at byte {}: {message}", self.pos),
         }
     }
-    fn take<const N: usize>(&mut self, what: &str) -> Result<[u8; N], MocapError> {
-        let end = self.pos + N;
-        if end > self.bytes.len() {
-            return Err(self.err(format!("file ends early: expected {what} (truncated?)")));
+    fn truncated(&self, what: &str) -> MocapError {
+        self.err(format!("file ends early: expected {what} (truncated?)"))
+    }
+    /// Fill `buf` from the source; an early end (or a read error) is a truncated file.
+    fn fill(&mut self, buf: &mut [u8], what: &str) -> Result<(), MocapError> {
+        if buf.len() as u64 > self.len - self.pos {
+            return Err(self.truncated(what));
         }
+        match self.source.read_exact(buf) {
+            Ok(()) => {
+                self.pos += buf.len() as u64;
+                Ok(())
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => Err(self.truncated(what)),
+            Err(e) => Err(self.err(format!("cannot read {what}: {e}"))),
+        }
+    }
+    fn take<const N: usize>(&mut self, what: &str) -> Result<[u8; N], MocapError> {
         let mut b = [0u8; N];
-        b.copy_from_slice(&self.bytes[self.pos..end]);
-        self.pos = end;
+        self.fill(&mut b, what)?;
         Ok(b)
     }
     fn u8(&mut self, what: &str) -> Result<u8, MocapError> {
@@ -359,38 +397,172 @@ impl Reader<'_> {
     }
     fn string(&mut self, what: &str) -> Result<String, MocapError> {
         let n = self.u32(what)? as usize;
-        if n > 4096 || self.pos + n > self.bytes.len() {
+        if n > 4096 || n as u64 > self.len - self.pos {
             return Err(self.err(format!("bad {what} length {n}")));
         }
-        let s = std::str::from_utf8(&self.bytes[self.pos..self.pos + n])
-            .map_err(|_| self.err(format!("{what} is not UTF-8")))?
-            .to_string();
-        self.pos += n;
-        Ok(s)
+        let mut b = vec![0u8; n];
+        self.fill(&mut b, what)?;
+        String::from_utf8(b).map_err(|_| self.err(format!("{what} is not UTF-8")))
     }
+    /// A bulk section of `count` items of `size` bytes, passed to `each` block by block (the
+    /// block's bytes and the index of its first item). `each` returns the offending item's
+    /// index in the block and what is wrong with it, if one is.
+    fn blocks(
+        &mut self,
+        count: usize,
+        size: usize,
+        what: &str,
+        mut each: impl FnMut(&[u8], usize) -> Option<(usize, String)>,
+    ) -> Result<(), MocapError> {
+        let fits = count
+            .checked_mul(size)
+            .is_some_and(|n| n as u64 <= self.len - self.pos);
+        if !fits {
+            return Err(self.truncated(&format!("{count} × {what}")));
+        }
+        let per_block = (BLOCK_BYTES / size).max(1);
+        let mut block = std::mem::take(&mut self.block);
+        let mut k = 0;
+        let mut result = Ok(());
+        while k < count && result.is_ok() {
+            let n = per_block.min(count - k);
+            block.resize(n * size, 0);
+            let at = self.pos;
+            result = self.fill(&mut block, what);
+            if let (Ok(()), Some((i, message))) = (&result, each(&block, k)) {
+                self.pos = at + (i * size) as u64;
+                result = Err(self.err(message));
+            }
+            k += n;
+        }
+        self.block = block;
+        result
+    }
+    /// `count` arrays of N little-endian f32 (item k named `name(k)` in errors), each finite
+    /// and `valid` (a rule the error states as `rule`).
     fn f32_arrays<const N: usize>(
         &mut self,
         count: usize,
-        what: &str,
+        name: impl Fn(usize) -> String,
+        rule: &str,
+        valid: impl Fn(&[f32; N]) -> bool,
     ) -> Result<Vec<[f32; N]>, MocapError> {
-        let len = count * N * 4;
-        if self.pos + len > self.bytes.len() {
-            return Err(self.err(format!(
-                "file ends early: expected {count} {what} (truncated?)"
-            )));
-        }
-        let mut out = Vec::with_capacity(count);
-        for chunk in self.bytes[self.pos..self.pos + len].chunks_exact(N * 4) {
-            let mut a = [0f32; N];
-            for (x, b) in a.iter_mut().zip(chunk.chunks_exact(4)) {
-                *x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+        let mut out: Vec<[f32; N]> = Vec::with_capacity(count);
+        self.blocks(count, 4 * N, &name(0), |bytes, first| {
+            for (i, chunk) in bytes.chunks_exact(4 * N).enumerate() {
+                let mut a = [0f32; N];
+                for (x, b) in a.iter_mut().zip(chunk.chunks_exact(4)) {
+                    *x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                }
+                let finite = a.iter().all(|x| x.is_finite());
+                if !(finite && valid(&a)) {
+                    let problem = if finite { rule } else { "finite" };
+                    return Some((i, format!("{} is not {problem}: {a:?}", name(first + i))));
+                }
+                out.push(a);
             }
-            if a.iter().any(|x| !x.is_finite()) {
-                return Err(self.err(format!("non-finite value in {what}")));
-            }
-            out.push(a);
-        }
-        self.pos += len;
+            None
+        })?;
         Ok(out)
+    }
+    /// `count` little-endian u32, each below `bound`.
+    fn u32s(&mut self, count: usize, bound: usize, what: &str) -> Result<Vec<u32>, MocapError> {
+        let mut out = Vec::with_capacity(count);
+        self.blocks(count, 4, what, |bytes, _| {
+            for (i, b) in bytes.chunks_exact(4).enumerate() {
+                let x = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                if x as usize >= bound {
+                    return Some((i, format!("{what} {x} out of range (< {bound} expected)")));
+                }
+                out.push(x);
+            }
+            None
+        })?;
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mocap::DatabaseOptions;
+    use std::sync::OnceLock;
+
+    /// The product's data/ database and its bytes (built once).
+    fn saved() -> &'static (MotionDatabase, Vec<u8>) {
+        static DB: OnceLock<(MotionDatabase, Vec<u8>)> = OnceLock::new();
+        DB.get_or_init(|| {
+            let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+            let (db, _) = MotionDatabase::build(&data, None, &DatabaseOptions::default()).unwrap();
+            let bytes = db.to_bytes();
+            (db, bytes)
+        })
+    }
+
+    /// Byte offsets of the rotations, the feature frames and the features (the layout above).
+    fn offsets(db: &MotionDatabase, len: usize) -> (usize, usize, usize) {
+        let (nf, nj, rows) = (db.num_frames(), db.num_joints(), db.features.len());
+        let features = len - 8 - 2 * 8 * FEATURE_DIM - rows * 4 * FEATURE_DIM;
+        let frames = features - rows * 4;
+        let rotations = frames - nf * 12 - nf * nj * 16;
+        (rotations, frames, features)
+    }
+
+    fn error(bytes: &[u8]) -> String {
+        let e = MotionDatabase::from_bytes(bytes, Path::new("bad.agdb")).unwrap_err();
+        assert!(matches!(e, MocapError::Database { .. }), "{e}");
+        let s = e.to_string();
+        assert!(s.starts_with("bad.agdb: "), "{s}");
+        s
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let (db, bytes) = saved();
+        let back = MotionDatabase::from_bytes(bytes, Path::new("x")).unwrap();
+        assert_eq!(&back, db);
+    }
+
+    #[test]
+    fn corrupt_sections_are_named_with_their_position() {
+        let (db, bytes) = saved();
+        let (rotations, frames, features) = offsets(db, bytes.len());
+        let nj = db.num_joints();
+
+        let mut v = bytes.clone();
+        let k = 5 * FEATURE_DIM + 7;
+        v[features + 4 * k..features + 4 * k + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+        let s = error(&v);
+        assert!(s.contains("feature row 5 is not finite"), "{s}");
+        assert!(
+            s.contains(&format!("at byte {}", features + 4 * 5 * FEATURE_DIM)),
+            "{s}"
+        );
+
+        let mut v = bytes.clone();
+        let k = 3 * nj + 2; // frame 3, joint 2: its w scaled to 2
+        v[rotations + 16 * k..rotations + 16 * k + 4].copy_from_slice(&2f32.to_le_bytes());
+        let s = error(&v);
+        assert!(
+            s.contains("(frame 3, joint 2) is not a unit quaternion"),
+            "{s}"
+        );
+
+        let mut v = bytes.clone();
+        let nf = db.num_frames() as u32;
+        v[frames + 8..frames + 12].copy_from_slice(&nf.to_le_bytes());
+        let s = error(&v);
+        assert!(
+            s.contains(&format!("feature frame {nf} out of range")),
+            "{s}"
+        );
+
+        // Absurd counts are rejected before anything is allocated for them.
+        // (Joint, frame, range, clip, row counts: after the magic, the version, the frame time.)
+        for at in [20, 24, 28, 32, 36] {
+            let mut v = bytes.clone();
+            v[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+            error(&v);
+        }
     }
 }
