@@ -180,10 +180,11 @@ pub struct RiccatiMpcSolver {
     p: [M12; HORIZON + 1],
     l: [M12; HORIZON],
     hux: [M12; HORIZON],
-    // For the active set only: H_uu,k⁻¹ and the feedback gain K_k = −H_uu,k⁻¹ H_ux,k, which make
-    // its right-hand-side sweeps two matrix-vector products a step (it pays one sweep per added
-    // row). The interior point keeps the triangular solves: its barrier terms make H_uu far too
-    // ill-conditioned near the optimum for an explicit inverse.
+    // For the active set only, once it has swept often enough to pay for them
+    // ([`Self::compute_gains`]): H_uu,k⁻¹ and the feedback gain K_k = −H_uu,k⁻¹ H_ux,k, which make
+    // a right-hand-side sweep two matrix-vector products a step. The interior point keeps the
+    // triangular solves: its barrier terms make H_uu far too ill-conditioned near the optimum for
+    // an explicit inverse.
     huu_inv: [M12; HORIZON],
     gain: [M12; HORIZON],
     // Newton direction (the predictor's is kept for the corrector's second-order term).
@@ -273,7 +274,7 @@ impl RiccatiMpcSolver {
             if it == self.settings.max_iter {
                 break;
             }
-            if !self.factor(inputs, false) {
+            if !self.factor(inputs) {
                 status = QpStatus::NumericalError;
                 break;
             }
@@ -507,10 +508,9 @@ impl RiccatiMpcSolver {
         j
     }
 
-    /// The backward Riccati sweep on Q̃_k, R̃_k: P_k, chol(H_uu,k), H_ux,k, and with `gains` also
-    /// H_uu,k⁻¹ and K_k. False if an H_uu is not positive definite (cannot happen with R > 0 and
-    /// finite data).
-    fn factor(&mut self, inputs: &MpcInputs, gains: bool) -> bool {
+    /// The backward Riccati sweep on Q̃_k, R̃_k: P_k, chol(H_uu,k), H_ux,k. False if an H_uu is
+    /// not positive definite (cannot happen with R > 0 and finite data).
+    fn factor(&mut self, inputs: &MpcInputs) -> bool {
         self.p[HORIZON] = self.state_hessian(inputs, HORIZON);
         for k in (0..HORIZON).rev() {
             let pb = mul_b(&self.p[k + 1], &self.b[k]);
@@ -520,10 +520,6 @@ impl RiccatiMpcSolver {
             let Some(chol) = huu.cholesky() else {
                 return false;
             };
-            if gains {
-                self.huu_inv[k] = chol.inverse();
-                self.gain[k] = -(self.huu_inv[k] * hux);
-            }
             let l = chol.unpack();
             if k >= 1 {
                 let mut y = hux;
@@ -631,8 +627,18 @@ impl RiccatiMpcSolver {
     /// written into `dx` and `du`. A backward sweep (κ_k, the cost-to-go gradient) and a forward
     /// rollout; the Newton step of the interior point and every step of the active set.
     fn lq_sweep(&mut self, gx_hat: &[V12; HORIZON + 1], gu_hat: &[V12; HORIZON]) {
-        self.pvec[HORIZON] = gx_hat[HORIZON];
-        for k in (0..HORIZON).rev() {
+        self.lq_sweep_to(gx_hat, gu_hat, HORIZON - 1);
+    }
+
+    /// [`Self::lq_sweep`] for linear terms that vanish after step `last` (ĝu_k = 0 for k > last,
+    /// ĝx_k = 0 for k > last + 1): the backward sweep starts there, since the cost-to-go
+    /// gradient of the later steps is zero.
+    fn lq_sweep_to(&mut self, gx_hat: &[V12; HORIZON + 1], gu_hat: &[V12; HORIZON], last: usize) {
+        self.pvec[last + 1] = gx_hat[last + 1];
+        for k in last + 1..HORIZON {
+            self.kappa[k] = V12::zeros();
+        }
+        for k in (0..=last).rev() {
             let mut kappa = gu_hat[k] + self.b[k].tr_mul(&self.pvec[k + 1]);
             self.l[k].solve_lower_triangular_mut(&mut kappa);
             self.l[k].tr_solve_lower_triangular_mut(&mut kappa);
@@ -653,9 +659,17 @@ impl RiccatiMpcSolver {
         }
     }
 
-    /// [`Self::lq_sweep`] on the gains of `factor(_, true)`, for linear terms that vanish after
-    /// step `last` (ĝu_k = 0 for k > last, ĝx_k = 0 for k > last + 1): the backward sweep starts
-    /// there, since the cost-to-go gradient of the later steps is zero.
+    /// H_uu,k⁻¹ = L⁻ᵀL⁻¹ and K_k = −H_uu,k⁻¹ H_ux,k from the stored factorisation.
+    fn compute_gains(&mut self) {
+        for k in 0..HORIZON {
+            let mut l_inv = M12::identity();
+            self.l[k].solve_lower_triangular_mut(&mut l_inv);
+            self.huu_inv[k] = l_inv.tr_mul(&l_inv);
+            self.gain[k] = -(self.huu_inv[k] * self.hux[k]);
+        }
+    }
+
+    /// [`Self::lq_sweep_to`] on the gains of [`Self::compute_gains`].
     fn gain_sweep(&mut self, gx_hat: &[V12; HORIZON + 1], gu_hat: &[V12; HORIZON], last: usize) {
         self.pvec[last + 1] = gx_hat[last + 1];
         for k in last + 1..HORIZON {

@@ -98,6 +98,12 @@ impl Trajectory {
     }
 }
 
+/// From this sweep of a solve on, sweeps run on the gains (H_uu⁻¹ and K), formed once then: they
+/// cost about five sweeps on the Cholesky factors and make each later sweep 2.6 times cheaper
+/// (instructions, measured with callgrind on the dumped walking QPs), while most solves need only
+/// one to three sweeps.
+const GAIN_BREAK_EVEN: u32 = 5;
+
 /// Up to this many active rows, w is summed from the stored responses; beyond, one sweep is
 /// cheaper (measured in instructions on the held-robot controller bench: a sweep costs about as
 /// much as 12 to 15 response sums).
@@ -133,6 +139,8 @@ pub struct DualActiveSetMpc {
     w: Trajectory,
     /// −K n_p of the row being added.
     response_p: Trajectory,
+    /// Sweeps so far in this solve.
+    sweeps: u32,
 }
 
 impl Default for DualActiveSetMpc {
@@ -150,6 +158,7 @@ impl Default for DualActiveSetMpc {
             w_lq: Trajectory::zero(),
             w: Trajectory::zero(),
             response_p: Trajectory::zero(),
+            sweeps: 0,
         }
     }
 }
@@ -211,13 +220,14 @@ impl RiccatiMpcSolver {
             };
             self.z[k] = StepRows::ZERO;
         }
-        if !self.factor(inputs, true) {
+        if !self.factor(inputs) {
             return Err(Handover::Singular);
         }
+        work.sweeps = 0;
         // w_lq = rollout + the LQ step from it (the problem is quadratic: one step is exact).
         self.residuals(inputs);
         let (gx, gu) = (self.gx, self.gu);
-        self.gain_sweep(&gx, &gu, HORIZON - 1);
+        self.sweep(work, &gx, &gu, HORIZON - 1);
         for k in 0..=HORIZON {
             work.w_lq.x[k] = self.x[k] + self.dx[k];
         }
@@ -229,7 +239,7 @@ impl RiccatiMpcSolver {
         let tol = self.settings.tol_feas * self.row_scale(inputs);
         let mut changes = 0u32;
         while let Some(p) = self.most_violated(work, tol) {
-            self.response_to(p, &mut work.response_p);
+            self.response_to(p, work);
             let violation_lq = self.row_value(p, &work.w_lq) - self.row_bound(p);
             let mut t_p = 0.0;
             loop {
@@ -451,7 +461,7 @@ impl RiccatiMpcSolver {
         for i in 0..work.active {
             last = last.max(self.add_normal(work.rows[i], work.lambda[i], &mut gx, &mut gu));
         }
-        self.gain_sweep(&gx, &gu, last);
+        self.sweep(work, &gx, &gu, last);
         for k in 0..=HORIZON {
             work.w.x[k] = work.w_lq.x[k] + self.dx[k];
         }
@@ -484,12 +494,34 @@ impl RiccatiMpcSolver {
         }
     }
 
+    /// One LQ step (into dx, du) for linear terms that vanish after step `last`: on the Cholesky
+    /// factors for the first [`GAIN_BREAK_EVEN`] − 1 sweeps of a solve, then on the gains, which
+    /// are formed once there.
+    fn sweep(
+        &mut self,
+        work: &mut DualActiveSetMpc,
+        gx: &[V12; HORIZON + 1],
+        gu: &[V12; HORIZON],
+        last: usize,
+    ) {
+        work.sweeps += 1;
+        if work.sweeps < GAIN_BREAK_EVEN {
+            self.lq_sweep_to(gx, gu, last);
+            return;
+        }
+        if work.sweeps == GAIN_BREAK_EVEN {
+            self.compute_gains();
+        }
+        self.gain_sweep(gx, gu, last);
+    }
+
     /// −K n for the row's normal n: the LQ step for the linear term n.
-    fn response_to(&mut self, row: Row, out: &mut Trajectory) {
+    fn response_to(&mut self, row: Row, work: &mut DualActiveSetMpc) {
         let mut gx = [V12::zeros(); HORIZON + 1];
         let mut gu = [V12::zeros(); HORIZON];
         let last = self.add_normal(row, 1.0, &mut gx, &mut gu);
-        self.gain_sweep(&gx, &gu, last);
+        self.sweep(work, &gx, &gu, last);
+        let out = &mut work.response_p;
         out.x = self.dx;
         out.u = self.du;
     }
