@@ -13,14 +13,14 @@
 //! **Exactness.** A bound must never exceed the cost of a row in its box, or a search could skip
 //! the row brute force picks. Per dimension it does not: the clamped difference is rounded from
 //! a value no larger than the row's, and rounding is monotone. But the bound sums its terms in
-//! another order than the row cost (`matching::cost`), so the two sums can round differently;
+//! another order than the row cost (`feature_row::cost`), so the two sums can round differently;
 //! for n ≤ 48 non-negative terms each is within γ_n ≈ 48·2⁻²⁴ of the exact sum. A box is
 //! therefore skipped only when its bound exceeds [`prune_threshold`] (the best cost times
 //! 1 + 2⁻¹², ≫ the ~52·2⁻²⁴ needed, plus 1e-30 for costs so small that underflow makes relative
 //! bounds meaningless), which visits a handful more boxes and never skips one brute force would
 //! need.
 
-use super::matching::{AlignedRow, Row, PADDED_DIM};
+use super::feature_row::{AlignedRow, Row, PADDED_DIM};
 use crate::mocap::features::FEATURE_DIM;
 
 /// Boxes per group (the lanes of the bound's sum).
@@ -185,7 +185,7 @@ impl BoxLevel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gait::matching::cost;
+    use crate::gait::feature_row::cost;
 
     /// xorshift64*: deterministic test values in [-1, 1).
     fn values(seed: u64, n: usize) -> Vec<f32> {

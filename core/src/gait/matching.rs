@@ -25,23 +25,15 @@
 //! row-by-row layout was 1.6x slower.
 
 use super::bounding_boxes::{prune_threshold, BoxLevel, BOX_LANES};
+use super::feature_row::{accumulate, reduce, AlignedRow, LANES};
+pub use super::feature_row::{cost, Row, PADDED_DIM};
 use crate::mocap::features::{FeatureScaling, FEATURE_DIM};
 use crate::mocap::MotionDatabase;
 
-/// Feature dimensions after zero padding (6 lanes of 8).
-pub const PADDED_DIM: usize = 48;
-const LANES: usize = 8;
 /// Rows per small bounding box.
 pub const SMALL_BLOCK: usize = 16;
 /// Rows per large bounding box: one group of small boxes.
 pub const LARGE_BLOCK: usize = SMALL_BLOCK * BOX_LANES;
-
-pub type Row = [f32; PADDED_DIM];
-
-/// A row on its own cache lines (48 f32 = 3 lines of 64 bytes): an early-out row reads 1 or 2.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[repr(C, align(64))]
-pub(crate) struct AlignedRow(pub(crate) Row);
 
 /// Which search to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,30 +84,6 @@ pub struct SearchIndex {
     small: BoxLevel,
     large: BoxLevel,
     scaling: FeatureScaling,
-}
-
-#[inline(always)]
-fn reduce(a: &[f32; LANES]) -> f32 {
-    ((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]))
-}
-
-#[inline(always)]
-fn accumulate(acc: &mut [f32; LANES], q: &Row, x: &Row, chunk: usize) {
-    let o = chunk * LANES;
-    for l in 0..LANES {
-        let d = q[o + l] - x[o + l];
-        acc[l] += d * d;
-    }
-}
-
-/// Squared distance between a query and a row.
-#[inline]
-pub fn cost(q: &Row, x: &Row) -> f32 {
-    let mut acc = [0f32; LANES];
-    for c in 0..PADDED_DIM / LANES {
-        accumulate(&mut acc, q, x, c);
-    }
-    reduce(&acc)
 }
 
 /// The same sum as [`cost`], abandoned (None) as soon as a partial sum reaches `best` (tested

@@ -3,6 +3,7 @@
 
 pub mod bounding_boxes;
 pub mod extract;
+pub mod feature_row;
 pub mod inertialization;
 pub mod matching;
 pub mod motion_matching;
