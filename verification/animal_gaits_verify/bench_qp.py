@@ -17,8 +17,9 @@ What each time includes:
     peers       "total": from the standard form (scipy CSC) to the answer: the peer's
                 re-formulation, its setup (fresh per QP) and solve, through its Python binding;
                 "solver": the solver call alone, its data already in its shape:
-      daqp      dense dual active set. MPC: the states eliminated by the dynamics (condensing, in
-                total, not in solver), 252 forces; WBC: the dense standard form
+      daqp      dense dual active set. MPC: the states eliminated by the dynamics and the swing
+                forces (pinned to 0) substituted out (condensing, in total, not in solver): the
+                stance forces alone; WBC: the dense standard form
       hpipm     MPC only: HPIPM through CasADi's conic with the OCP structure (x_0 u_0 x_1 ...);
                 total includes the reordering; solver is the conic call
       proxqp    dense (ProxQP), on the same dense QPs as daqp
