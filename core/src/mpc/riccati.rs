@@ -402,16 +402,20 @@ impl RiccatiMpcSolver {
     /// a_jᵀ u_k for foot row r of `foot`.
     #[inline]
     fn foot_value(&self, k: usize, foot: usize, r: usize) -> f64 {
-        let a = contact_force_row(self.mu, r);
-        let f = &self.u[k];
-        a[0] * f[3 * foot] + a[1] * f[3 * foot + 1] + a[2] * f[3 * foot + 2]
+        foot_row_value(self.mu, r, &self.u[k], foot)
     }
 
     #[inline]
     fn foot_step_value(&self, k: usize, foot: usize, r: usize) -> f64 {
-        let a = contact_force_row(self.mu, r);
-        let f = &self.du[k];
-        a[0] * f[3 * foot] + a[1] * f[3 * foot + 1] + a[2] * f[3 * foot + 2]
+        foot_row_value(self.mu, r, &self.du[k], foot)
+    }
+
+    /// The scale the feasibility tolerance is relative to: max(1, ‖h‖∞).
+    fn feasibility_scale(&self, inputs: &MpcInputs) -> f64 {
+        1.0f64
+            .max(inputs.force_max.abs())
+            .max(inputs.force_min.abs())
+            .max(self.angle_h.abs())
     }
 
     /// Inequality residuals r_p = G w + s − h, gradients of the Lagrangian without the dynamics
@@ -459,10 +463,7 @@ impl RiccatiMpcSolver {
     fn converged(&self, inputs: &MpcInputs) -> (f64, bool) {
         let mut gap = 0.0;
         let mut rp: f64 = 0.0;
-        let mut h_scale: f64 = 1.0f64
-            .max(inputs.force_max.abs())
-            .max(inputs.force_min.abs());
-        h_scale = h_scale.max(self.angle_h.abs());
+        let h_scale = self.feasibility_scale(inputs);
         for k in 0..HORIZON {
             for (_, _, j) in stance_rows(self.stance[k]) {
                 gap += self.s[k].foot[j] * self.z[k].foot[j];
@@ -812,6 +813,13 @@ impl RiccatiMpcSolver {
             }
         }
     }
+}
+
+/// a_rᵀ f_foot: foot row `r` of the force of `foot` in a step's forces `f`.
+#[inline]
+fn foot_row_value(mu: f64, r: usize, f: &V12, foot: usize) -> f64 {
+    let a = contact_force_row(mu, r);
+    a[0] * f[3 * foot] + a[1] * f[3 * foot + 1] + a[2] * f[3 * foot + 2]
 }
 
 /// B̄_k = B_k dt with all four feet (the standard form's input block of step k).

@@ -37,8 +37,8 @@
 //! solution either way, and [`DualActiveSetMpc::interior_point_fallbacks`] counts how often.
 
 use super::{
-    contact_force_row, QpStatus, RiccatiMpcSolver, SolveSummary, StepRows, ANGLE_ROW,
-    CONTACT_FORCE_ROWS, FEET, HORIZON, V12,
+    contact_force_row, foot_row_value, QpStatus, RiccatiMpcSolver, SolveSummary, StepRows,
+    ANGLE_ROW, CONTACT_FORCE_ROWS, FEET, HORIZON, V12,
 };
 use crate::mpc::qp::MpcInputs;
 use nalgebra::SMatrix;
@@ -236,7 +236,7 @@ impl RiccatiMpcSolver {
         }
         work.w = work.w_lq;
         work.active = 0;
-        let tol = self.settings.tol_feas * self.row_scale(inputs);
+        let tol = self.settings.tol_feas * self.feasibility_scale(inputs);
         let mut changes = 0u32;
         while let Some(p) = self.most_violated(work, tol) {
             self.response_to(p, work);
@@ -529,11 +529,7 @@ impl RiccatiMpcSolver {
     /// nᵀw for the row.
     fn row_value(&self, row: Row, w: &Trajectory) -> f64 {
         match row {
-            Row::Foot { k, foot, r } => {
-                let a = contact_force_row(self.mu, r);
-                let f = &w.u[k];
-                a[0] * f[3 * foot] + a[1] * f[3 * foot + 1] + a[2] * f[3 * foot + 2]
-            }
+            Row::Foot { k, foot, r } => foot_row_value(self.mu, r, &w.u[k], foot),
             Row::Angle { k, j } => {
                 let (i, sign) = ANGLE_ROW[j];
                 sign * w.x[k + 1][i]
@@ -546,14 +542,6 @@ impl RiccatiMpcSolver {
             Row::Foot { r, .. } => self.foot_h[r],
             Row::Angle { .. } => self.angle_h,
         }
-    }
-
-    /// The scale the feasibility tolerance is relative to: the interior point's h_scale.
-    fn row_scale(&self, inputs: &MpcInputs) -> f64 {
-        1.0f64
-            .max(inputs.force_max.abs())
-            .max(inputs.force_min.abs())
-            .max(self.angle_h.abs())
     }
 }
 
