@@ -1,11 +1,11 @@
 //! The motion-matching planner, in one run:
-//! - **load**: the packed database (`MotionDatabase::load`, which decodes while it reads; and,
-//!   apart, reading the whole file and decoding it from memory) and the planner construction
-//!   (`MotionMatching::new`: the search index) that the FMU does at instantiation, on the
-//!   database the FMU packs (`gaits database --mocap data`, written under target/) and on the
-//!   MANN one. Repeated in one process, the loads reuse freed pages; the FMU's first load in a
-//!   fresh process also pays a page fault for each new page of the database (measured apart:
-//!   about 10,900 on MANN);
+//! - **load**: the packed database (`MotionDatabase::load`, which maps the file and checks its
+//!   sections in place; and, apart, the copying path: reading the whole file and decoding it
+//!   from memory) and the planner construction (`MotionMatching::new`: the search index) that
+//!   the FMU does at instantiation, on the database the FMU packs (`gaits database --mocap
+//!   data`, written under target/) and on the MANN one. First in fresh processes (this bench
+//!   run again as a child that loads once: what an FMU instantiation pays, page faults
+//!   included), then repeated in this process;
 //! - **update**: one planner update that replans (query, search, inertialized blend,
 //!   extraction), brute force vs bounding boxes, p50/p90/p99 over 1000 replans (the command
 //!   cycling along a 0 -> 0.9 m/s ramp, so the queries vary as in use);
@@ -23,7 +23,7 @@ use animal_gaits::gait::plan::GaitSource;
 use animal_gaits::mocap::{DatabaseOptions, MotionDatabase};
 use animal_gaits::robot::config::RobotConfig;
 use animal_gaits::Command;
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -32,6 +32,10 @@ use std::time::{Duration, Instant};
 
 const REPLANS: usize = 1000;
 const LOADS: usize = 15;
+/// Fresh processes that each load once.
+const FRESH_LOADS: usize = 7;
+/// Set in a child process of this bench: the packed file to load once (see `fresh_load`).
+const FRESH_LOAD_VAR: &str = "PLANNER_BENCH_FRESH_LOAD";
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -111,10 +115,65 @@ fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
-/// Load the packed file `LOADS` times: whole load, its file read and its decode, and the
-/// planner construction on the loaded database.
+/// In a child process: load `file` once, build the planner on it, print both times (ms).
+fn fresh_load(file: &Path) {
+    let robot = RobotConfig::from_file(&root().join("robots/aliengo.toml")).expect("aliengo.toml");
+    let t = Instant::now();
+    let db = Arc::new(MotionDatabase::load(file).expect("load"));
+    let load = ms(t);
+    let t = Instant::now();
+    black_box(planner(&db, &robot, SearchMethod::BoundingBoxes));
+    println!("{load} {}", ms(t));
+}
+
+/// The load and construction times (ms) of `FRESH_LOADS` child processes loading `file`.
+fn fresh_loads(file: &Path) -> (Vec<f64>, Vec<f64>) {
+    let exe = std::env::current_exe().expect("this bench's path");
+    let (mut load, mut build) = (vec![], vec![]);
+    for _ in 0..FRESH_LOADS {
+        let out = std::process::Command::new(&exe)
+            .env(FRESH_LOAD_VAR, file)
+            .output()
+            .expect("run the bench as a fresh-load child");
+        let text = String::from_utf8_lossy(&out.stdout);
+        let mut times = text.split_whitespace().map(|x| x.parse::<f64>());
+        match (out.status.success(), times.next(), times.next()) {
+            (true, Some(Ok(l)), Some(Ok(b))) => {
+                load.push(l);
+                build.push(b);
+            }
+            _ => panic!(
+                "fresh-load child failed ({}): {text}{}",
+                out.status,
+                String::from_utf8_lossy(&out.stderr)
+            ),
+        }
+    }
+    (load, build)
+}
+
+/// Load the packed file: once in each of `FRESH_LOADS` fresh processes, then `LOADS` times in
+/// this one (whole load, and the copying path's file read and decode), with the planner
+/// construction on the loaded database.
 fn bench_load(label: &str, file: &Path, robot: &RobotConfig, json: &mut String) {
     let size = std::fs::metadata(file).map_or(0, |m| m.len());
+    let (fresh, fresh_build) = fresh_loads(file);
+    let min = |x: &[f64]| x.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = |x: &[f64]| x.iter().copied().fold(0.0, f64::max);
+    let (fresh_min, fresh_max) = (min(&fresh), max(&fresh));
+    let [fresh50, ..] = percentiles(fresh);
+    let [fresh_build50, ..] = percentiles(fresh_build);
+    println!(
+        "database load in a fresh process ({label}, {:.1} MB, {FRESH_LOADS} processes): p50 \
+         {fresh50:.2} ms (min {fresh_min:.2}, max {fresh_max:.2}); planner construction there p50 \
+         {fresh_build50:.2} ms",
+        size as f64 / 1e6
+    );
+    let _ = write!(
+        json,
+        ", \"fresh_load_{label}\": {{\"load_p50\": {fresh50:.4}, \"load_min\": {fresh_min:.4}, \
+         \"load_max\": {fresh_max:.4}, \"construction_p50\": {fresh_build50:.4}}}"
+    );
     let (mut load, mut read, mut decode, mut build) = (vec![], vec![], vec![], vec![]);
     for _ in 0..LOADS {
         let t = Instant::now();
@@ -132,7 +191,6 @@ fn bench_load(label: &str, file: &Path, robot: &RobotConfig, json: &mut String) 
         build.push(ms(t));
     }
     // The fastest of the loads too: on a shared machine it is the least disturbed one.
-    let min = |x: &[f64]| x.iter().copied().fold(f64::INFINITY, f64::min);
     let (load_min, read_min, decode_min, build_min) =
         (min(&load), min(&read), min(&decode), min(&build));
     let [load50, _, load_max] = percentiles(load);
@@ -140,9 +198,10 @@ fn bench_load(label: &str, file: &Path, robot: &RobotConfig, json: &mut String) 
     let [decode50, ..] = percentiles(decode);
     let [build50, ..] = percentiles(build);
     println!(
-        "database load ({label}, {:.1} MB): p50 {load50:.2} ms (min {load_min:.2}, max \
-         {load_max:.2}); its parts: reading the whole file {read50:.2} (min {read_min:.2}), \
-         decoding it from memory {decode50:.2} (min {decode_min:.2}); planner construction p50 \
+        "database load in this process ({label}, {:.1} MB, mapped): p50 {load50:.2} ms (min \
+         {load_min:.2}, max {load_max:.2}); the copying path: reading the whole file {read50:.2} \
+         (min {read_min:.2}), decoding it from memory {decode50:.2} (min {decode_min:.2}); planner \
+         construction p50 \
          {build50:.2} ms (min {build_min:.2}); instantiation (load + construction) p50 {:.2} ms, \
          min {:.2} ms",
         size as f64 / 1e6,
@@ -271,4 +330,12 @@ fn bench(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn main() {
+    if let Some(file) = std::env::var_os(FRESH_LOAD_VAR) {
+        fresh_load(Path::new(&file));
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -23,6 +23,7 @@ use super::features::{
 };
 use super::finite_difference;
 use super::manifest::read_manifest;
+use super::section::Section;
 use super::skeleton::{FkScratch, KeyPoints, Skeleton};
 use super::usable::{classify, clip_postures, leg_lengths, DropReason, Geometry, Thresholds};
 use super::MocapError;
@@ -155,15 +156,15 @@ pub struct MotionDatabase {
     pub clip_names: Vec<String>,
     pub ranges: Vec<FrameRange>,
     /// Root position per frame (world, m), clip coordinates.
-    pub root_positions: Vec<[f32; 3]>,
+    pub root_positions: Section<[f32; 3]>,
     /// Local joint rotations (w, x, y, z), `num_joints` per frame; joint 0 is the root orientation.
-    pub rotations: Vec<[f32; 4]>,
+    pub rotations: Section<[f32; 4]>,
     /// Character frame per frame: (x, y, yaw).
-    pub character: Vec<[f32; 3]>,
+    pub character: Section<[f32; 3]>,
     /// Database frame of each feature row.
-    pub feature_frames: Vec<u32>,
+    pub feature_frames: Section<u32>,
     /// Raw (unnormalized) features.
-    pub features: Vec<[f32; FEATURE_DIM]>,
+    pub features: Section<[f32; FEATURE_DIM]>,
     pub feature_mean: [f64; FEATURE_DIM],
     pub feature_std: [f64; FEATURE_DIM],
     /// Median trunk-centre height over all frames (m): the dog's nominal base height.
@@ -568,11 +569,11 @@ impl MotionDatabase {
             contact_rule: options.contact_rule,
             clip_names: Vec::new(),
             ranges: Vec::new(),
-            root_positions: Vec::new(),
-            rotations: Vec::new(),
-            character: Vec::new(),
-            feature_frames: Vec::new(),
-            features: Vec::new(),
+            root_positions: Section::default(),
+            rotations: Section::default(),
+            character: Section::default(),
+            feature_frames: Section::default(),
+            features: Section::default(),
             feature_mean: [0.0; FEATURE_DIM],
             feature_std: [0.0; FEATURE_DIM],
             reference_base_height: 0.0,
@@ -610,16 +611,17 @@ impl MotionDatabase {
             // Store in f32, and compute everything from the stored values, so that a loaded
             // database is identical to a built one.
             let rp = [root.x as f32, root.y as f32, root.z as f32];
-            self.root_positions.push(rp);
+            self.root_positions.to_mut().push(rp);
             let root64 = Vector3::new(rp[0] as f64, rp[1] as f64, rp[2] as f64);
             for q in rotations.iter_mut() {
                 let r = round_quat(q);
-                self.rotations.push(r);
+                self.rotations.to_mut().push(r);
                 *q = quat_from(&r);
             }
             let k = fk.key_points(&self.skeleton, &root64, &rotations);
             trunk_heights.push(k.trunk_centre.z);
             self.character
+                .to_mut()
                 .push([k.root.x as f32, k.root.y as f32, k.heading as f32]);
             keys.push(k);
         }
@@ -634,8 +636,8 @@ impl MotionDatabase {
             let future = TRAJECTORY_FRAMES.map(|d| frames[k + d]);
             trajectory_features(&frames[k], &future, &mut raw);
             state_features(&s, &mut raw);
-            self.features.push(raw.map(|x| x as f32));
-            self.feature_frames.push(start + k as u32);
+            self.features.to_mut().push(raw.map(|x| x as f32));
+            self.feature_frames.to_mut().push(start + k as u32);
         }
         self.ranges.push(FrameRange {
             clip,

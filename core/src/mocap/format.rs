@@ -1,55 +1,98 @@
-//! The motion database's binary file format, version 1 (all little-endian):
+//! The motion database's binary file format, version 2 (all little-endian):
 //! ```text
 //! magic "AGMMDB\0\0" | u32 version | f64 frame_time | u32 joints, frames, ranges, clips, rows, feature_dim
 //! contact rule: f64 height, f64 speed, u8 swing_when | f64 reference_base_height
 //! skeleton: u32 channels | u8 has_root_pos (+3×u32) | 3×f64 root_rest | per joint: str name,
 //!           i32 parent, 3×f64 offset, u32 n (+n × (u32 channel index, u8 axis)), u8 has_site (+3×f64)
 //! clips: str name each | ranges: 5×u32 (clip, source_start, start, end, mirrored) each
+//! zero bytes up to the next multiple of SECTION_ALIGN
 //! frames: 3×f32 root position each | 4×f32 (w,x,y,z) per joint per frame | 3×f32 (x, y, yaw) each
 //! rows: u32 frame each | 43×f32 raw feature each | 43×f64 mean | 43×f64 std | magic "AGMMEND\0"
 //! ```
 //! (`str` = u32 byte length + UTF-8.) Loading checks the magic, the version, the feature size, the
 //! counts against the file length, index bounds and finiteness, and names what is wrong.
+//!
+//! The padding puts the bulk sections (every item a multiple of 4 bytes) on 4-byte boundaries of
+//! the file, so that a load can use them in place from a memory map of it (see `section`).
 
 use super::bvh::Channel;
 use super::database::{FrameRange, MotionDatabase};
 use super::features::{ContactRule, SwingWhen, FEATURE_DIM};
+use super::section::Section;
 use super::skeleton::{Skeleton, SkeletonJoint};
 use super::MocapError;
+use memmap2::Mmap;
 use nalgebra::Vector3;
 use std::io::Read;
 use std::path::Path;
+use std::sync::Arc;
 
 pub const MAGIC: &[u8; 8] = b"AGMMDB\0\0";
 pub const END_MAGIC: &[u8; 8] = b"AGMMEND\0";
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
+/// The file offset the bulk sections start at is a multiple of this (bytes): 4 would do for
+/// f32 and u32; 16 starts each quaternion of the first frame on its own 16 bytes.
+pub const SECTION_ALIGN: usize = 16;
 
 impl MotionDatabase {
-    /// Save to the binary format.
+    /// Save to the binary format. The bytes go to a file beside `path` that is then renamed
+    /// over it: a process that has the old file mapped (a load) keeps reading the old pages,
+    /// where rewriting the file in place would pull them from under it.
     pub fn save(&self, path: &Path) -> Result<(), MocapError> {
-        std::fs::write(path, self.to_bytes()).map_err(|source| MocapError::Io {
+        let io = |source| MocapError::Io {
             path: path.to_path_buf(),
             source,
+        };
+        let mut partial = path.as_os_str().to_owned();
+        partial.push(format!(".partial-{}", std::process::id()));
+        let partial = std::path::PathBuf::from(partial);
+        std::fs::write(&partial, self.to_bytes()).map_err(io)?;
+        std::fs::rename(&partial, path).map_err(|e| {
+            let _ = std::fs::remove_file(&partial);
+            io(e)
         })
     }
 
-    /// Load a database written by [`Self::save`]. The file is decoded as it is read, through
-    /// one reused block buffer: a whole-file buffer would be as large again as the database
-    /// and, in a fresh process (the FMU's instantiation), every one of its pages costs a page
-    /// fault (measured on the 44 MB MANN database: half of the load's time).
+    /// Load a database written by [`Self::save`]. The file is memory-mapped and its bulk
+    /// sections are checked and used in place (see `section`: copying 44 MB into fresh heap
+    /// pages was most of a fresh process's load). Where the file cannot be mapped, or on a
+    /// big-endian machine, it is decoded as it is read, through one reused block buffer.
+    ///
+    /// A mapped file must not be truncated while the database lives (its readers would fault):
+    /// [`Self::save`] replaces a file by renaming, which leaves existing maps whole.
     pub fn load(path: &Path) -> Result<MotionDatabase, MocapError> {
         let io = |source| MocapError::Io {
             path: path.to_path_buf(),
             source,
         };
         let file = std::fs::File::open(path).map_err(io)?;
-        let len = file.metadata().map_err(io)?.len();
-        Self::read_from(std::io::BufReader::new(file), len, path)
+        // SAFETY: a private read-only map; nothing of ours writes the file while it is mapped
+        // (see above), and every byte used is checked as it would be if it had been read.
+        let map = match cfg!(target_endian = "little") {
+            true => unsafe { Mmap::map(&file) }.ok(),
+            false => None,
+        };
+        match map {
+            Some(map) => {
+                let len = map.len() as u64;
+                Self::read_from(Source::Mapped(Arc::new(map)), len, path)
+            }
+            None => {
+                let len = file.metadata().map_err(io)?.len();
+                Self::read_from(Source::Stream(std::io::BufReader::new(file)), len, path)
+            }
+        }
     }
 
-    /// Parse the binary format; `file` names the source in errors.
+    /// Parse the binary format from memory (the sections are copied out); `file` names the
+    /// source in errors.
     pub fn from_bytes(bytes: &[u8], file: &Path) -> Result<MotionDatabase, MocapError> {
-        Self::read_from(bytes, bytes.len() as u64, file)
+        Self::read_from(Source::Bytes(bytes), bytes.len() as u64, file)
+    }
+
+    /// True if the bulk sections are views of a mapped file (a load), false if owned.
+    pub fn is_mapped(&self) -> bool {
+        self.rotations.is_mapped()
     }
 
     pub fn to_bytes(&self) -> Vec<u8> {
@@ -112,6 +155,7 @@ impl MotionDatabase {
                 put_u32(&mut w, x);
             }
         }
+        w.resize(w.len().next_multiple_of(SECTION_ALIGN), 0);
         let f32s = |w: &mut Vec<u8>, xs: &[f32]| {
             xs.iter()
                 .for_each(|x| w.extend_from_slice(&x.to_le_bytes()))
@@ -128,7 +172,7 @@ impl MotionDatabase {
     }
 
     /// Parse the binary format from `source` of `len` bytes; `file` names it in errors.
-    fn read_from(source: impl Read, len: u64, file: &Path) -> Result<MotionDatabase, MocapError> {
+    fn read_from(source: Source, len: u64, file: &Path) -> Result<MotionDatabase, MocapError> {
         let mut r = Reader {
             source,
             len,
@@ -168,6 +212,7 @@ impl MotionDatabase {
         // sum). A joint takes at least 37 bytes (empty name, parent, offset, no channel, no
         // site), a clip name 4, a range 20.
         let needed = nf as u128 * (12 + 16 * nj as u128 + 12)
+            + SECTION_ALIGN as u128
             + nrows as u128 * (4 + 4 * FEATURE_DIM as u128)
             + nj as u128 * 37
             + nc as u128 * 4
@@ -270,6 +315,12 @@ impl MotionDatabase {
         if expect_start as usize != nf {
             return Err(r.err(format!("ranges cover {expect_start} frames, expected {nf}")));
         }
+        let mut padding = [0u8; SECTION_ALIGN];
+        let pad = (r.pos as usize).next_multiple_of(SECTION_ALIGN) - r.pos as usize;
+        r.fill(&mut padding[..pad], "section padding")?;
+        if padding.iter().any(|&b| b != 0) {
+            return Err(r.err("section padding is not zero (corrupt file)".into()));
+        }
         let root_positions = r.f32_arrays(nf, |k| format!("root position {k}"), "", |_| true)?;
         let rotations = r.f32_arrays(
             nf * nj,
@@ -291,7 +342,7 @@ impl MotionDatabase {
         if r.take::<8>("end marker")? != *END_MAGIC {
             return Err(r.err("missing end marker (corrupt or truncated file)".into()));
         }
-        if r.pos != len || r.source.read(&mut [0u8; 1]).map_or(true, |n| n > 0) {
+        if !r.at_end() {
             return Err(r.err(format!(
                 "{} unexpected bytes after the end marker",
                 len.saturating_sub(r.pos).max(1)
@@ -326,20 +377,51 @@ fn put_str(w: &mut Vec<u8>, s: &str) {
     w.extend_from_slice(s.as_bytes());
 }
 
-/// Bytes decoded per block of a bulk section.
+/// Bytes decoded per block of a bulk section read from a stream.
 const BLOCK_BYTES: usize = 1 << 16;
 
+/// Where the bytes come from.
+enum Source<'a> {
+    /// A file decoded as it is read.
+    Stream(std::io::BufReader<std::fs::File>),
+    /// Bytes in memory; the bulk sections are copied out.
+    Bytes(&'a [u8]),
+    /// A mapped file; the bulk sections are used in place.
+    Mapped(Arc<Mmap>),
+}
+
 /// A sequential reader of `len` bytes from `source`; `pos` is the offset of the next byte.
-struct Reader<'a, R: Read> {
-    source: R,
+struct Reader<'a> {
+    source: Source<'a>,
     len: u64,
     pos: u64,
     file: &'a Path,
-    /// The reused buffer of the bulk sections.
+    /// The reused buffer of the bulk sections read from a stream.
     block: Vec<u8>,
 }
 
-impl<R: Read> Reader<'_, R> {
+/// An item of a bulk section: plain data, decoded from its little-endian bytes.
+trait LittleEndianItem: bytemuck::Pod {
+    fn from_le(bytes: &[u8]) -> Self;
+}
+
+impl LittleEndianItem for u32 {
+    fn from_le(b: &[u8]) -> u32 {
+        u32::from_le_bytes([b[0], b[1], b[2], b[3]])
+    }
+}
+
+impl<const N: usize> LittleEndianItem for [f32; N] {
+    fn from_le(bytes: &[u8]) -> [f32; N] {
+        let mut a = [0f32; N];
+        for (x, b) in a.iter_mut().zip(bytes.chunks_exact(4)) {
+            *x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+        }
+        a
+    }
+}
+
+impl Reader<'_> {
     fn err(&self, message: String) -> MocapError {
         MocapError::Database {
             file: self.file.to_path_buf(),
@@ -354,7 +436,19 @@ impl<R: Read> Reader<'_, R> {
         if buf.len() as u64 > self.len - self.pos {
             return Err(self.truncated(what));
         }
-        match self.source.read_exact(buf) {
+        let at = self.pos as usize;
+        let read = match &mut self.source {
+            Source::Stream(s) => s.read_exact(buf),
+            Source::Bytes(b) => {
+                buf.copy_from_slice(&b[at..at + buf.len()]);
+                Ok(())
+            }
+            Source::Mapped(m) => {
+                buf.copy_from_slice(&m[at..at + buf.len()]);
+                Ok(())
+            }
+        };
+        match read {
             Ok(()) => {
                 self.pos += buf.len() as u64;
                 Ok(())
@@ -362,6 +456,14 @@ impl<R: Read> Reader<'_, R> {
             Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => Err(self.truncated(what)),
             Err(e) => Err(self.err(format!("cannot read {what}: {e}"))),
         }
+    }
+    /// True if every byte has been read (a stream is asked for one more).
+    fn at_end(&mut self) -> bool {
+        let rest = match &mut self.source {
+            Source::Stream(s) => s.read(&mut [0u8; 1]).map_or(true, |n| n > 0),
+            Source::Bytes(_) | Source::Mapped(_) => false,
+        };
+        self.pos == self.len && !rest
     }
     fn take<const N: usize>(&mut self, what: &str) -> Result<[u8; N], MocapError> {
         let mut b = [0u8; N];
@@ -404,81 +506,91 @@ impl<R: Read> Reader<'_, R> {
         self.fill(&mut b, what)?;
         String::from_utf8(b).map_err(|_| self.err(format!("{what} is not UTF-8")))
     }
-    /// A bulk section of `count` items of `size` bytes, passed to `each` block by block (the
-    /// block's bytes and the index of its first item). `each` returns the offending item's
-    /// index in the block and what is wrong with it, if one is.
-    fn blocks(
+    /// A bulk section of `count` items (the first named `what` in errors), each checked by
+    /// `problem` (item, index: what is wrong with it, if anything). From a mapped file whose
+    /// bytes are aligned for `T`, the section is a view of the map; otherwise the items are
+    /// decoded block by block into an owned section.
+    fn bulk<T: LittleEndianItem>(
         &mut self,
         count: usize,
-        size: usize,
         what: &str,
-        mut each: impl FnMut(&[u8], usize) -> Option<(usize, String)>,
-    ) -> Result<(), MocapError> {
+        problem: impl Fn(&T, usize) -> Option<String>,
+    ) -> Result<Section<T>, MocapError> {
+        let size = std::mem::size_of::<T>();
         let fits = count
             .checked_mul(size)
             .is_some_and(|n| n as u64 <= self.len - self.pos);
         if !fits {
             return Err(self.truncated(&format!("{count} × {what}")));
         }
+        let at = self.pos as usize;
+        let view = match &self.source {
+            Source::Mapped(map) => Section::<T>::mapped(map, at, count),
+            Source::Stream(_) | Source::Bytes(_) => None,
+        };
+        if let Some(section) = view {
+            let bad = section
+                .iter()
+                .enumerate()
+                .find_map(|(i, x)| Some((i, problem(x, i)?)));
+            if let Some((i, message)) = bad {
+                self.pos = (at + i * size) as u64;
+                return Err(self.err(message));
+            }
+            self.pos += (count * size) as u64;
+            return Ok(section);
+        }
         let per_block = (BLOCK_BYTES / size).max(1);
         let mut block = std::mem::take(&mut self.block);
+        let mut out: Vec<T> = Vec::with_capacity(count);
         let mut k = 0;
         let mut result = Ok(());
         while k < count && result.is_ok() {
             let n = per_block.min(count - k);
             block.resize(n * size, 0);
-            let at = self.pos;
+            let block_at = self.pos;
             result = self.fill(&mut block, what);
-            if let (Ok(()), Some((i, message))) = (&result, each(&block, k)) {
-                self.pos = at + (i * size) as u64;
-                result = Err(self.err(message));
+            if result.is_ok() {
+                for (i, chunk) in block.chunks_exact(size).enumerate() {
+                    let x = T::from_le(chunk);
+                    if let Some(message) = problem(&x, k + i) {
+                        self.pos = block_at + (i * size) as u64;
+                        result = Err(self.err(message));
+                        break;
+                    }
+                    out.push(x);
+                }
             }
             k += n;
         }
         self.block = block;
-        result
+        result.map(|()| out.into())
     }
-    /// `count` arrays of N little-endian f32 (item k named `name(k)` in errors), each finite
-    /// and `valid` (a rule the error states as `rule`).
+    /// `count` arrays of N f32 (item k named `name(k)` in errors), each finite and `valid` (a
+    /// rule the error states as `rule`).
     fn f32_arrays<const N: usize>(
         &mut self,
         count: usize,
         name: impl Fn(usize) -> String,
         rule: &str,
         valid: impl Fn(&[f32; N]) -> bool,
-    ) -> Result<Vec<[f32; N]>, MocapError> {
-        let mut out: Vec<[f32; N]> = Vec::with_capacity(count);
-        self.blocks(count, 4 * N, &name(0), |bytes, first| {
-            for (i, chunk) in bytes.chunks_exact(4 * N).enumerate() {
-                let mut a = [0f32; N];
-                for (x, b) in a.iter_mut().zip(chunk.chunks_exact(4)) {
-                    *x = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                }
-                let finite = a.iter().all(|x| x.is_finite());
-                if !(finite && valid(&a)) {
+    ) -> Result<Section<[f32; N]>, MocapError> {
+        self.bulk(count, &name(0), |a: &[f32; N], k| {
+            let finite = a.iter().all(|x| x.is_finite());
+            match finite && valid(a) {
+                true => None,
+                false => {
                     let problem = if finite { rule } else { "finite" };
-                    return Some((i, format!("{} is not {problem}: {a:?}", name(first + i))));
+                    Some(format!("{} is not {problem}: {a:?}", name(k)))
                 }
-                out.push(a);
             }
-            None
-        })?;
-        Ok(out)
+        })
     }
-    /// `count` little-endian u32, each below `bound`.
-    fn u32s(&mut self, count: usize, bound: usize, what: &str) -> Result<Vec<u32>, MocapError> {
-        let mut out = Vec::with_capacity(count);
-        self.blocks(count, 4, what, |bytes, _| {
-            for (i, b) in bytes.chunks_exact(4).enumerate() {
-                let x = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                if x as usize >= bound {
-                    return Some((i, format!("{what} {x} out of range (< {bound} expected)")));
-                }
-                out.push(x);
-            }
-            None
-        })?;
-        Ok(out)
+    /// `count` u32, each below `bound`.
+    fn u32s(&mut self, count: usize, bound: usize, what: &str) -> Result<Section<u32>, MocapError> {
+        self.bulk(count, what, |&x: &u32, _| {
+            (x as usize >= bound).then(|| format!("{what} {x} out of range (< {bound} expected)"))
+        })
     }
 }
 
@@ -508,11 +620,34 @@ mod tests {
         (rotations, frames, features)
     }
 
+    /// A scratch file under target/ (unit tests have no CARGO_TARGET_TMPDIR).
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/mocap_format_tests");
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join(format!("{}-{name}", std::process::id()))
+    }
+
+    /// The error of decoding `bytes` from memory, checked to be the same as that of loading
+    /// them from a file (the mapped path).
     fn error(bytes: &[u8]) -> String {
-        let e = MotionDatabase::from_bytes(bytes, Path::new("bad.agdb")).unwrap_err();
+        // (Not `expect_err`: it would print the whole database.)
+        let Err(e) = MotionDatabase::from_bytes(bytes, Path::new("bad.agdb")) else {
+            panic!("a corrupt database decodes");
+        };
         assert!(matches!(e, MocapError::Database { .. }), "{e}");
         let s = e.to_string();
         assert!(s.starts_with("bad.agdb: "), "{s}");
+        let file = scratch("bad.agdb");
+        std::fs::write(&file, bytes).unwrap();
+        let Err(loaded) = MotionDatabase::load(&file) else {
+            panic!("a corrupt database loads");
+        };
+        let loaded = loaded.to_string();
+        std::fs::remove_file(&file).unwrap();
+        assert_eq!(
+            loaded.strip_prefix(&format!("{}: ", file.display())),
+            s.strip_prefix("bad.agdb: ")
+        );
         s
     }
 
@@ -520,7 +655,20 @@ mod tests {
     fn round_trip_is_exact() {
         let (db, bytes) = saved();
         let back = MotionDatabase::from_bytes(bytes, Path::new("x")).unwrap();
+        assert!(!back.is_mapped());
         assert_eq!(&back, db);
+        let file = scratch("round_trip.agdb");
+        db.save(&file).unwrap();
+        let mapped = MotionDatabase::load(&file).unwrap();
+        assert!(mapped.is_mapped());
+        assert_eq!(&mapped, db);
+        // Saving over a mapped file leaves the loaded database whole (saves rename).
+        let mut other = db.clone();
+        other.features.to_mut()[0][0] += 1.0;
+        other.save(&file).unwrap();
+        assert_eq!(&mapped, db);
+        assert_eq!(&MotionDatabase::load(&file).unwrap(), &other);
+        std::fs::remove_file(&file).unwrap();
     }
 
     #[test]
@@ -554,6 +702,15 @@ mod tests {
         let s = error(&v);
         assert!(
             s.contains(&format!("feature frame {nf} out of range")),
+            "{s}"
+        );
+
+        let mut v = bytes.clone();
+        // The last byte before the bulk sections: padding, or a range's mirrored flag.
+        v[rotations - 12 * db.num_frames() - 1] = 1;
+        let s = error(&v);
+        assert!(
+            s.contains("section padding is not zero") || s.contains("mirrored flag"),
             "{s}"
         );
 

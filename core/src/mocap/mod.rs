@@ -13,6 +13,7 @@ pub mod database;
 pub mod features;
 pub mod format;
 pub mod manifest;
+pub mod section;
 pub mod skeleton;
 pub mod usable;
 
