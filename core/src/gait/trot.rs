@@ -78,9 +78,19 @@ impl GaitSource for TrotGait {
         // Half a second of history (so a swing under way keeps its lift-off time), then one
         // second ahead, as the motion-matching planner gives.
         let first = ((t - PLAN_HISTORY).max(start) * PLAN_RATE_HZ).floor() / PLAN_RATE_HZ;
+        let frames =
+            (((t + PLAN_HORIZON - first) * PLAN_RATE_HZ).ceil() as usize).min(PLAN_CAPACITY);
+        // The plan is a function of its first frame's time, its length and the speed (the start
+        // is fixed): at 480 Hz it changes only every 8th step unless the speed is ramping, so an
+        // unchanged plan is kept (read from the plan itself, so a restored state decides alike).
+        let unchanged = self.plan.start_time == first
+            && self.plan.len() == frames
+            && self.plan.frames().first().is_some_and(|f| f.speed == speed);
+        if unchanged {
+            return;
+        }
         self.plan.clear(first);
-        let frames = ((t + PLAN_HORIZON - first) * PLAN_RATE_HZ).ceil() as usize;
-        for k in 0..frames.min(PLAN_CAPACITY) {
+        for k in 0..frames {
             let tk = first + k as f64 * GaitPlan::DT;
             self.plan.push(PlanFrame {
                 contact: self.contacts_at(tk.max(start), start),
