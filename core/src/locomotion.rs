@@ -14,6 +14,7 @@ use crate::qp::dump::QpDumper;
 use crate::qp::SolveSummary;
 use crate::reference::base::{integrate_base_reference, BaseReferencePoint};
 use crate::reference::foothold::{raibert_foothold, FootholdInput};
+use crate::reference::lateral_sway::lip_lateral_sway;
 use crate::robot::config::RobotConfig;
 use crate::robot::dynamics::{composite_body, DynamicsWorkspace};
 use crate::robot::kinematics::{ConfigVector, VelocityVector};
@@ -464,34 +465,69 @@ impl Locomotion {
         inputs.body.inertia_body =
             std::array::from_fn(|a| std::array::from_fn(|b| body.inertia_body[(a, b)]));
         let c_b = self.com_offset_body;
+        let time = |step: usize| t + step as f64 * dt;
+        for step in 0..HORIZON {
+            inputs.contact[step] = plan.at(time(step)).contact;
+        }
+        // Each foot's position at each step: its foothold once landed from its swing, else where
+        // it is. (Landed: in stance at this step, after the swing's lift-off. Comparing the step's
+        // time with the touch-down time instead misses the step that falls on the touch-down
+        // frame whenever rounding puts it a hair before: the MPC then saw that first stance step
+        // on the old foot position, a stride behind.)
+        let mut feet_at = [[Vector3::zeros(); NUM_LEGS]; HORIZON];
+        for (step, feet) in feet_at.iter_mut().enumerate() {
+            for (leg, p) in feet.iter_mut().enumerate() {
+                let landed = |w: crate::gait::plan::SwingWindow| {
+                    inputs.contact[step][leg] && time(step) > w.lift_off
+                };
+                *p = match windows[leg] {
+                    Some(w) if landed(w) => self.feet[leg].foothold,
+                    _ => ws.foot_position[leg],
+                };
+            }
+        }
+        // The COM path, and the sway about it that the planned support can carry
+        // (reference/lateral_sway.rs): the stance feet's mean offset from the path is the CoP.
+        let com_path = |b: &BaseReferencePoint| b.position + yaw_rotation(b.yaw) * c_b;
+        let lateral = |b: &BaseReferencePoint| Vector3::new(-b.yaw.sin(), b.yaw.cos(), 0.0);
+        let mut support = [0.0; HORIZON];
+        for (step, d) in support.iter_mut().enumerate() {
+            let b = &self.base_ref[step];
+            let (mut sum, mut count) = (Vector3::zeros(), 0);
+            for leg in (0..NUM_LEGS).filter(|&leg| inputs.contact[step][leg]) {
+                sum += feet_at[step][leg];
+                count += 1;
+            }
+            // In flight there is no CoP: the path's own.
+            if count > 0 {
+                *d = lateral(b).dot(&(sum / count as f64 - com_path(b)));
+            }
+        }
+        let (mut sway, mut sway_rate) = ([0.0; HORIZON + 1], [0.0; HORIZON + 1]);
+        let omega = (-inputs.gravity[2] / self.nominal_height).sqrt();
+        lip_lateral_sway(&support, dt, omega, &mut sway, &mut sway_rate);
+        let com_ref = |step: usize| {
+            let b = &self.base_ref[step];
+            (
+                com_path(b) + lateral(b) * sway[step],
+                b.velocity + lateral(b) * sway_rate[step],
+            )
+        };
         for step in 0..HORIZON {
             let b = &self.base_ref[step + 1];
-            let rz = yaw_rotation(b.yaw);
-            let com = b.position + rz * c_b;
+            let (com, velocity) = com_ref(step + 1);
             let yaw = unwrap_angle(b.yaw, rpy.z);
             inputs.x_ref[step] = MpcState::from_parts(
                 &Vector3::new(0.0, 0.0, yaw),
                 &com,
                 &Vector3::new(0.0, 0.0, b.yaw_rate),
-                &b.velocity,
+                &velocity,
             )
             .0;
             inputs.yaw[step] = unwrap_angle(self.base_ref[step].yaw, rpy.z);
-            inputs.contact[step] = plan.at(t + step as f64 * dt).contact;
-            let com_k = self.base_ref[step].position + yaw_rotation(self.base_ref[step].yaw) * c_b;
-            let tk = t + step as f64 * dt;
+            let (com_k, _) = com_ref(step);
             for leg in 0..NUM_LEGS {
-                // Landed: in stance at this step, after the swing's lift-off. (Comparing tk with
-                // the touch-down time instead misses the step that falls on the touch-down frame
-                // whenever rounding puts tk a hair before it: the MPC then saw that first stance
-                // step on the old foot position, a stride behind.)
-                let landed = |w: crate::gait::plan::SwingWindow| {
-                    inputs.contact[step][leg] && tk > w.lift_off
-                };
-                let p = match windows[leg] {
-                    Some(w) if landed(w) => self.feet[leg].foothold,
-                    _ => ws.foot_position[leg],
-                };
+                let p = feet_at[step][leg];
                 inputs.foot_from_com[step][leg] = [p.x - com_k.x, p.y - com_k.y, p.z - com_k.z];
             }
         }

@@ -3,4 +3,5 @@
 
 pub mod base;
 pub mod foothold;
+pub mod lateral_sway;
 pub mod swing;
