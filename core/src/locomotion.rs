@@ -488,24 +488,56 @@ impl Locomotion {
         }
         // The COM path, and the sway about it that the planned support can carry
         // (reference/lateral_sway.rs): the stance feet's mean offset from the path is the CoP.
+        // A stance that begins after the leg's next swing has no foothold yet (`feet_at` holds the
+        // last one, left behind by the path): it is where eq. (1) will place it without feedback,
+        // the gait's stance half width (or the standing pose's) beside the trunk plus half the
+        // stance's lateral travel ahead, from which the path then moves on. Taking the stale
+        // foothold instead put the CoP behind a path that moves sideways, and the sway reference
+        // then held the trunk back (a 0.2 m/s sideways trot made 0.05 m/s; 0.15 m/s without
+        // the lead).
         let com_path = |b: &BaseReferencePoint| b.position + yaw_rotation(b.yaw) * c_b;
         let lateral = |b: &BaseReferencePoint| Vector3::new(-b.yaw.sin(), b.yaw.cos(), 0.0);
+        let stance_half_width = self.gait.stance_half_width();
+        let placed_offset = |leg: usize| {
+            let nominal = self.nominal_feet[leg].y;
+            stance_half_width.map_or(nominal, |w| w.copysign(nominal)) - c_b.y
+        };
+        let mut landings = [0usize; NUM_LEGS];
+        let mut touch_down = [0usize; NUM_LEGS];
         let mut support = [0.0; HORIZON];
         for (step, d) in support.iter_mut().enumerate() {
             let b = &self.base_ref[step];
-            let (mut sum, mut count) = (Vector3::zeros(), 0);
-            for leg in (0..NUM_LEGS).filter(|&leg| inputs.contact[step][leg]) {
-                sum += feet_at[step][leg];
-                count += 1;
+            let (mut sum, mut count) = (0.0, 0);
+            for leg in 0..NUM_LEGS {
+                let stance = inputs.contact[step][leg];
+                if stance && step > 0 && !inputs.contact[step - 1][leg] {
+                    landings[leg] += 1;
+                    touch_down[leg] = step;
+                }
+                if stance {
+                    sum += match landings[leg] {
+                        0 | 1 => lateral(b).dot(&(feet_at[step][leg] - com_path(b))),
+                        _ => {
+                            let td = touch_down[leg];
+                            let lead = plan
+                                .stance_duration(leg, time(td))
+                                .map_or(0.0, |stance| 0.5 * stance - (step - td) as f64 * dt);
+                            placed_offset(leg) + lead * lateral(b).dot(&b.velocity)
+                        }
+                    };
+                    count += 1;
+                }
             }
             // In flight there is no CoP: the path's own.
             if count > 0 {
-                *d = lateral(b).dot(&(sum / count as f64 - com_path(b)));
+                *d = sum / count as f64;
             }
         }
         let (mut sway, mut sway_rate) = ([0.0; HORIZON + 1], [0.0; HORIZON + 1]);
         let omega = (-inputs.gravity[2] / self.nominal_height).sqrt();
-        lip_lateral_sway(&support, dt, omega, &mut sway, &mut sway_rate);
+        // Beyond the horizon: the footholds' own support, about the path.
+        let beyond = (0..NUM_LEGS).map(placed_offset).sum::<f64>() / NUM_LEGS as f64;
+        lip_lateral_sway(&support, beyond, dt, omega, &mut sway, &mut sway_rate);
         let com_ref = |step: usize| {
             let b = &self.base_ref[step];
             (

@@ -9,18 +9,21 @@
 //!
 //! Its exact solution splits into the divergent component ξ = e + ė/ω, with ξ̇ = ω (ξ − d), and
 //! the convergent one ζ = e − ė/ω, with ζ̇ = −ω (ζ − d); for a CoP held over each step of dt:
-//!     ξ_k = d_k + (ξ_{k+1} − d_k) e^{−ω dt}   (backward: the bounded solution; ξ_N = the mean CoP)
+//!     ξ_k = d_k + (ξ_{k+1} − d_k) e^{−ω dt}   (backward: the bounded solution; ξ_N = d_beyond)
 //!     ζ_{k+1} = d_k + (ζ_k − d_k) e^{−ω dt}   (forward, from e_0 = 0: the base path starts at
 //!                                              the measured trunk, so ζ_0 = −ξ_0)
 //!     e_k = (ξ_k + ζ_k) / 2,  ė_k = ω (ξ_k − ζ_k) / 2.
-//! Beyond the horizon the CoP is taken as its mean over it; its weight there is e^{−ω T}: 0.015
-//! for the A1, 0.034 for Aliengo over the 0.7 s horizon.
+//! Beyond the horizon the CoP is `d_beyond`, held: the caller's estimate of where the footholds
+//! not yet planned put it (its weight is e^{−ω T}: 0.015 for the A1, 0.034 for Aliengo over the
+//! 0.7 s horizon).
 
 /// The LIP's lateral COM offsets `offset[k]` (m) and rates `rate[k]` (m/s), k = 0..=N, from the
-/// base path, for the CoP offsets `support[k]` held over step k (N steps of `dt` s), with
-/// pendulum rate `omega` (1/s). `offset` and `rate` have N + 1 entries; `offset[0]` is 0.
+/// base path, for the CoP offsets `support[k]` held over step k (N steps of `dt` s) and
+/// `beyond` after them, with pendulum rate `omega` (1/s). `offset` and `rate` have N + 1
+/// entries; `offset[0]` is 0.
 pub fn lip_lateral_sway(
     support: &[f64],
+    beyond: f64,
     dt: f64,
     omega: f64,
     offset: &mut [f64],
@@ -35,7 +38,7 @@ pub fn lip_lateral_sway(
     }
     let decay = (-omega * dt).exp();
     // Backward pass: the divergent component at each step, kept in `rate` until the forward pass.
-    let mut xi = support.iter().sum::<f64>() / n as f64;
+    let mut xi = beyond;
     rate[n] = xi;
     for k in (0..n).rev() {
         xi = support[k] + (xi - support[k]) * decay;
@@ -59,7 +62,7 @@ mod tests {
     #[test]
     fn a_centred_support_gives_no_sway() {
         let (mut e, mut r) = ([1.0; 22], [1.0; 22]);
-        lip_lateral_sway(&[0.0; 21], 1.0 / 30.0, 6.0, &mut e, &mut r);
+        lip_lateral_sway(&[0.0; 21], 0.0, 1.0 / 30.0, 6.0, &mut e, &mut r);
         assert!(e.iter().chain(&r).all(|&x| x == 0.0));
     }
 
@@ -71,7 +74,7 @@ mod tests {
             .map(|k| if (k / 9) % 2 == 0 { 0.03 } else { -0.03 })
             .collect();
         let (mut e, mut r) = ([0.0; 22], [0.0; 22]);
-        lip_lateral_sway(&d, dt, 6.0, &mut e, &mut r);
+        lip_lateral_sway(&d, 0.0, dt, 6.0, &mut e, &mut r);
         // It starts towards the first support, and it never goes beyond a support.
         assert!(r[0] > 0.0 && e[3] > 0.0, "{r:?}");
         assert!(e.iter().all(|x| x.abs() <= 0.03), "{e:?}");
