@@ -451,13 +451,16 @@ impl Locomotion {
         );
         // Footholds of each foot's current or next swing.
         let mut windows = [None; NUM_LEGS];
+        // And the same without eq. (1)'s velocity feedback, for the sway's support below.
+        let mut feedforward = [Vector3::zeros(); NUM_LEGS];
         for (leg, window) in windows.iter_mut().enumerate() {
             *window = plan.swing_window(leg, t);
-            let foothold = match *window {
+            let (foothold, without_feedback) = match *window {
                 Some(w) => self.foothold(plan, leg, w.touch_down, t, sensors),
-                None => ws.foot_position[leg],
+                None => (ws.foot_position[leg], ws.foot_position[leg]),
             };
             self.feet[leg].foothold = foothold;
+            feedforward[leg] = without_feedback;
         }
         let inputs = &mut self.mpc_inputs;
         inputs.x0 = MpcState::from_parts(&rpy, &body.com_world, &omega_w, &v_com).0;
@@ -515,8 +518,12 @@ impl Locomotion {
                     touch_down[leg] = step;
                 }
                 if stance {
+                    // A landed foothold counts without its velocity feedback: the feedback
+                    // steps behind a trunk that is too slow so that it falls forward, and
+                    // the pendulum's bounded solution would instead hold it back over the foot.
                     sum += match landings[leg] {
-                        0 | 1 => lateral(b).dot(&(feet_at[step][leg] - com_path(b))),
+                        0 => lateral(b).dot(&(feet_at[step][leg] - com_path(b))),
+                        1 => lateral(b).dot(&(feedforward[leg] - com_path(b))),
                         _ => {
                             let td = touch_down[leg];
                             let lead = plan
@@ -583,7 +590,7 @@ impl Locomotion {
         touch_down: f64,
         t: f64,
         sensors: &Sensors,
-    ) -> Vector3<f64> {
+    ) -> (Vector3<f64>, Vector3<f64>) {
         // Forward, the hip at touch-down is extrapolated with the MEASURED velocity (and the
         // reference yaw rate): predicting it with the reference would place the foot ahead of
         // where the body will really be whenever the body lags the command, and that brakes it.
@@ -632,7 +639,7 @@ impl Locomotion {
         let r_hip = hip - hip_base;
         let omega_meas = Vector3::new(0.0, 0.0, sensors.base_angular_velocity_body[2]);
         let omega_ref = Vector3::new(0.0, 0.0, b0.yaw_rate);
-        raibert_foothold(&FootholdInput {
+        let input = FootholdInput {
             hip_at_touchdown: hip,
             stance_duration: stance,
             velocity: v_touch_down + omega_meas.cross(&r_hip),
@@ -641,7 +648,15 @@ impl Locomotion {
             height: self.nominal_height,
             gravity: -self.mpc_inputs.gravity[2],
             ground_height: self.feet[leg].ground_height,
-        })
+        };
+        let without_feedback = FootholdInput {
+            velocity: input.velocity_ref,
+            ..input
+        };
+        (
+            raibert_foothold(&input),
+            raibert_foothold(&without_feedback),
+        )
     }
 
     fn solve_wbc(&mut self, ws: &DynamicsWorkspace, t: f64, q: &ConfigVector, v: &VelocityVector) {
