@@ -649,8 +649,16 @@ impl Locomotion {
             gravity: -self.mpc_inputs.gravity[2],
             ground_height: self.feet[leg].ground_height,
         };
+        // For the sway's preview: the feedback across the commanded motion only (a push to be
+        // caught), not along it (a trunk slower or faster than commanded, which the feedback
+        // corrects by letting it fall over the foot, and the preview would hold back).
+        let error = input.velocity - input.velocity_ref;
+        let along = match b0.velocity.xy().try_normalize(1e-3) {
+            Some(u) => u.dot(&error.xy()) * Vector3::new(u.x, u.y, 0.0),
+            None => Vector3::zeros(),
+        };
         let without_feedback = FootholdInput {
-            velocity: input.velocity_ref,
+            velocity: input.velocity - along,
             ..input
         };
         (
