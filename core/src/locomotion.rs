@@ -14,6 +14,7 @@ use crate::qp::dump::QpDumper;
 use crate::qp::SolveSummary;
 use crate::reference::base::{integrate_base_reference, BaseReferencePoint};
 use crate::reference::foothold::{raibert_foothold, FootholdInput};
+use crate::reference::lateral_sway::lip_lateral_sway;
 use crate::robot::config::RobotConfig;
 use crate::robot::dynamics::{composite_body, DynamicsWorkspace};
 use crate::robot::kinematics::{ConfigVector, VelocityVector};
@@ -450,13 +451,16 @@ impl Locomotion {
         );
         // Footholds of each foot's current or next swing.
         let mut windows = [None; NUM_LEGS];
+        // And the same without eq. (1)'s velocity feedback, for the sway's support below.
+        let mut feedforward = [Vector3::zeros(); NUM_LEGS];
         for (leg, window) in windows.iter_mut().enumerate() {
             *window = plan.swing_window(leg, t);
-            let foothold = match *window {
+            let (foothold, without_feedback) = match *window {
                 Some(w) => self.foothold(plan, leg, w.touch_down, t, sensors),
-                None => ws.foot_position[leg],
+                None => (ws.foot_position[leg], ws.foot_position[leg]),
             };
             self.feet[leg].foothold = foothold;
+            feedforward[leg] = without_feedback;
         }
         let inputs = &mut self.mpc_inputs;
         inputs.x0 = MpcState::from_parts(&rpy, &body.com_world, &omega_w, &v_com).0;
@@ -464,34 +468,105 @@ impl Locomotion {
         inputs.body.inertia_body =
             std::array::from_fn(|a| std::array::from_fn(|b| body.inertia_body[(a, b)]));
         let c_b = self.com_offset_body;
+        let time = |step: usize| t + step as f64 * dt;
+        for step in 0..HORIZON {
+            inputs.contact[step] = plan.at(time(step)).contact;
+        }
+        // Each foot's position at each step: its foothold once landed from its swing, else where
+        // it is. (Landed: in stance at this step, after the swing's lift-off. Comparing the step's
+        // time with the touch-down time instead misses the step that falls on the touch-down
+        // frame whenever rounding puts it a hair before: the MPC then saw that first stance step
+        // on the old foot position, a stride behind.)
+        let mut feet_at = [[Vector3::zeros(); NUM_LEGS]; HORIZON];
+        for (step, feet) in feet_at.iter_mut().enumerate() {
+            for (leg, p) in feet.iter_mut().enumerate() {
+                let landed = |w: crate::gait::plan::SwingWindow| {
+                    inputs.contact[step][leg] && time(step) > w.lift_off
+                };
+                *p = match windows[leg] {
+                    Some(w) if landed(w) => self.feet[leg].foothold,
+                    _ => ws.foot_position[leg],
+                };
+            }
+        }
+        // The COM path, and the sway about it that the planned support can carry
+        // (reference/lateral_sway.rs): the stance feet's mean offset from the path is the CoP.
+        // A stance that begins after the leg's next swing has no foothold yet (`feet_at` holds the
+        // last one, left behind by the path): it is where eq. (1) will place it without feedback,
+        // the gait's stance half width (or the standing pose's) beside the trunk plus half the
+        // stance's lateral travel ahead, from which the path then moves on. Taking the stale
+        // foothold instead put the CoP behind a path that moves sideways, and the sway reference
+        // then held the trunk back (a 0.2 m/s sideways trot made 0.05 m/s; 0.15 m/s without
+        // the lead).
+        let com_path = |b: &BaseReferencePoint| b.position + yaw_rotation(b.yaw) * c_b;
+        let lateral = |b: &BaseReferencePoint| Vector3::new(-b.yaw.sin(), b.yaw.cos(), 0.0);
+        let stance_half_width = self.gait.stance_half_width();
+        let placed_offset = |leg: usize| {
+            let nominal = self.nominal_feet[leg].y;
+            stance_half_width.map_or(nominal, |w| w.copysign(nominal)) - c_b.y
+        };
+        let mut landings = [0usize; NUM_LEGS];
+        let mut touch_down = [0usize; NUM_LEGS];
+        let mut support = [0.0; HORIZON];
+        for (step, d) in support.iter_mut().enumerate() {
+            let b = &self.base_ref[step];
+            let (mut sum, mut count) = (0.0, 0);
+            for leg in 0..NUM_LEGS {
+                let stance = inputs.contact[step][leg];
+                if stance && step > 0 && !inputs.contact[step - 1][leg] {
+                    landings[leg] += 1;
+                    touch_down[leg] = step;
+                }
+                if stance {
+                    // A landed foothold counts without its velocity feedback: the feedback
+                    // steps behind a trunk that is too slow so that it falls forward, and
+                    // the pendulum's bounded solution would instead hold it back over the foot.
+                    sum += match landings[leg] {
+                        0 => lateral(b).dot(&(feet_at[step][leg] - com_path(b))),
+                        1 => lateral(b).dot(&(feedforward[leg] - com_path(b))),
+                        _ => {
+                            let td = touch_down[leg];
+                            let lead = plan
+                                .stance_duration(leg, time(td))
+                                .map_or(0.0, |stance| 0.5 * stance - (step - td) as f64 * dt);
+                            placed_offset(leg) + lead * lateral(b).dot(&b.velocity)
+                        }
+                    };
+                    count += 1;
+                }
+            }
+            // In flight there is no CoP: the path's own.
+            if count > 0 {
+                *d = sum / count as f64;
+            }
+        }
+        let (mut sway, mut sway_rate) = ([0.0; HORIZON + 1], [0.0; HORIZON + 1]);
+        let omega = (-inputs.gravity[2] / self.nominal_height).sqrt();
+        // Beyond the horizon: the footholds' own support, about the path.
+        let beyond = (0..NUM_LEGS).map(placed_offset).sum::<f64>() / NUM_LEGS as f64;
+        lip_lateral_sway(&support, beyond, dt, omega, &mut sway, &mut sway_rate);
+        let com_ref = |step: usize| {
+            let b = &self.base_ref[step];
+            (
+                com_path(b) + lateral(b) * sway[step],
+                b.velocity + lateral(b) * sway_rate[step],
+            )
+        };
         for step in 0..HORIZON {
             let b = &self.base_ref[step + 1];
-            let rz = yaw_rotation(b.yaw);
-            let com = b.position + rz * c_b;
+            let (com, velocity) = com_ref(step + 1);
             let yaw = unwrap_angle(b.yaw, rpy.z);
             inputs.x_ref[step] = MpcState::from_parts(
                 &Vector3::new(0.0, 0.0, yaw),
                 &com,
                 &Vector3::new(0.0, 0.0, b.yaw_rate),
-                &b.velocity,
+                &velocity,
             )
             .0;
             inputs.yaw[step] = unwrap_angle(self.base_ref[step].yaw, rpy.z);
-            inputs.contact[step] = plan.at(t + step as f64 * dt).contact;
-            let com_k = self.base_ref[step].position + yaw_rotation(self.base_ref[step].yaw) * c_b;
-            let tk = t + step as f64 * dt;
+            let (com_k, _) = com_ref(step);
             for leg in 0..NUM_LEGS {
-                // Landed: in stance at this step, after the swing's lift-off. (Comparing tk with
-                // the touch-down time instead misses the step that falls on the touch-down frame
-                // whenever rounding puts tk a hair before it: the MPC then saw that first stance
-                // step on the old foot position, a stride behind.)
-                let landed = |w: crate::gait::plan::SwingWindow| {
-                    inputs.contact[step][leg] && tk > w.lift_off
-                };
-                let p = match windows[leg] {
-                    Some(w) if landed(w) => self.feet[leg].foothold,
-                    _ => ws.foot_position[leg],
-                };
+                let p = feet_at[step][leg];
                 inputs.foot_from_com[step][leg] = [p.x - com_k.x, p.y - com_k.y, p.z - com_k.z];
             }
         }
@@ -515,7 +590,7 @@ impl Locomotion {
         touch_down: f64,
         t: f64,
         sensors: &Sensors,
-    ) -> Vector3<f64> {
+    ) -> (Vector3<f64>, Vector3<f64>) {
         // Forward, the hip at touch-down is extrapolated with the MEASURED velocity (and the
         // reference yaw rate): predicting it with the reference would place the foot ahead of
         // where the body will really be whenever the body lags the command, and that brakes it.
@@ -564,7 +639,7 @@ impl Locomotion {
         let r_hip = hip - hip_base;
         let omega_meas = Vector3::new(0.0, 0.0, sensors.base_angular_velocity_body[2]);
         let omega_ref = Vector3::new(0.0, 0.0, b0.yaw_rate);
-        raibert_foothold(&FootholdInput {
+        let input = FootholdInput {
             hip_at_touchdown: hip,
             stance_duration: stance,
             velocity: v_touch_down + omega_meas.cross(&r_hip),
@@ -573,7 +648,23 @@ impl Locomotion {
             height: self.nominal_height,
             gravity: -self.mpc_inputs.gravity[2],
             ground_height: self.feet[leg].ground_height,
-        })
+        };
+        // For the sway's preview: the feedback across the commanded motion only (a push to be
+        // caught), not along it (a trunk slower or faster than commanded, which the feedback
+        // corrects by letting it fall over the foot, and the preview would hold back).
+        let error = input.velocity - input.velocity_ref;
+        let along = match b0.velocity.xy().try_normalize(1e-3) {
+            Some(u) => u.dot(&error.xy()) * Vector3::new(u.x, u.y, 0.0),
+            None => Vector3::zeros(),
+        };
+        let without_feedback = FootholdInput {
+            velocity: input.velocity - along,
+            ..input
+        };
+        (
+            raibert_foothold(&input),
+            raibert_foothold(&without_feedback),
+        )
     }
 
     fn solve_wbc(&mut self, ws: &DynamicsWorkspace, t: f64, q: &ConfigVector, v: &VelocityVector) {
