@@ -216,9 +216,10 @@ pytest: fuzz-harness
 #                                            software rasterizer llvmpipe, no X server or GPU
 #     libgl1 libglx-mesa0 libx11-6 libxrandr2 libxinerama1 libxcursor1 libxi6
 #                                            the viewer window: GLX and the X libraries that GLFW
-#                                            (the pip wheel's libglfw) loads
+#                                            (the pip wheel's libglfw) loads; libX11 also finds
+#                                            the window for --screenshot (x11_window.py)
 #     xvfb xdotool                           the viewer's test: an X server without a screen, and
-#                                            key presses typed into it
+#                                            key presses typed into it, the window moved on it
 RENDER_DEBIAN_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri libgl1 libglx-mesa0 libx11-6 libxrandr2 \
                           libxinerama1 libxcursor1 libxi6 xvfb xdotool
 

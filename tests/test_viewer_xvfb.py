@@ -2,13 +2,15 @@
 
 The keys go through X, GLFW and the viewer's key_callback like a person's; the test checks that
 the command the FMU received changed as they said (cosim.csv, summary.json, the screenshot's
-JSON), and that the screenshot shows the robot (its painted colours: render_scene.py) and the
-command overlay. Needs the Debian packages xvfb and xdotool (`make render-deps`) and the packed
+JSON), that the screenshot shows the robot (its painted colours: render_scene.py) and the
+command overlay, and that it is the viewer's whole view, at two screen sizes and with the window
+moved off the screen's origin. Needs the Debian packages xvfb and xdotool (`make render-deps`) and the packed
 FMU; missing: skipped locally, a failure when CI is set.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import select
@@ -37,14 +39,15 @@ SCREEN = (960, 720)
 TIMEOUT = 120  # s, for the whole viewer run on a loaded 2-core machine
 
 
-@pytest.fixture(scope="module")
-def xdisplay():
-    """A private Xvfb server; its display name (":N", a free number chosen by Xvfb)."""
+@contextlib.contextmanager
+def xvfb(size: tuple[int, int]):
+    """A private Xvfb server with a screen of `size` (width, height); its display name (":N", a
+    free number chosen by Xvfb)."""
     for tool in ("Xvfb", "xdotool"):
         if shutil.which(tool) is None:
             missing_prerequisite(f"{tool} not found (Debian packages xvfb, xdotool: `make render-deps`)")
     read_fd, write_fd = os.pipe()
-    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", f"{SCREEN[0]}x{SCREEN[1]}x24",
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0", f"{size[0]}x{size[1]}x24",
                                "-nolisten", "tcp"], pass_fds=(write_fd,), stderr=subprocess.PIPE)
     os.close(write_fd)
     # Xvfb writes the number, then a newline, when it accepts clients; closing the pipe before the
@@ -61,9 +64,17 @@ def xdisplay():
     if not number:
         server.kill()
         pytest.fail(f"Xvfb did not start: {server.stderr.read().decode(errors='replace')[-500:]}")
-    yield f":{number}"
-    server.terminate()
-    server.wait(10)
+    try:
+        yield f":{number}"
+    finally:
+        server.terminate()
+        server.wait(10)
+
+
+@pytest.fixture(scope="module")
+def xdisplay():
+    with xvfb(SCREEN) as display:
+        yield display
 
 
 def viewer_env(display: str | None) -> dict[str, str]:
@@ -136,7 +147,8 @@ def test_keys_reach_the_fmu_and_the_screenshot_shows_robot_and_command(archive, 
     from PIL import Image
 
     image = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    assert image.shape[:2] == (SCREEN[1], SCREEN[0])
+    assert info["screen_size"] == list(SCREEN)
+    assert image.shape[:2] == (info["window"][3], info["window"][2])  # the viewer's window, not the screen
     # Robot pixels: the floor, the grid, the background and the text are grey, black or white;
     # only the robot is painted in saturated colours (orange trunk, blue and red legs).
     saturation = image.max(axis=2) - image.min(axis=2)
@@ -144,10 +156,56 @@ def test_keys_reach_the_fmu_and_the_screenshot_shows_robot_and_command(archive, 
     _, _, width, height = info["viewport"]
     assert robot_fraction > 0.01, f"robot covers {robot_fraction:.3%} of the screen"
     assert np.mean(np.all(np.abs(image - np.array(render_scene.TRUNK_RGBA[:3]) * 255) < 90, axis=2)) > 0.002
-    # The command overlay in the viewport's top-left corner: white text on a dark box. The
-    # window sits at the screen's origin (Xvfb has no window manager to move it).
+    # The command overlay in the viewport's top-left corner: white text on a dark box.
     corner = image[:height // 6, :width // 3]
     assert np.mean(corner.min(axis=2) > 200) > 0.005, "no overlay text in the top-left corner"
+
+
+# Two screen sizes, and where the window is moved to on them before the screenshot (Xvfb has no
+# window manager: the window opens at the origin, and stays where xdotool puts it).
+SHOT_SCREENS = [((1280, 800), (0, 0)), ((1024, 768), (97, 61))]
+SHOT_AFTER = 1.0  # s of simulated time, paced to real time: time for xdotool to move the window
+
+
+@pytest.mark.parametrize("screen, position", SHOT_SCREENS, ids=[f"{w}x{h}" for (w, h), _ in SHOT_SCREENS])
+def test_screenshot_is_the_whole_view(archive, screen, position, tmp_path):
+    """The screenshot is the viewer's window, wherever it is and whatever the screen's size (the
+    window is 2/3 of the screen: a capture of the screen was the view in a corner and black
+    around it): the floor reaches the image's right and bottom edges."""
+    shot = tmp_path / "viewer.png"
+    with xvfb(screen) as display:
+        env = viewer_env(display)
+        run = subprocess.Popen(cosim("--viewer", "--duration", str(SHOT_AFTER + 0.1), "--screenshot", str(shot),
+                                     "--screenshot-after", str(SHOT_AFTER)),
+                               env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            ready, _, _ = select.select([run.stdout], [], [], TIMEOUT)
+            first_line = run.stdout.readline() if ready else ""
+            assert "running" in first_line, f"the viewer did not start: {first_line!r}"
+            moved = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo", "windowmove", "--sync",
+                                    *map(str, position)], env=env, capture_output=True, text=True, timeout=60)
+            stdout, stderr = run.communicate(timeout=TIMEOUT)
+        finally:
+            if run.poll() is None:
+                run.kill()
+    assert moved.returncode == 0, moved.stderr
+    assert run.returncode == 0, stderr[-2000:]
+    from PIL import Image
+
+    image = np.asarray(Image.open(shot).convert("RGB"))
+    height, width = image.shape[:2]
+    # The sky is black, the floor (grey, with the grid) fills the lower part of the view: the
+    # right third and the bottom third of the image are scene, and the floor reaches the last
+    # column and the last row.
+    scene = image.max(axis=2) > 0
+    assert scene[:, -width // 3:].mean() > 0.5, f"right third {scene[:, -width // 3:].mean():.0%} non-black"
+    assert scene[-height // 3:].mean() > 0.9, f"bottom third {scene[-height // 3:].mean():.0%} non-black"
+    assert scene[height // 2:, -1].mean() > 0.9 and scene[-1].mean() > 0.9, "the floor does not reach the edges"
+    # It is the window, found where xdotool moved it, and the 3D view fills the window.
+    info = json.loads(shot.with_suffix(".json").read_text())
+    assert info["screen_size"] == list(screen)
+    assert info["window"] == [*position, width, height]
+    assert info["viewport"] == [0, 0, width, height]
 
 
 # (arguments, DISPLAY, the error's text). ":65000" is a display no server serves.

@@ -17,10 +17,15 @@ the viewer's `set_texts` overlay (mujoco 3.3+), the key help in the bottom-left 
 
 Screenshot (`--screenshot PATH --screenshot-after S`): when simulated time reaches S the loop stops
 stepping, lets the viewer draw that state, and captures the X screen the viewer is on with Pillow's
-ImageGrab (XCB): the real window contents, overlay text included, not a re-render. The passive
-viewer has no read-pixels API, and its GL context lives in its own thread. On a desktop the capture
-is the whole screen; under Xvfb the screen holds the viewer window only. A JSON file beside it
-(PATH with suffix .json) records the time, the command and the viewer's 3D viewport at that moment.
+ImageGrab (XCB), cropped to the viewer's window: the real window contents, overlay text included,
+not a re-render. The passive viewer has no read-pixels API, and its GL context lives in its own
+thread. The window is MuJoCo's choice, 2/3 of the screen in each dimension (853x533 on a 1280x800
+screen), and its place is the window manager's: x11_window.py finds it on the screen by this
+process's id, so the image is the view whatever the screen's size (a capture of the whole screen
+was the view in its top-left corner and black around it under Xvfb). Where the window cannot be
+found the image is the whole screen, and the JSON says so. A JSON file beside it (PATH with suffix
+.json) records the time, the command, the window's rectangle on the screen and the viewer's 3D
+viewport (in the window's pixels) at that moment.
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import keymap, render_scene
+from . import keymap, render_scene, x11_window
 from .cosim_result import CosimResult, walking_start
 from .fmu import INPUT_NAMES, N_TAU, OUTPUT_NAMES, Command, FmuArchive, FmuError, input_vector
 
@@ -117,13 +122,26 @@ def x_display() -> str:
 
 
 def screen_capture(display: str, path: Path, info: dict) -> Path:
-    """The X screen as PNG at `path`, and `info` as JSON beside it."""
+    """This process's window on the X screen (the whole screen where it is not found) as PNG at
+    `path`, and `info` as JSON beside it."""
     from PIL import ImageGrab
 
-    image = ImageGrab.grab(xdisplay=display)
+    screen = ImageGrab.grab(xdisplay=display)
+    window = x11_window.window_rect(display)
+    if window is None:
+        print(f"gaits-cosim --viewer: the viewer's window was not found on {display}: the screenshot is the whole "
+              "screen", file=sys.stderr)
+        image, capture = screen, "X screen via Pillow ImageGrab (XCB); the viewer's window not found"
+    else:
+        x, y, width, height = window
+        image = screen.crop((x, y, x + width, y + height))
+        capture = "the viewer's window on the X screen via Pillow ImageGrab (XCB)"
     path.parent.mkdir(parents=True, exist_ok=True)
     image.save(path)
-    path.with_suffix(".json").write_text(json.dumps({**info, "screen_size": list(image.size)}, indent=2) + "\n")
+    path.with_suffix(".json").write_text(json.dumps({
+        **info, "capture": capture, "screen_size": list(screen.size),
+        "window": list(window) if window is not None else None, "image_size": list(image.size),
+    }, indent=2) + "\n")
     return path
 
 
@@ -228,7 +246,7 @@ def run_viewer(robot: str, archive: FmuArchive, *, duration: float | None = None
                         "time": t, "command": vars(keys.command), "robot": plant.robot, "gait": gait,
                         "viewport": [viewer.viewport.left, viewer.viewport.bottom, viewer.viewport.width,
                                      viewer.viewport.height] if viewer.viewport is not None else None,
-                        "capture": "X screen via Pillow ImageGrab (XCB)", "display": display,
+                        "display": display,
                     })
                     taken = True
                     paused += time.perf_counter() - pause_start
@@ -334,7 +352,8 @@ def add_arguments(parser) -> None:
                             + ". Runs until the window is closed unless --duration is given; "
                               "--command is the initial command; writes --out only if given")
     group.add_argument("--screenshot", default=None, metavar="PATH",
-                       help="with --viewer: save a PNG capture of the X screen (and PATH.json) at --screenshot-after")
+                       help="with --viewer: save a PNG capture of the viewer's window (and PATH.json) "
+                            "at --screenshot-after")
     group.add_argument("--screenshot-after", type=float, default=None, metavar="S",
                        help="simulated time in seconds of the screenshot (default: at the start)")
     group.add_argument("--as-fast-as-possible", action="store_true",
