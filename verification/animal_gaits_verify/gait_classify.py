@@ -12,7 +12,9 @@ Method, per stride of the left hind foot (RL), i.e. from one RL touchdown to the
 * every other foot must touch down exactly once in the stride, otherwise the stride is
   ``irregular`` (starting, stopping, turning on the spot);
 * hind phase h = (RR touchdown − RL touchdown) / T; lateral phase φ = (FL touchdown − RL
-  touchdown) / T (the fore foot of the same side);
+  touchdown) / T (the fore foot of the same side); diagonal phase δ = (FR touchdown − RL
+  touchdown) / T (the fore foot of the other side: ≈ 0 in a trot, 0.5 in a pace, 0.75 in a
+  lateral-sequence walk; gait_stats.py reports it, the labels below do not use it);
 * hind pair symmetric (|h − 0.5| ≤ ``SYMMETRY_TOLERANCE``), then
   - φ within ``PHASE_TOLERANCE`` of 0 (or 1): ``pace`` (lateral couplets);
   - φ within ``PHASE_TOLERANCE`` of 0.5: ``trot`` (diagonal couplets);
@@ -57,6 +59,7 @@ class Stride:
     duty_factor: dict[str, float]
     speed_command: float
     speed_planned: float | None
+    diagonal_phase: float | None = None
 
     @property
     def period(self) -> float:
@@ -107,6 +110,7 @@ def classify_strides(t: np.ndarray, contacts: dict[str, np.ndarray], speed_comma
             continue
         hind = (t[inside["RR"][0]] - t0) / period
         lateral = (t[inside["FL"][0]] - t0) / period
+        diagonal = (t[inside["FR"][0]] - t0) / period
         if abs(hind - 0.5) > SYMMETRY_TOLERANCE:
             gait = "asymmetric"
         elif min(lateral, 1.0 - lateral) <= PHASE_TOLERANCE:
@@ -117,7 +121,7 @@ def classify_strides(t: np.ndarray, contacts: dict[str, np.ndarray], speed_comma
             gait = "walk"
         else:
             gait = "ds-walk"
-        strides.append(Stride(t0, t1, gait, lateral, hind, duty, v_cmd, v_plan))
+        strides.append(Stride(t0, t1, gait, lateral, hind, duty, v_cmd, v_plan, diagonal))
     return strides
 
 
@@ -139,12 +143,22 @@ class Band:
         return self.counts[gait] / self.total if self.total else 0.0
 
 
+def band_index(speed: float, edges) -> int | None:
+    """The band [edges[i], edges[i+1]) that holds `speed` (m/s), or None below the first edge or at
+    or above the last. The one band rule of the classifier, the metrics and gait_stats.py."""
+    for i, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+        if lo <= speed < hi:
+            return i
+    return None
+
+
 def by_band(strides: list[Stride], edges: list[float]) -> list[Band]:
-    """Gait counts of the strides whose mean commanded speed falls in each [edges[i], edges[i+1])."""
-    bands = []
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        counts = Counter(s.gait for s in strides if lo <= s.speed_command < hi)
-        bands.append(Band(lo, hi, counts))
+    """Gait counts of the strides whose mean commanded speed falls in each band (band_index)."""
+    bands = [Band(lo, hi, Counter()) for lo, hi in zip(edges[:-1], edges[1:])]
+    for s in strides:
+        i = band_index(s.speed_command, edges)
+        if i is not None:
+            bands[i].counts[s.gait] += 1
     return bands
 
 

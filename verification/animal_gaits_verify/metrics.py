@@ -113,12 +113,28 @@ def commanded_path(result: CosimResult) -> np.ndarray:
     return out
 
 
+# The sway is measured about the trunk's path averaged over this long (s): one to two strides, so
+# the side-to-side motion within a stride stays and a turn or a drift across the heading does not.
+SWAY_AVERAGE_S = 1.0
+
+
+def lateral_displacement(sideways_velocity: np.ndarray, step_size: float) -> np.ndarray:
+    """Displacement across the heading (m): the integral of the heading-frame sideways velocity
+    (m/s) sampled every `step_size` s."""
+    return np.cumsum(sideways_velocity) * step_size
+
+
+def sway_of_lateral(lateral: np.ndarray, step_size: float) -> np.ndarray:
+    """Side-to-side motion (m): a displacement across the heading minus its SWAY_AVERAGE_S centred
+    moving average."""
+    return lateral - tracking.centred_moving_average(lateral, int(round(SWAY_AVERAGE_S / step_size)))
+
+
 def sway(result: CosimResult) -> np.ndarray:
-    """Side-to-side motion of the trunk (m): its displacement across the heading (the integral of
-    the heading-frame vy) minus that displacement's 1 s centred moving average."""
+    """Side-to-side motion of the trunk (m): sway_of_lateral of its displacement across the
+    heading (the integral of the heading-frame vy)."""
     _, vy, _ = result.base_frame_velocity()
-    lateral = np.cumsum(vy) * result.step_size
-    return lateral - tracking.centred_moving_average(lateral, int(round(1.0 / result.step_size)))
+    return sway_of_lateral(lateral_displacement(vy, result.step_size), result.step_size)
 
 
 def rms(x) -> float:

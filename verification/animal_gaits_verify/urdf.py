@@ -40,6 +40,7 @@ class Joint:
     rotation: np.ndarray          # child frame -> parent frame at zero joint angle
     lower: float | None = None
     upper: float | None = None
+    axis: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))  # URDF's default
 
     @property
     def movable(self) -> bool:
@@ -93,6 +94,29 @@ class Urdf:
             rotation = joint.rotation @ rotation
             link = joint.parent
 
+    def joint_position(self, name: str, angles: dict[str, float] | None = None) -> np.ndarray:
+        """Position of joint `name`'s origin in the root body's frame, with the revolute joints
+        above it at `angles` (rad, by joint name; 0 if absent)."""
+        angles = angles or {}
+        joint = self.joints[name]
+        position = joint.xyz.copy()
+        link = joint.parent
+        while link != self.root_body:
+            above = self.parent_joint(link)
+            if above is None:
+                raise ValueError(f"{name}: {link} is not below the root body {self.root_body}")
+            turn = axis_angle_rotation(above.axis, angles.get(above.name, 0.0)) if above.type in ("revolute", "continuous") else np.eye(3)
+            position = above.xyz + above.rotation @ (turn @ position)
+            link = above.parent
+        return position
+
+
+def axis_angle_rotation(axis, angle: float) -> np.ndarray:
+    """Rotation by `angle` (rad) about the unit vector `axis` (Rodrigues)."""
+    k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
 
 def read_urdf(path: str | Path) -> Urdf:
     path = Path(path)
@@ -112,6 +136,9 @@ def read_urdf(path: str | Path) -> Urdf:
             xyz=_vec(origin.get("xyz") if origin is not None else None),
             rotation=rpy_to_rotation(_vec(origin.get("rpy") if origin is not None else None)),
         )
+        axis = j.find("axis")
+        if axis is not None and axis.get("xyz"):
+            joint.axis = _vec(axis.get("xyz"))
         if limit is not None and j.get("type") in ("revolute", "prismatic"):
             joint.lower, joint.upper = float(limit.get("lower", "nan")), float(limit.get("upper", "nan"))
         urdf.joints[joint.name] = joint
