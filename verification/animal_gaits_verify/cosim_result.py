@@ -205,6 +205,32 @@ class CosimResult:
         table = np.column_stack([self.time, self.inputs, self.outputs, *self.plant_columns.values()])
         np.savetxt(path, table, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
 
+    @classmethod
+    def read_run(cls, directory: str | Path) -> "CosimResult":
+        """A run written by `gaits-cosim --out DIRECTORY` (cosim.csv and summary.json) read back. The
+        walking start comes from summary.json's tracking window (so a stand-only run, which has
+        none, is refused) and the rise time from its hold window; effort limits are not recorded."""
+        import json
+
+        directory = Path(directory)
+        summary = json.loads((directory / "summary.json").read_text())
+        if "tracking_window" not in summary:
+            raise ValueError(f"{directory}: summary.json has no tracking window (a standing run?)")
+        with (directory / "cosim.csv").open() as f:
+            header = f.readline().strip().split(",")
+        table = np.loadtxt(directory / "cosim.csv", delimiter=",", skiprows=1, ndmin=2)
+        column = {name: k for k, name in enumerate(header)}
+        plant = [name for name in header if name.startswith("plant.")]
+        return cls(
+            robot=summary["robot"], plant=summary["plant"], step_size=float(summary["step_size"]),
+            nominal_base_height=float(summary["nominal_base_height"]),
+            rise_time=float(summary["hold_window"][0]) - SETTLE_TIME,
+            walking_start=float(summary["tracking_window"][0]) - TRACKING_SKIP,
+            time=table[:, column["time"]],
+            inputs=table[:, [column[n] for n in INPUT_NAMES]], outputs=table[:, [column[n] for n in OUTPUT_NAMES]],
+            plant_columns={name: table[:, column[name]] for name in plant},
+            gait=summary.get("gait", "default"), failure=summary.get("failure"))
+
     def plot(self, out_dir: Path) -> list[Path]:
         import matplotlib
 
