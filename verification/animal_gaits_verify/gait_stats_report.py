@@ -35,12 +35,12 @@ from collections import Counter
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from . import dog_footfalls, gait_classify, gait_stats, metrics, paths, robot_footfalls
+from . import dog_footfalls, gait_classify, gait_stats, metrics, paths, robot_footfalls, tolerances
 from .cosim_result import CosimResult
 from .gait_stats import ALL_GAITS, GroupStats, StrideRecord
 
 DEFAULT_OUT = paths.REPO_ROOT / "target" / "gait_stats" / "report"
-ACCEPTANCE_RELATIVE = 0.15  # the issue's: robot stride frequency and duty factor within 15 % of the dog's
+ACCEPTANCE_RELATIVE = tolerances.GAIT_STATS_RELATIVE_TO_DOG
 FIXED_TROT_GAIT = "trot"
 
 

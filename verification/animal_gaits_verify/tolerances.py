@@ -266,6 +266,15 @@ COMPARE_ENGINES_VX_RMSE_DIFFERENCE_WHY = (
 # robot that lags its plan by a steady 0.02 m/s (a third of the paper's figure) fails.
 MOTION_MATCHING_SPEED_RMSE = 0.02
 
+# Gait statistics (gait_stats.py, gaits-stats; issue #16's acceptance): the robot's stride frequency
+# and duty factors, per speed band, against the dog's scaled to the robot.
+GAIT_STATS_RELATIVE_TO_DOG = 0.15
+GAIT_STATS_RELATIVE_TO_DOG_WHY = (
+    "the issue's acceptance: within 15 % of the dog's in each band. The dog's own band means move by "
+    "about that much between neighbouring bands (stride frequency 1.00 -> 1.35 Hz, hind duty factor "
+    "0.64 -> 0.52 between the 0.3-0.6 and 0.6-1.5 m/s bands at equal Froude number, Aliengo), so a "
+    "robot within it has the dog's timing for its band and not the next one's.")
+
 # The README's FMI tool recipes (test_fmi_tools.py), run from the FMU's defaults or the A1's standing
 # pose with constant inputs, so the standing law's PD term ends the rise at kp·(q_stand − q_start).
 FMI_TOOL_DRIVEN_TORQUE = 1.0
