@@ -274,8 +274,8 @@ class GroupStats:
     consecutive_pairs: int
     sway_amplitude: float | None         # m, mean
     fore_impulse_share: float | None     # sum fore / sum total
-    gait_counts: dict[str, int] = field(default_factory=dict)  # strides per gait (ALL_GAITS only)
-    skipped: dict[str, int] = field(default_factory=dict)      # irregular / standing strides in the band
+    gait_counts: dict[str, int] = field(default_factory=dict)  # strides per gait
+    skipped: dict[str, int] = field(default_factory=dict)      # irregular / standing strides (ALL_GAITS only)
 
     @property
     def duty_factor_fore(self) -> float:
@@ -335,8 +335,6 @@ def aggregate(strides: list[StrideRecord], hip_height: float,
             stats = group_stats([strides[i] for i in members], (lo, hi), gait, hip_height, group_pairs)
             if gait == ALL_GAITS:
                 stats.skipped = dict(skipped)
-            else:
-                stats.gait_counts = {}
             out.append(stats)
     return out
 

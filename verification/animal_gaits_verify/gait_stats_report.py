@@ -55,11 +55,14 @@ class Source:
     # Dog units: the robot band (m/s) of each dog-unit band the groups were made with.
     robot_band_of: dict[tuple[float, float], tuple[float, float]] = field(default_factory=dict)
 
-    def band(self, band_index: int) -> GroupStats | None:
-        """The ALL_GAITS group of robot band `band_index` of metrics.SPEED_BANDS, or None."""
+    def band_groups(self, band_index: int) -> list[GroupStats]:
+        """The groups (ALL_GAITS first, then each gait) of robot band `band_index` of metrics.SPEED_BANDS."""
         wanted = (metrics.SPEED_BANDS[band_index], metrics.SPEED_BANDS[band_index + 1])
-        return next((g for g in self.groups
-                     if g.gait == ALL_GAITS and self.robot_band_of.get(g.band, g.band) == wanted), None)
+        return [g for g in self.groups if self.robot_band_of.get(g.band, g.band) == wanted]
+
+    def band(self, band_index: int) -> GroupStats | None:
+        """The ALL_GAITS group of robot band `band_index`, or None."""
+        return next((g for g in self.band_groups(band_index) if g.gait == ALL_GAITS), None)
 
 
 class ReportError(ValueError):
@@ -199,6 +202,11 @@ def robot_section(robot: str, dog: list[Source], others: list[Source], dog_h: fl
             lines.append(row(s.label, s.band(b), note))
         for s in others:
             lines.append(row(s.label, s.band(b)))
+        lines += ["", "By gait:", "", HEADER]
+        for s in dog + others:
+            for g in s.band_groups(b):
+                if g.gait != ALL_GAITS:
+                    lines.append(row(f"{s.label} · {g.gait}", g, note if s in dog else None))
         lines.append("")
         lines += acceptance_lines(runs, dog[1], "the dog (Froude)", trot, b)
         lines += acceptance_lines(runs, dog[2], "the dog (transfer)", trot, b)
