@@ -19,9 +19,11 @@ own: strides never span two ranges.
   1.9 m/s: no hind-foot frame of that clip is below 0.1 m/s), so a tighter speed would cut the
   trot's stance short.
 
-Then gait_classify's chatter filter (runs under 3 frames, 50 ms) acts on these contacts. Measured
-on three clips (D1_ex01_KAN01_001, D1_073_KAN02_002, D1_009_KAN01_002) this gives duty factors of
-0.69-0.81 in the walks and 0.24-0.37 in the trot, near the notes' reference contacts (A.7, A.8).
+Then gait_classify's chatter filter (runs under 3 frames, 50 ms) acts on these contacts. Before
+that filter, over the usable frames, the rule gives each foot a stance fraction of 0.69-0.81 in two
+slow clips (D1_ex01_KAN01_001, D1_073_KAN02_002) and 0.24-0.37 in the trot of D1_009_KAN01_002,
+near the notes' reference contacts (A.7, A.8: 0.75 / 0.80 fore / hind at 0.15-0.4 m/s, 0.37 / 0.27
+at 2.0-2.5 m/s).
 
 **Trunk.** The midpoint of the four leg-root joints (LeftUpLeg, RightUpLeg, LeftArm, RightArm),
 the point that corresponds to a robot's trunk centre (A.4: the Hips root sits over the hind legs).
@@ -33,7 +35,7 @@ it would count forward speed as sideways speed.
 
 **Hip height** (Froude number): the height of the hip joints (LeftUpLeg, RightUpLeg), median over
 the standing frames (all four feet down, trunk slower than STANDING_SPEED) of the clips used; the
-notes measured 0.39 m (0.38-0.40) the same way (A.4).
+notes measured 0.39 m (0.38-0.40) over standing frames (A.4).
 
 **Cache** (the clips are research-only data, so never in the repository): the per-frame arrays of
 each clip under target/gait_stats/dog/, rebuilt when the clip file, its ranges or the rule change.

@@ -45,7 +45,6 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 
@@ -191,7 +190,7 @@ def froude_scaling(dog_hip_height: float, robot_hip_height: float) -> Scaling:
 def transfer_scaling(robot: str) -> Scaling:
     """The planner's own mapping of the dog onto `robot` (core gait/transfer.rs, from
     robots/<robot>.toml [gait_transfer]): speeds × k, times × s, lengths × k s."""
-    table = read_toml(paths.ROBOTS_DIR / f"{robot}.toml", ValueError)["gait_transfer"]
+    table = read_toml(paths.robots_dir() / f"{robot}.toml", ValueError)["gait_transfer"]
     k, s = float(table["robot_speed_per_dog_speed"]), float(table["robot_seconds_per_dog_second"])
     return Scaling("transfer", k, s, k * s)
 
@@ -211,7 +210,7 @@ def robot_hip_height(robot: str) -> float:
     thigh (hip pitch) joints in its standing pose, i.e. robots/<robot>.toml stand.base_height (trunk
     origin, trunk level) plus each thigh joint's height in the trunk frame at stand.joint_angles
     (URDF forward kinematics). The thigh joint is the dog's hip joint: the leg swings about it."""
-    toml = read_toml(paths.ROBOTS_DIR / f"{robot}.toml", ValueError)
+    toml = read_toml(paths.robots_dir() / f"{robot}.toml", ValueError)
     urdf = read_urdf(paths.robot_urdf(robot))
     angles = dict(zip((f"{leg}_{j}_joint" for leg in LEGS for j in ("hip", "thigh", "calf")),
                       toml["stand"]["joint_angles"]))
@@ -350,9 +349,3 @@ def variability_ratio(robot: float | None, dog: float | None, fixed_trot: float 
     if robot is None or dog is None or fixed_trot is None or fixed_trot == dog:
         return None
     return abs(robot - dog) / abs(fixed_trot - dog)
-
-
-def repo_relative(path: Path) -> str:
-    path = Path(path).resolve()
-    root = paths.REPO_ROOT.resolve()
-    return str(path.relative_to(root)) if path.is_relative_to(root) else str(path)
