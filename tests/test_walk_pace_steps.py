@@ -9,7 +9,8 @@ the trunk sagged), and in the mixed scenario at 12.2 s; Laikago fell at 0.6 m/s.
 (docs/tuning.md gives the measurements).
 
 Asserts: no fall (no FMU error, no trunk or leg on the floor) and a mean forward speed within 20 %
-of the command. The A1 is not covered: it still falls at steps to 0.5 and 0.6 m/s (README status).
+of the command, for all three robots (the A1 fell at steps to 0.5 and 0.6 m/s before the MPC's COM
+reference swayed over the support, reference/lateral_sway.rs).
 About 15 s of wall time. Needs target/fmu/AnimalGaits.fmu (`make fmu`). Missing: skipped locally,
 a failure when CI is set.
 """
@@ -29,7 +30,7 @@ STEP_SPEEDS = (0.4, 0.5, 0.6)  # m/s: the pace band of the packed data on these 
 SPEED_TOLERANCE = 0.20  # relative to the command, as in test_walk_mujoco.py
 
 
-@pytest.mark.parametrize("robot", ["aliengo", "laikago"])
+@pytest.mark.parametrize("robot", ["a1", "aliengo", "laikago"])
 @pytest.mark.parametrize("speed", STEP_SPEEDS)
 def test_step_into_the_pace_band(archive, robot, speed):
     result = cosim.run_cosim(robot, "mujoco", STEP_RUN_DURATION, fmu_mod.Command(speed, 0.0, 0.0),
