@@ -187,12 +187,10 @@ def split(clips: list[Clip], n_folds: int = DEFAULT_FOLDS) -> list[Fold]:
 
 
 def refuse_repository_output(out: Path) -> None:
-    """The fold manifests derive from research-only data: inside the repository only under target/."""
-    out = out.resolve()
-    root = paths.REPO_ROOT.resolve()
-    if out.is_relative_to(root) and not out.is_relative_to(root / "target"):
-        raise FoldError(f"--out {out}: inside the repository the folds go under target/ only "
-                        "(the manifest's clips are research-only data)")
+    """The fold manifests derive from research-only data (paths.research_output_error)."""
+    message = paths.research_output_error(out, "the folds")
+    if message:
+        raise FoldError(message)
 
 
 def write_folds(folds: list[Fold], header: list[str], out: Path, manifest: Path) -> list[Path]:

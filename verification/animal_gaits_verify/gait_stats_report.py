@@ -70,12 +70,10 @@ class ReportError(ValueError):
 
 
 def refuse_repository_output(out: Path) -> None:
-    """Derived from research-only data: inside the repository only under target/."""
-    out = out.resolve()
-    root = paths.REPO_ROOT.resolve()
-    if out.is_relative_to(root) and not out.is_relative_to(root / "target"):
-        raise ReportError(f"--out {out}: inside the repository the report goes under target/ only "
-                          "(it is derived from research-only motion capture)")
+    """The report derives from research-only data (paths.research_output_error)."""
+    message = paths.research_output_error(out, "the report's files")
+    if message:
+        raise ReportError(message)
 
 
 def strides_of(footfalls) -> list[StrideRecord]:

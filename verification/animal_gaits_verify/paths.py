@@ -61,3 +61,15 @@ def robot_urdf(robot: str) -> Path:
 def robot_name(robot: str) -> str:
     """The short name of a robot given by name or path (a1, aliengo, ...)."""
     return Path(robot).stem if robot.endswith(".urdf") else robot
+
+
+def research_output_error(out: Path, what: str) -> str | None:
+    """Files derived from the research-only motion capture (../shared/mocap) may sit inside the
+    repository only under target/, which git ignores: the message refusing `out` for `what`, or
+    None where `out` may be written."""
+    out = Path(out).resolve()
+    root = REPO_ROOT.resolve()
+    if out.is_relative_to(root) and not out.is_relative_to(root / "target"):
+        return (f"--out {out}: inside the repository {what} go under target/ only "
+                "(derived from research-only motion capture)")
+    return None
