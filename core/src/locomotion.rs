@@ -501,10 +501,8 @@ impl Locomotion {
         let com_path = |b: &BaseReferencePoint| b.position + yaw_rotation(b.yaw) * c_b;
         let lateral = |b: &BaseReferencePoint| Vector3::new(-b.yaw.sin(), b.yaw.cos(), 0.0);
         let stance_half_width = self.gait.stance_half_width();
-        let placed_offset = |leg: usize| {
-            let nominal = self.nominal_feet[leg].y;
-            stance_half_width.map_or(nominal, |w| w.copysign(nominal)) - c_b.y
-        };
+        let placed_offset =
+            |leg: usize| foot_lateral_place(self.nominal_feet[leg].y, stance_half_width) - c_b.y;
         let mut landings = [0usize; NUM_LEGS];
         let mut touch_down = [0usize; NUM_LEGS];
         let mut support = [0.0; HORIZON];
@@ -619,13 +617,8 @@ impl Locomotion {
         let mut hip_base = heading * hip_heading;
         let v_touch_down = heading * v_touch_down;
         hip_base.z = b0.position.z;
-        // The foot's place under the hip: the standing pose's, or as far out to the side as the
-        // gait source asks.
         let nominal = self.nominal_feet[leg];
-        let lateral = self
-            .gait
-            .stance_half_width()
-            .map_or(nominal.y, |w| w.copysign(nominal.y));
+        let lateral = foot_lateral_place(nominal.y, self.gait.stance_half_width());
         let hip = hip_base + yaw_rotation(yaw) * Vector3::new(nominal.x, lateral, 0.0);
         // Stance after touch-down, from the plan's contact schedule (whatever the gait source).
         // A swing that ends at the plan's end has no stance in the plan yet: then the stance
@@ -749,4 +742,11 @@ impl Locomotion {
             let _ = d.write("wbc", t, &self.robot_name, &self.wbc_inputs, self.wbc.qp());
         }
     }
+}
+
+/// A foot's place beside the trunk's origin (m, trunk frame y, positive left) before eq. (1)'s
+/// terms: the standing pose's `nominal_y`, or as far out to that side as the gait source asks
+/// (`stance_half_width`).
+fn foot_lateral_place(nominal_y: f64, stance_half_width: Option<f64>) -> f64 {
+    stance_half_width.map_or(nominal_y, |w| w.copysign(nominal_y))
 }
