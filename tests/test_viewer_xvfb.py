@@ -88,30 +88,40 @@ def cosim(*args) -> list[str]:
     return [sys.executable, "-m", "animal_gaits_verify.cosim", "--robot", ROBOT, *args]
 
 
+@contextlib.contextmanager
+def started_viewer(args: list[str], env: dict[str, str]):
+    """The viewer run `cosim(*args)`, yielded once its loop has run its first step (its first line
+    says so); killed on the way out if it is still running."""
+    run = subprocess.Popen(cosim(*args), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        ready, _, _ = select.select([run.stdout], [], [], TIMEOUT)
+        first_line = run.stdout.readline() if ready else ""
+        assert "running" in first_line, f"the viewer did not start: {first_line!r}"
+        yield run
+    finally:
+        if run.poll() is None:
+            run.kill()
+
+
+def xdotool(env: dict[str, str], *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(["xdotool", *args], env=env, capture_output=True, text=True, timeout=60)
+
+
 def test_keys_reach_the_fmu_and_the_screenshot_shows_robot_and_command(archive, xdisplay, tmp_path):
     shot, out = tmp_path / "viewer.png", tmp_path / "run"
     env = viewer_env(xdisplay)
     # No --duration: the run lasts until the window is closed (Ctrl+Q, the viewer's Quit) after
     # the screenshot.
-    run = subprocess.Popen(cosim("--viewer", "--screenshot", str(shot),
-                                 "--screenshot-after", str(SCREENSHOT_AFTER), "--out", str(out)),
-                           env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        # Type once the loop has run its first step with the initial command (its first line says so).
-        ready, _, _ = select.select([run.stdout], [], [], TIMEOUT)
-        first_line = run.stdout.readline() if ready else ""
-        assert "running" in first_line, f"the viewer did not start: {first_line!r}"
-        typed = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo",
-                                "windowfocus", "--sync", "key", "--delay", "100", *KEYS], env=env, capture_output=True, text=True, timeout=60)
+    # Type once the loop has run its first step with the initial command.
+    with started_viewer(["--viewer", "--screenshot", str(shot), "--screenshot-after", str(SCREENSHOT_AFTER),
+                         "--out", str(out)], env) as run:
+        typed = xdotool(env, "search", "--sync", "--name", "MuJoCo", "windowfocus", "--sync", "key", "--delay", "100",
+                        *KEYS)
         deadline = time.monotonic() + TIMEOUT
         while not shot.with_suffix(".json").exists() and run.poll() is None and time.monotonic() < deadline:
             time.sleep(0.2)
-        quit_ = subprocess.run(["xdotool", "search", "--name", "MuJoCo", "windowfocus", "--sync", "key", "ctrl+q"],
-                               env=env, capture_output=True, text=True, timeout=60)
+        quit_ = xdotool(env, "search", "--name", "MuJoCo", "windowfocus", "--sync", "key", "ctrl+q")
         stdout, stderr = run.communicate(timeout=TIMEOUT)
-    finally:
-        if run.poll() is None:
-            run.kill()
     assert typed.returncode == 0, typed.stderr
     assert run.returncode == 0, stderr[-2000:]
     assert quit_.returncode == 0, quit_.stderr
@@ -175,19 +185,10 @@ def test_screenshot_is_the_whole_view(archive, screen, position, tmp_path):
     shot = tmp_path / "viewer.png"
     with xvfb(screen) as display:
         env = viewer_env(display)
-        run = subprocess.Popen(cosim("--viewer", "--duration", str(SHOT_AFTER + 0.1), "--screenshot", str(shot),
-                                     "--screenshot-after", str(SHOT_AFTER)),
-                               env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        try:
-            ready, _, _ = select.select([run.stdout], [], [], TIMEOUT)
-            first_line = run.stdout.readline() if ready else ""
-            assert "running" in first_line, f"the viewer did not start: {first_line!r}"
-            moved = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo", "windowmove", "--sync",
-                                    *map(str, position)], env=env, capture_output=True, text=True, timeout=60)
+        with started_viewer(["--viewer", "--duration", str(SHOT_AFTER + 0.1), "--screenshot", str(shot),
+                             "--screenshot-after", str(SHOT_AFTER)], env) as run:
+            moved = xdotool(env, "search", "--sync", "--name", "MuJoCo", "windowmove", "--sync", *map(str, position))
             stdout, stderr = run.communicate(timeout=TIMEOUT)
-        finally:
-            if run.poll() is None:
-                run.kill()
     assert moved.returncode == 0, moved.stderr
     assert run.returncode == 0, stderr[-2000:]
     from PIL import Image
