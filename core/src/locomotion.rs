@@ -14,6 +14,7 @@ use crate::qp::dump::QpDumper;
 use crate::qp::SolveSummary;
 use crate::reference::base::{integrate_base_reference, BaseReferencePoint};
 use crate::reference::foothold::{raibert_foothold, FootholdInput};
+use crate::reference::ground::GroundPlane;
 use crate::reference::lateral_sway::lip_lateral_sway;
 use crate::robot::config::RobotConfig;
 use crate::robot::dynamics::{composite_body, DynamicsWorkspace};
@@ -148,7 +149,13 @@ struct FootState {
     /// motion-matching replan publishes a plan that starts at the replan time, so a swing
     /// that began before it seems to begin then, and its curve would restart from the top.
     lift_off_time: f64,
-    ground_height: f64,
+    /// The lowest point the foot reached in its current or last stance: a point of the ground,
+    /// which the ground plane is fitted to. Not where the foot is later in the stance, nor where
+    /// it was when the plan put it down: a planned stance foot that loses its load rises with
+    /// the leg, and one that the plan puts down before it lands is still in the air; a plane
+    /// through either would raise the trunk's reference, unload the feet further and lift them
+    /// more. The lowest point is where the ground stopped the foot.
+    ground_point: Vector3<f64>,
     foothold: Vector3<f64>,
 }
 
@@ -156,7 +163,7 @@ snapshot_fields!(FootState {
     in_contact,
     lift_off_position,
     lift_off_time,
-    ground_height,
+    ground_point,
     foothold,
 });
 
@@ -364,7 +371,7 @@ impl Locomotion {
                         in_contact: true,
                         lift_off_position: *p,
                         lift_off_time: t,
-                        ground_height: p.z,
+                        ground_point: *p,
                         foothold: *p,
                     };
                 }
@@ -416,8 +423,10 @@ impl Locomotion {
             if frame.contact[leg] {
                 if !f.in_contact {
                     f.in_contact = true;
+                    f.ground_point = p;
+                } else if p.z < f.ground_point.z {
+                    f.ground_point = p;
                 }
-                f.ground_height = p.z;
                 f.lift_off_position = p;
             } else if f.in_contact {
                 f.in_contact = false;
@@ -449,6 +458,12 @@ impl Locomotion {
             self.nominal_height,
             &mut self.base_ref,
         );
+        // Heights are above the ground the feet stand on, not above z = 0 (reference/ground.rs).
+        let ground = self.ground_plane();
+        let flat = self.flat_ground_foot_height();
+        for point in self.base_ref.iter_mut() {
+            point.position.z += ground.height_at(point.position.x, point.position.y) - flat;
+        }
         // Footholds of each foot's current or next swing.
         let mut windows = [None; NUM_LEGS];
         // And the same without eq. (1)'s velocity feedback, for the sway's support below.
@@ -456,7 +471,7 @@ impl Locomotion {
         for (leg, window) in windows.iter_mut().enumerate() {
             *window = plan.swing_window(leg, t);
             let (foothold, without_feedback) = match *window {
-                Some(w) => self.foothold(plan, leg, w.touch_down, t, sensors),
+                Some(w) => self.foothold(plan, leg, w.touch_down, t, sensors, &ground),
                 None => (ws.foot_position[leg], ws.foot_position[leg]),
             };
             self.feet[leg].foothold = foothold;
@@ -588,6 +603,7 @@ impl Locomotion {
         touch_down: f64,
         t: f64,
         sensors: &Sensors,
+        ground: &GroundPlane,
     ) -> (Vector3<f64>, Vector3<f64>) {
         // Forward, the hip at touch-down is extrapolated with the MEASURED velocity (and the
         // reference yaw rate): predicting it with the reference would place the foot ahead of
@@ -640,7 +656,8 @@ impl Locomotion {
             yaw_rate_ref: b0.yaw_rate,
             height: self.nominal_height,
             gravity: -self.mpc_inputs.gravity[2],
-            ground_height: self.feet[leg].ground_height,
+            // The foot sphere's centre where the estimated ground is under the hip.
+            ground_height: ground.height_at(hip.x, hip.y),
         };
         // For the sway's preview: the feedback across the commanded motion only (a push to be
         // caught), not along it (a trunk slower or faster than commanded, which the feedback
@@ -658,6 +675,20 @@ impl Locomotion {
             raibert_foothold(&input),
             raibert_foothold(&without_feedback),
         )
+    }
+
+    /// The ground under the robot: the plane through the feet's last ground points (the foot
+    /// sphere centres; reference/ground.rs).
+    fn ground_plane(&self) -> GroundPlane {
+        let points: [Vector3<f64>; NUM_LEGS] =
+            std::array::from_fn(|leg| self.feet[leg].ground_point);
+        GroundPlane::fit(&points)
+    }
+
+    /// Height (m) of the foot sphere centres when the robot stands at its nominal height on flat
+    /// ground at z = 0 with the trunk level: the plane that ground_plane() finds there.
+    fn flat_ground_foot_height(&self) -> f64 {
+        self.nominal_height + self.nominal_feet.iter().map(|p| p.z).sum::<f64>() / NUM_LEGS as f64
     }
 
     fn solve_wbc(&mut self, ws: &DynamicsWorkspace, t: f64, q: &ConfigVector, v: &VelocityVector) {

@@ -3,5 +3,6 @@
 
 pub mod base;
 pub mod foothold;
+pub mod ground;
 pub mod lateral_sway;
 pub mod swing;
