@@ -7,6 +7,7 @@
 use crate::command::{Command, Sensors};
 use crate::gait::plan::{GaitPlan, GaitSource};
 use crate::gait::trot::TrotGait;
+use crate::mpc::disturbance::{DisturbanceBounds, DisturbanceEstimate};
 use crate::mpc::model::{roll_pitch_yaw, unwrap_angle, yaw_rotation, RigidBody};
 use crate::mpc::{Mpc, MpcInputs, MpcSolver, MpcState, HORIZON};
 use crate::params;
@@ -123,6 +124,9 @@ pub struct Diagnostics {
     pub ref_velocity: [f64; 3],
     /// Planner speed (vx, vy, wz) in force now.
     pub planned_speed: [f64; 3],
+    /// The external load the MPC estimates its model misses (mpc/disturbance.rs): force (N) at
+    /// the COM, then torque (N·m) about it, world frame.
+    pub load: [f64; 6],
     pub mpc: SolveSummary,
     pub wbc: SolveSummary,
     /// MPC and WBC failures that used the fallback.
@@ -135,6 +139,7 @@ snapshot_fields!(Diagnostics {
     ref_position,
     ref_velocity,
     planned_speed,
+    load,
     mpc,
     wbc,
     fallbacks,
@@ -188,6 +193,12 @@ pub struct Locomotion {
     qd_des: [f64; NUM_JOINTS],
     qdd_des: [f64; NUM_JOINTS],
     com_offset_body: Vector3<f64>,
+    /// What the MPC's model misses, fed back into it (mpc/disturbance.rs), and the load that
+    /// would cause it on the MPC's body: force (N) at the COM and torque (N·m) about it, world,
+    /// as of the last MPC tick.
+    disturbance: DisturbanceEstimate,
+    disturbance_load: [f64; 6],
+    disturbance_bounds: DisturbanceBounds,
     pub diagnostics: Diagnostics,
     dumper: Option<QpDumper>,
     robot_name: String,
@@ -205,6 +216,8 @@ snapshot_fields!(Locomotion {
     qd_des,
     qdd_des,
     com_offset_body,
+    disturbance,
+    disturbance_load,
     diagnostics,
     fallback_tau,
     // Its task weights (the rest is rewritten at every WBC tick).
@@ -217,6 +230,7 @@ snapshot_fields!(Locomotion {
     nominal_feet,
     torque_limit,
     robot_name,
+    disturbance_bounds,
     // Written at every MPC tick before they are read (the body mass the WBC also reads is the
     // model's, the same at every tick).
     base_ref,
@@ -286,6 +300,7 @@ impl Locomotion {
                 }),
             },
             gravity: [model.gravity.x, model.gravity.y, model.gravity.z],
+            disturbance: [0.0; 6],
             state_weights: params::MPC_STATE_WEIGHTS,
             force_weight: params::MPC_FORCE_WEIGHT,
             friction_coefficient: config.contact.friction_coefficient,
@@ -294,6 +309,18 @@ impl Locomotion {
             roll_pitch_limit: params::MPC_ROLL_PITCH_LIMIT,
         };
         let torque_limit = std::array::from_fn(|j| model.limits[j].effort);
+        let com_standing = body.com_world - ws.kinematics.position[0];
+        let lever_arm = nominal_feet
+            .iter()
+            .map(|p| (p - com_standing).xy().norm())
+            .sum::<f64>()
+            / NUM_LEGS as f64;
+        let disturbance_bounds = DisturbanceBounds::from_body(
+            body.mass,
+            std::array::from_fn(|a| body.inertia_body[(a, a)]),
+            lever_arm,
+            model.gravity.norm(),
+        );
         let wbc_inputs = WbcInputs {
             q: [0.0; 19],
             v: [0.0; 18],
@@ -302,6 +329,7 @@ impl Locomotion {
             base_angular_acceleration: [0.0; 3],
             foot_acceleration: [[0.0; 3]; 4],
             force_reference: [0.0; 12],
+            base_wrench: [0.0; 6],
             friction_coefficient: config.contact.friction_coefficient,
             force_min: config.contact.force_min,
             force_max: config.contact.force_max,
@@ -329,7 +357,10 @@ impl Locomotion {
             q_des: [0.0; NUM_JOINTS],
             qd_des: [0.0; NUM_JOINTS],
             qdd_des: [0.0; NUM_JOINTS],
-            com_offset_body: body.com_world - ws.kinematics.position[0],
+            com_offset_body: com_standing,
+            disturbance: DisturbanceEstimate::default(),
+            disturbance_load: [0.0; 6],
+            disturbance_bounds,
             diagnostics: Diagnostics::default(),
             dumper,
             robot_name: model.name.clone(),
@@ -345,6 +376,8 @@ impl Locomotion {
         self.fallback_tau = fallback_tau;
         self.tau = fallback_tau;
         self.mpc.plan.valid = false;
+        self.disturbance.reset();
+        self.disturbance_load = [0.0; 6];
         self.wbc.has_solution = false;
         self.diagnostics = Diagnostics::default();
     }
@@ -478,7 +511,25 @@ impl Locomotion {
             feedforward[leg] = without_feedback;
         }
         let inputs = &mut self.mpc_inputs;
-        inputs.x0 = MpcState::from_parts(&rpy, &body.com_world, &omega_w, &v_com).0;
+        let measured = MpcState::from_parts(&rpy, &body.com_world, &omega_w, &v_com);
+        // The last solve's prediction for now, if it was one MPC step ago (after a failed solve
+        // the plan in force is older, and its error would count several steps as one).
+        let plan_age = t - self.mpc.plan.start_time;
+        if self.mpc.plan.valid && (plan_age - dt).abs() < 0.5 * dt {
+            self.disturbance.update(
+                &self.mpc.plan.state_at(t),
+                &measured,
+                HORIZON as f64 * dt,
+                &self.disturbance_bounds,
+            );
+        }
+        inputs.x0 = measured.0;
+        inputs.disturbance = self.disturbance.acceleration;
+        // The load that causes it on the MPC's body: m a_lin at the COM and I_world a_ang.
+        let a = &self.disturbance.acceleration;
+        let force = body.mass * vec3(&a[..3]);
+        let torque = r * body.inertia_body * r.transpose() * vec3(&a[3..]);
+        self.disturbance_load = [force.x, force.y, force.z, torque.x, torque.y, torque.z];
         inputs.body.mass = body.mass;
         inputs.body.inertia_body =
             std::array::from_fn(|a| std::array::from_fn(|b| body.inertia_body[(a, b)]));
@@ -691,6 +742,24 @@ impl Locomotion {
         self.nominal_height + self.nominal_feet.iter().map(|p| p.z).sum::<f64>() / NUM_LEGS as f64
     }
 
+    /// The load behind the MPC's estimated disturbance as the generalized force on the WBC's base
+    /// coordinates v_base = [ṗ_W, ω_B]: the force (world), and its torque about the trunk origin
+    /// (body axes).
+    fn disturbance_base_wrench(&self, ws: &DynamicsWorkspace) -> [f64; 6] {
+        let r = ws.kinematics.rotation[0];
+        let force = vec3(&self.disturbance_load[..3]);
+        let torque = vec3(&self.disturbance_load[3..]) + (r * self.com_offset_body).cross(&force);
+        let torque_body = r.transpose() * torque;
+        [
+            force.x,
+            force.y,
+            force.z,
+            torque_body.x,
+            torque_body.y,
+            torque_body.z,
+        ]
+    }
+
     fn solve_wbc(&mut self, ws: &DynamicsWorkspace, t: f64, q: &ConfigVector, v: &VelocityVector) {
         let dt = 1.0 / params::WBC_RATE_HZ;
         let plan = self.gait.plan();
@@ -708,10 +777,13 @@ impl Locomotion {
             com_offset_body: &self.com_offset_body,
             mass: self.mpc_inputs.body.mass,
             gravity: &vec3(&self.mpc_inputs.gravity),
+            disturbance: &vec3(&self.disturbance.acceleration[..3]),
             kinematics: &ws.kinematics,
             dt,
         });
+        let base_wrench = self.disturbance_base_wrench(ws);
         let inputs = &mut self.wbc_inputs;
+        inputs.base_wrench = base_wrench;
         inputs.q.copy_from_slice(q.as_slice());
         inputs.v.copy_from_slice(v.as_slice());
         inputs.contact = contact;
@@ -768,6 +840,7 @@ impl Locomotion {
         self.diagnostics.ref_position = base.position.into();
         self.diagnostics.ref_velocity = base.velocity.into();
         self.diagnostics.planned_speed = frame.speed;
+        self.diagnostics.load = self.disturbance_load;
         if let Some(d) = self.dumper.as_mut().filter(|_| summary.status.is_ok()) {
             self.wbc.assemble_standard_form(&self.wbc_inputs, ws);
             let _ = d.write("wbc", t, &self.robot_name, &self.wbc_inputs, self.wbc.qp());

@@ -44,6 +44,8 @@ fn trot_inputs(phase: usize) -> MpcInputs {
         contact: trot_contact(phase),
         foot_from_com,
         yaw: std::array::from_fn(|k| 0.3 * k as f64 * dt),
+        // An estimated disturbance in every component, so that both formulations carry it.
+        disturbance: [0.2, -0.1, -1.5, 0.4, -0.3, 0.1],
         ..standing_inputs()
     };
     inputs.body.inertia_body[0][1] = 0.001;

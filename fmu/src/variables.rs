@@ -204,8 +204,10 @@ pub mod vr {
     pub const WBC_WEIGHT_BASE: u32 = 83;
     pub const WBC_WEIGHT_SWING: u32 = 84;
     pub const WBC_WEIGHT_FORCE: u32 = 85;
+    pub const LOAD_FORCE: u32 = 86;
+    pub const LOAD_TORQUE: u32 = 89;
     /// Number of Real value references (0 .. N_REALS - 1).
-    pub const N_REALS: usize = 86;
+    pub const N_REALS: usize = 92;
 
     /// String value references.
     pub const ROBOT: u32 = 0;
@@ -305,7 +307,7 @@ const fn output(
 }
 
 /// The Real variables, in `<ModelVariables>` order.
-pub const REAL_GROUPS: [RealGroup; 24] = [
+pub const REAL_GROUPS: [RealGroup; 26] = [
     from_param(&params::COMMAND_VX, vr::CMD_VX, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_VY, vr::CMD_VY, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_WZ, vr::CMD_WZ, Causality::Input, Variability::Continuous),
@@ -375,6 +377,8 @@ pub const REAL_GROUPS: [RealGroup; 24] = [
     from_param(&params::WBC_WEIGHT_BASE, vr::WBC_WEIGHT_BASE, Causality::Parameter, Variability::Tunable),
     from_param(&params::WBC_WEIGHT_SWING, vr::WBC_WEIGHT_SWING, Causality::Parameter, Variability::Tunable),
     from_param(&params::WBC_WEIGHT_FORCE, vr::WBC_WEIGHT_FORCE, Causality::Parameter, Variability::Tunable),
+    output("load.force", vr::LOAD_FORCE, 3, Variability::Discrete, "N", "External force on the trunk that the MPC estimates its model misses, at the COM, world frame (a payload shows as its weight, a constant push as itself; 0 while standing up)", Labels::Xyz),
+    output("load.torque", vr::LOAD_TORQUE, 3, Variability::Discrete, "N.m", "External torque about the COM that the MPC estimates its model misses, world frame (a payload off the COM shows as its weight's moment)", Labels::Xyz),
 ];
 
 /// For each Real value reference, the index of its group in [`REAL_GROUPS`]. Building it proves

@@ -266,6 +266,21 @@ COMPARE_ENGINES_VX_RMSE_DIFFERENCE_WHY = (
 # robot that lags its plan by a steady 0.02 m/s (a third of the paper's figure) fails.
 MOTION_MATCHING_SPEED_RMSE = 0.02
 
+# Walking with a payload the controller is not told of (tests/test_walk_payload.py): the MPC's
+# disturbance estimate (core/src/mpc/disturbance.rs) holds the trunk's height, and reports the load.
+PAYLOAD_HEIGHT_DIFFERENCE = 0.01
+PAYLOAD_HEIGHT_DIFFERENCE_WHY = (
+    "m, mean trunk height over the walk with the payload against the same walk without it. Without "
+    "the estimate a 3 kg payload (25 % of the A1's mass) sagged the A1 by 3 cm within 0.8 s; with it, "
+    "measured 0.2-0.8 cm (A1 and Aliengo, MuJoCo and Drake; Aliengo's trunk stands higher with the "
+    "payload, by 0.7-0.8 cm). 1 cm is a third of the old sag.")
+PAYLOAD_LOAD_RATIO = (0.5, 2.0)
+PAYLOAD_LOAD_RATIO_WHY = (
+    "the estimated vertical load with the payload minus that without it (FMU output load.force[3]), per "
+    "the payload's weight: the estimate is of everything the model misses, so it also holds the forces "
+    "the WBC fails to deliver; measured 1.20 (Aliengo) and 1.35 (A1), both plants. A factor of 2 either way still "
+    "fails an estimate of the wrong sign, of zero, or off by the mass ratio.")
+
 # Gait statistics (gait_stats.py, gaits-stats; issue #16's acceptance): the robot's stride frequency
 # and duty factors, per speed band, against the dog's scaled to the robot.
 GAIT_STATS_RELATIVE_TO_DOG = 0.15

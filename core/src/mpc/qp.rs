@@ -50,6 +50,10 @@ pub struct MpcInputs {
     pub body: RigidBody,
     /// Gravity, world (m/s²).
     pub gravity: [f64; 3],
+    /// The constant accelerations the single-rigid-body model misses, as estimated
+    /// (disturbance.rs): linear (m/s²), then angular (rad/s²), world axes. They enter the
+    /// dynamics as gravity does: v_{k+1} gains dt (g + a_lin), ω_{k+1} gains dt a_ang.
+    pub disturbance: [f64; 6],
     /// Diagonal of Q and the value of R's diagonal.
     pub state_weights: [f64; NX],
     pub force_weight: f64,
@@ -172,7 +176,8 @@ pub fn fill_b(inputs: &MpcInputs, b: &mut [f64]) {
     for k in 0..HORIZON {
         let row = NX * k;
         for a in 0..3 {
-            b[row + 9 + a] = dt * inputs.gravity[a];
+            b[row + 6 + a] = dt * inputs.disturbance[3 + a];
+            b[row + 9 + a] = dt * (inputs.gravity[a] + inputs.disturbance[a]);
         }
     }
     // k = 0: (I + A_0 dt) x_0 joins the right-hand side.

@@ -344,7 +344,8 @@ impl RiccatiMpcSolver {
         }
         self.c = V12::zeros();
         for i in 0..3 {
-            self.c[9 + i] = dt * inputs.gravity[i];
+            self.c[6 + i] = dt * inputs.disturbance[3 + i];
+            self.c[9 + i] = dt * (inputs.gravity[i] + inputs.disturbance[i]);
         }
         self.foot_h = [0.0, 0.0, 0.0, 0.0, inputs.force_max, -inputs.force_min];
         self.angle_h = inputs.roll_pitch_limit;
@@ -361,7 +362,7 @@ impl RiccatiMpcSolver {
     /// 1 (N for the force rows, rad for the angle rows: a distance from the boundary that is
     /// small against the rows' ranges, 0–650 N and ±0.52 rad); z = 1 / s (μ = 1).
     fn initial_point(&mut self, inputs: &MpcInputs) {
-        let weight = -inputs.body.mass * inputs.gravity[2];
+        let weight = -inputs.body.mass * (inputs.gravity[2] + inputs.disturbance[2]);
         self.x[0] = V12::from_column_slice(&inputs.x0);
         for k in 0..HORIZON {
             let n = self.stance[k].iter().filter(|&&c| c).count();

@@ -10,7 +10,7 @@
 //!
 //! Rows, in order:
 //! 1. the floating-base rows of the equations of motion (6 equalities):
-//!    M_b q̈ − Σ J_i,bᵀ f_i = −h_b, h = b + g;
+//!    M_b q̈ − Σ J_i,bᵀ f_i = −h_b + w_b, h = b + g, w_b the estimated external load on the base;
 //! 2. per foot (6 rows): ±f_x ≤ μ f_z, ±f_y ≤ μ f_z, f_z ≤ c·f_max, −f_z ≤ −c·f_min;
 //! 3. torque limits (24 rows): ±(M_j q̈ − J_jᵀ f) ≤ τ_max ∓ h_j.
 
@@ -44,6 +44,11 @@ pub struct WbcInputs {
     pub foot_acceleration: [[f64; 3]; NUM_LEGS],
     /// MPC forces to track, world frame, legs FR, FL, RR, RL.
     pub force_reference: [f64; N_FORCE],
+    /// Generalized force on the base coordinates (ṗ_W rows: N, world; ω_B rows: N·m, body) of the
+    /// external load the MPC estimates (mpc/disturbance.rs). The floating-base rows hold it, so
+    /// that forces which carry a payload the model does not know are not read as accelerating
+    /// the trunk (the WBC would then trade them away against the base task).
+    pub base_wrench: [f64; 6],
     pub friction_coefficient: f64,
     pub force_min: f64,
     pub force_max: f64,
@@ -62,6 +67,7 @@ snapshot_fields!(WbcInputs {
     base_angular_acceleration,
     foot_acceleration,
     force_reference,
+    base_wrench,
     // The robot's configuration, as built.
     friction_coefficient,
     force_min,
@@ -264,7 +270,7 @@ pub fn fill_dense(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, cost: &Cost, qp:
 
 pub fn fill_b(inputs: &WbcInputs, dyn_: &DynamicsWorkspace, b: &mut [f64]) {
     for r in 0..6 {
-        b[r] = -(dyn_.bias[r] + dyn_.gravity[r]);
+        b[r] = -(dyn_.bias[r] + dyn_.gravity[r]) + inputs.base_wrench[r];
     }
     let mut row = N_EQ;
     for leg in 0..NUM_LEGS {

@@ -41,6 +41,9 @@ pub struct BaseTargetInput<'a> {
     pub com_offset_body: &'a Vector3<f64>,
     pub mass: f64,
     pub gravity: &'a Vector3<f64>,
+    /// The linear acceleration the MPC's model adds for what it misses (mpc/disturbance.rs),
+    /// world: part of the feed-forward, as gravity is.
+    pub disturbance: &'a Vector3<f64>,
     /// The measured state's kinematics.
     pub kinematics: &'a Kinematics,
     /// WBC period (s).
@@ -68,7 +71,7 @@ pub fn base_target(input: &BaseTargetInput<'_>) -> BaseTarget {
                     total_force += Vector3::new(f[3 * leg], f[3 * leg + 1], f[3 * leg + 2]);
                 }
             }
-            total_force / input.mass + input.gravity
+            total_force / input.mass + input.gravity + input.disturbance
         }
         None => Vector3::zeros(),
     };

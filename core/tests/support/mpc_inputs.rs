@@ -34,6 +34,7 @@ pub fn standing_inputs() -> MpcInputs {
             inertia_body: [[0.1, 0.0, 0.0], [0.0, 0.35, 0.0], [0.0, 0.0, 0.4]],
         },
         gravity: [0.0, 0.0, -9.81],
+        disturbance: [0.0; 6],
         state_weights: params::MPC_STATE_WEIGHTS,
         force_weight: params::MPC_FORCE_WEIGHT,
         friction_coefficient: 0.6,

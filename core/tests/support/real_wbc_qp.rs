@@ -63,6 +63,7 @@ pub fn real_wbc_cases(count: usize) -> Vec<([bool; 4], Box<Wbc>)> {
                     std::array::from_fn(|_| 5.0 * rng.normal())
                 }),
                 force_reference,
+                base_wrench: std::array::from_fn(|_| 3.0 * rng.normal()),
                 friction_coefficient: config.contact.friction_coefficient,
                 force_min: config.contact.force_min,
                 force_max: config.contact.force_max,
@@ -104,6 +105,7 @@ pub fn wbc_tick(controller: &Controller, q: [f64; 19], v: [f64; 18], tasks: Tick
             base_angular_acceleration: tasks.base_angular_acceleration,
             foot_acceleration: tasks.foot_acceleration,
             force_reference: tasks.force_reference,
+            base_wrench: [0.0; 6],
             friction_coefficient: config.contact.friction_coefficient,
             force_min: config.contact.force_min,
             force_max: config.contact.force_max,

@@ -42,8 +42,9 @@ def rotation_z(psi):
     return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
 
 
-def srb_derivative(x, u, psi, feet_from_com, mass, inertia_body, gravity):
-    """ẋ of the linearized single rigid body (model.rs) at yaw ψ, feet at r_i from the COM."""
+def srb_derivative(x, u, psi, feet_from_com, mass, inertia_body, gravity, disturbance):
+    """ẋ of the linearized single rigid body (model.rs) at yaw ψ, feet at r_i from the COM, with the
+    estimated constant accelerations the model misses (disturbance.rs: linear then angular, world)."""
     Rz = rotation_z(psi)
     inertia_world = Rz @ inertia_body @ Rz.T
     omega, vel = x[6:9], x[9:12]
@@ -52,7 +53,8 @@ def srb_derivative(x, u, psi, feet_from_com, mass, inertia_body, gravity):
         fi = u[3 * i:3 * i + 3]
         torque += ca.cross(feet_from_com[3 * i:3 * i + 3], fi)
         force += fi
-    return ca.vertcat(Rz.T @ omega, vel, ca.solve(inertia_world, torque), force / mass + gravity)
+    return ca.vertcat(Rz.T @ omega, vel, ca.solve(inertia_world, torque) + disturbance[3:6],
+                      force / mass + gravity + disturbance[0:3])
 
 
 class MpcCasadi:
@@ -69,6 +71,7 @@ class MpcCasadi:
         mass = ca.SX.sym("mass")
         inertia = ca.SX.sym("inertia_body", 3, 3)
         gravity = ca.SX.sym("gravity", 3)
+        disturbance = ca.SX.sym("disturbance", 6)
         Q = ca.SX.sym("Q", NX)
         R = ca.SX.sym("R")
         mu = ca.SX.sym("mu")
@@ -83,13 +86,13 @@ class MpcCasadi:
             for i in range(N_LEGS):
                 fi = u[3 * i:3 * i + 3]
                 rows += [fi[0] - mu * fi[2], -fi[0] - mu * fi[2], fi[1] - mu * fi[2], -fi[1] - mu * fi[2]]
-            x = x + dt * srb_derivative(x, u, yaw[k], feet[:, k], mass, inertia, gravity)   # x_{k+1}
+            x = x + dt * srb_derivative(x, u, yaw[k], feet[:, k], mass, inertia, gravity, disturbance)   # x_{k+1}
             states.append(x)
             e = x - x_ref[:, k]
             cost += 0.5 * ca.dot(Q * e, e) + 0.5 * R * ca.sumsqr(u)
             rows += [x[0], x[1]]                   # roll_{k+1}, pitch_{k+1}
         self.rows_per_step = 4 * N_LEGS + 2
-        p = ca.vertcat(x0, ca.vec(x_ref), ca.vec(feet), yaw, mass, ca.vec(inertia), gravity, Q, R, mu, dt)
+        p = ca.vertcat(x0, ca.vec(x_ref), ca.vec(feet), yaw, mass, ca.vec(inertia), gravity, disturbance, Q, R, mu, dt)
         w = ca.vec(U)
         opts = plugin_options(plugin)
         opts.update(options or {})
@@ -107,7 +110,7 @@ class MpcCasadi:
             np.asarray(inputs["foot_from_com"], dtype=float).reshape(N, 3 * N_LEGS).ravel(),
             inputs["yaw"], [inputs["body"]["mass"]],
             np.asarray(inputs["body"]["inertia_body"], dtype=float).ravel(order="F"),
-            inputs["gravity"], inputs["state_weights"], [inputs["force_weight"]],
+            inputs["gravity"], inputs.get("disturbance", np.zeros(6)), inputs["state_weights"], [inputs["force_weight"]],
             [inputs["friction_coefficient"]], [inputs["dt"]],
         ])
 

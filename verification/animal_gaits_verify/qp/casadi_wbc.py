@@ -16,7 +16,8 @@ The cost is the documented sum of weighted least-squares tasks, each w·½‖res
   + ½ w_force ‖f − f_ref‖² + ½ w_reg ‖q̈‖²
 
 subject to
-    (M q̈ + h − Σ J_iᵀ f_i)[0:6] = 0                      the unactuated (floating-base) rows, h = b + g
+    (M q̈ + h − Σ J_iᵀ f_i)[0:6] = w_b                    the unactuated (floating-base) rows, h = b + g,
+                                                          w_b the estimated external load (`base_wrench`)
     −τ_max ≤ (M q̈ + h − Σ J_iᵀ f_i)[6:18] ≤ τ_max        joint torques τ within limits
     ±f_x ≤ μ f_z,  ±f_y ≤ μ f_z                          friction pyramid
     c_i f_min ≤ f_z ≤ c_i f_max                          as variable bounds (c_i = 1 stance, 0 swing)
@@ -92,6 +93,7 @@ class WbcCasadi:
         a_ang = ca.SX.sym("a_ang", 3)
         a_foot = ca.SX.sym("a_foot", 3, N_LEGS)
         f_ref = ca.SX.sym("f_ref", N_FORCE)
+        base_wrench = ca.SX.sym("base_wrench", 6)     # the estimated external load on the base rows
         w_base, w_stance, w_swing, w_force, w_reg = (ca.SX.sym(n) for n in ("w_base", "w_stance", "w_swing", "w_force", "w_reg"))
         mu = ca.SX.sym("mu")
 
@@ -108,11 +110,11 @@ class WbcCasadi:
         friction = []
         for fi in feet:
             friction += [fi[0] - mu * fi[2], -fi[0] - mu * fi[2], fi[1] - mu * fi[2], -fi[1] - mu * fi[2]]
-        g = ca.vertcat(generalized[0:6], generalized[6:18], *friction)
+        g = ca.vertcat(generalized[0:6] - base_wrench, generalized[6:18], *friction)
         self.n_eom, self.n_torque, self.n_friction = 6, N_JOINTS, 4 * N_LEGS
 
         p = ca.vertcat(ca.vec(M), h, *[ca.vec(Ji) for Ji in J], ca.vec(jdot_v), stance, a_lin, a_ang,
-                       ca.vec(a_foot), f_ref, w_base, w_stance, w_swing, w_force, w_reg, mu)
+                       ca.vec(a_foot), f_ref, base_wrench, w_base, w_stance, w_swing, w_force, w_reg, mu)
         x = ca.vertcat(qdd, f)
         opts = plugin_options(plugin)
         opts.update(options or {})
@@ -132,7 +134,7 @@ class WbcCasadi:
             np.asarray(dyn.Jdot_v).ravel(),              # (4, 3) row-major = the 3x4 columns, leg by leg
             stance, inputs["base_linear_acceleration"], inputs["base_angular_acceleration"],
             np.asarray(inputs["foot_acceleration"], dtype=float).ravel(),
-            inputs["force_reference"],
+            inputs["force_reference"], inputs.get("base_wrench", np.zeros(6)),
             [w["base"], w["stance"], w["swing"], w["force"], w["regularization"], inputs["friction_coefficient"]],
         ])
 
