@@ -528,7 +528,7 @@ impl Locomotion {
         // The load that causes it on the MPC's body: m a_lin at the COM and I_world a_ang.
         let a = &self.disturbance.acceleration;
         let force = body.mass * vec3(&a[..3]);
-        let torque = r * body.inertia_body * r.transpose() * vec3(&a[3..]);
+        let torque = body.inertia_world * vec3(&a[3..]);
         self.disturbance_load = [force.x, force.y, force.z, torque.x, torque.y, torque.z];
         inputs.body.mass = body.mass;
         inputs.body.inertia_body =

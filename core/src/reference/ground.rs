@@ -70,11 +70,6 @@ impl GroundPlane {
     pub fn height_at(&self, x: f64, y: f64) -> f64 {
         self.height + self.slope_x * x + self.slope_y * y
     }
-
-    /// The plane's unit normal (pointing up).
-    pub fn normal(&self) -> Vector3<f64> {
-        Vector3::new(-self.slope_x, -self.slope_y, 1.0).normalize()
-    }
 }
 
 /// Smallest determinant (m⁴) of the footprint's second moments for a plane fit: the points
@@ -86,6 +81,11 @@ const MIN_FOOTPRINT_SPREAD: f64 = 1e-12;
 mod tests {
     use super::*;
     use nalgebra::Matrix3;
+
+    /// The plane's unit normal (pointing up).
+    fn normal(plane: &GroundPlane) -> Vector3<f64> {
+        Vector3::new(-plane.slope_x, -plane.slope_y, 1.0).normalize()
+    }
 
     #[test]
     fn four_feet_on_a_slope_give_its_height_and_normal() {
@@ -104,7 +104,7 @@ mod tests {
         assert!((fit.slope_y - slope.slope_y).abs() < 1e-12);
         // The normal leans by the angle whose tangent is the steepest slope.
         let steepest = slope.slope_x.hypot(slope.slope_y);
-        let tilt = fit.normal().z.acos();
+        let tilt = normal(&fit).z.acos();
         assert!((tilt - steepest.atan()).abs() < 1e-12, "{tilt}");
     }
 
