@@ -22,14 +22,16 @@ use crate::robot::error::RobotError;
 use crate::robot::model::RobotModel;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
 use crate::snapshot::{Reader, Snapshot, SnapshotError};
+use crate::joint_impedance::JointImpedance;
 use nalgebra::{SMatrix, SVector};
 use std::path::Path;
 
 /// Settings of the standing controller; defaults and ranges are in [`crate::params`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StandSettings {
-    pub kp: f64,
-    pub kd: f64,
+    /// Closed-loop bandwidth of every joint mode (rad/s) of the impedance of `joint_impedance.rs`.
+    pub bandwidth: f64,
+    pub damping_ratio: f64,
     pub rise_time: f64,
     /// Locomotion starts this long after the rise ends.
     pub start_delay: f64,
@@ -38,8 +40,8 @@ pub struct StandSettings {
 impl Default for StandSettings {
     fn default() -> Self {
         StandSettings {
-            kp: params::STAND_KP.default,
-            kd: params::STAND_KD.default,
+            bandwidth: params::STAND_BANDWIDTH.default,
+            damping_ratio: params::STAND_DAMPING_RATIO.default,
             rise_time: params::STAND_RISE_TIME.default,
             start_delay: params::LOCOMOTION_START_DELAY.default,
         }
@@ -213,8 +215,8 @@ impl Controller {
         full: ControllerSettings,
     ) -> Result<Self, ControllerError> {
         let settings = full.stand;
-        check_setting(&params::STAND_KP, settings.kp)?;
-        check_setting(&params::STAND_KD, settings.kd)?;
+        check_setting(&params::STAND_BANDWIDTH, settings.bandwidth)?;
+        check_setting(&params::STAND_DAMPING_RATIO, settings.damping_ratio)?;
         check_setting(&params::STAND_RISE_TIME, settings.rise_time)?;
         let mut workspace = DynamicsWorkspace::new();
         let locomotion = Self::build_locomotion(&model, &config, &full, &mut workspace)?;
@@ -432,11 +434,15 @@ impl Controller {
     }
 
     /// The standing and hold gains: tunable during a run (they act from the next step).
-    pub fn set_stand_gains(&mut self, kp: f64, kd: f64) -> Result<(), ControllerError> {
-        check_setting(&params::STAND_KP, kp)?;
-        check_setting(&params::STAND_KD, kd)?;
-        self.settings.kp = kp;
-        self.settings.kd = kd;
+    pub fn set_stand_gains(
+        &mut self,
+        bandwidth: f64,
+        damping_ratio: f64,
+    ) -> Result<(), ControllerError> {
+        check_setting(&params::STAND_BANDWIDTH, bandwidth)?;
+        check_setting(&params::STAND_DAMPING_RATIO, damping_ratio)?;
+        self.settings.bandwidth = bandwidth;
+        self.settings.damping_ratio = damping_ratio;
         self.full_settings.stand = self.settings;
         Ok(())
     }
@@ -516,9 +522,11 @@ impl Controller {
         let stand = &self.config.stand.joint_angles;
         let (q, v) = sensors.state_vectors();
         self.workspace.kinematics.update(&self.model, &q, &v);
+        self.workspace.compute_mass_matrix(&self.model);
         self.workspace.compute_gravity(&self.model);
         self.workspace.compute_feet(&self.model);
         let tau_gravity = stance_gravity_compensation(&self.workspace);
+        let impedance = self.stand_impedance();
 
         let mut stand_tau = [0.0; NUM_JOINTS];
         let ds = if self.settings.rise_time > 0.0 {
@@ -526,14 +534,14 @@ impl Controller {
         } else {
             0.0
         };
+        let error: [f64; NUM_JOINTS] =
+            std::array::from_fn(|j| q0[j] + s * (stand[j] - q0[j]) - sensors.q[j]);
+        let error_rate: [f64; NUM_JOINTS] =
+            std::array::from_fn(|j| ds * (stand[j] - q0[j]) - sensors.qd[j]);
+        let tau_impedance = impedance.torques(&error, &error_rate);
         for j in 0..NUM_JOINTS {
-            let q_des = q0[j] + s * (stand[j] - q0[j]);
-            let qd_des = ds * (stand[j] - q0[j]);
             let effort = self.model.limits[j].effort;
-            let tau = self.settings.kp * (q_des - sensors.q[j])
-                + self.settings.kd * (qd_des - sensors.qd[j])
-                + tau_gravity[j];
-            stand_tau[j] = tau.clamp(-effort, effort);
+            stand_tau[j] = (tau_impedance[j] + tau_gravity[j]).clamp(-effort, effort);
         }
         self.tau = stand_tau;
         self.observe_feet(t, sensors);
@@ -552,15 +560,22 @@ impl Controller {
         self.locomotion_started = false;
         let (q, v) = sensors.state_vectors();
         self.workspace.kinematics.update(&self.model, &q, &v);
+        self.workspace.compute_mass_matrix(&self.model);
         self.workspace.compute_feet(&self.model);
         self.observe_feet(self.last_time.unwrap_or(0.0), sensors);
-        self.tau = self.fault.hold_torques(
-            &self.model,
-            &sensors.q,
-            &sensors.qd,
-            self.settings.kp,
-            self.settings.kd,
-        );
+        let impedance = self.stand_impedance();
+        self.tau = self
+            .fault
+            .hold_torques(&self.model, &sensors.q, &sensors.qd, &impedance);
+    }
+
+    /// The standing law's and the hold's joint impedance at this step (the mass matrix up to date).
+    fn stand_impedance(&self) -> JointImpedance {
+        JointImpedance::new(
+            &self.workspace,
+            self.settings.bandwidth,
+            self.settings.damping_ratio,
+        )
     }
 
     /// Feed the feet of this step's forward kinematics (the workspace is up to date) to the
@@ -730,8 +745,8 @@ impl Controller {
         tau.save(out);
         fault.save(out);
         health.save(out);
-        settings.kp.save(out);
-        settings.kd.save(out);
+        settings.bandwidth.save(out);
+        settings.damping_ratio.save(out);
     }
 
     fn restore_fields(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
@@ -747,8 +762,8 @@ impl Controller {
         self.tau.restore(input)?;
         self.fault.restore(input)?;
         self.health.restore(input)?;
-        self.settings.kp.restore(input)?;
-        self.settings.kd.restore(input)?;
+        self.settings.bandwidth.restore(input)?;
+        self.settings.damping_ratio.restore(input)?;
         self.full_settings.stand = self.settings;
         Ok(())
     }

@@ -14,6 +14,7 @@
 use crate::params;
 use crate::robot::model::RobotModel;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use crate::joint_impedance::JointImpedance;
 use nalgebra::Vector3;
 
 /// Why the controller holds instead of walking: the FMU's Integer output `fault`.
@@ -227,18 +228,20 @@ impl FaultMonitor {
     }
 
     /// The hold's torques: a joint PD towards the hold pose with zero rate, clamped to the
-    /// torque limits. `kp`, `kd`: the standing controller's gains.
+    /// torque limits. `impedance`: the standing controller's.
     pub fn hold_torques(
         &self,
         model: &RobotModel,
         q: &[f64; NUM_JOINTS],
         qd: &[f64; NUM_JOINTS],
-        kp: f64,
-        kd: f64,
+        impedance: &JointImpedance,
     ) -> [f64; NUM_JOINTS] {
+        let error: [f64; NUM_JOINTS] = std::array::from_fn(|j| self.hold_pose[j] - q[j]);
+        let error_rate: [f64; NUM_JOINTS] = std::array::from_fn(|j| -qd[j]);
+        let tau = impedance.torques(&error, &error_rate);
         std::array::from_fn(|j| {
             let effort = model.limits[j].effort;
-            (kp * (self.hold_pose[j] - q[j]) - kd * qd[j]).clamp(-effort, effort)
+            tau[j].clamp(-effort, effort)
         })
     }
 }

@@ -5,7 +5,7 @@
 /// A real-valued parameter or input with its documented default and allowed range.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RealParam {
-    /// Structured FMI name, e.g. "stand.kp".
+    /// Structured FMI name, e.g. "stand.bandwidth".
     pub name: &'static str,
     pub unit: &'static str,
     pub description: &'static str,
@@ -21,25 +21,35 @@ impl RealParam {
     }
 }
 
-/// Joint stiffness of the standing controller. 80 N·m/rad holds A1, Aliengo and Laikago within
-/// millimetres once gravity is compensated, and stays far from the torque limits during the rise.
-pub const STAND_KP: RealParam = RealParam {
-    name: "stand.kp",
-    unit: "N.m/rad",
-    description: "Standing controller: joint PD stiffness",
-    default: 80.0,
+/// Closed-loop bandwidth ω of every joint mode of the standing law and the fault hold: the joint
+/// impedance is scaled by the robot's joint-space inertia (`joint_impedance.rs`), so every mode
+/// of every robot responds alike.
+///
+/// The default keeps a 30° phase margin with 10 ms of sensing latency. A mode of the law,
+/// q̈ = ω² e + 2 ζ ω ė delayed by T, has the loop L(s) = ω (ω + 2ζ s) e^(−sT) / s²; at ζ = 1 it
+/// crosses |L| = 1 at Ω = ω √(2 + √5) = 2.058 ω with a margin of atan(2 Ω / ω) − Ω T =
+/// 76.3° − Ω T. A 30° margin leaves 46.3° = 0.808 rad, so ω ≤ 0.808 / (2.058 T) = 0.393 / T. With
+/// T = 10 ms of latency plus half a 480 Hz plant step of zero-order hold (11.04 ms),
+/// ω = 35.6 rad/s. Modes with feet on the ground are slower (contacts add inertia), with no
+/// smaller a margin. One pair of joint gains for all (80 N·m/rad, 2 N·m·s/rad) crossed over at
+/// about 400 rad/s on the A1's crouched hip and fell it with 10 ms of latency.
+pub const STAND_BANDWIDTH: RealParam = RealParam {
+    name: "stand.bandwidth",
+    unit: "rad/s",
+    description: "Standing controller and fault hold: closed-loop bandwidth of every joint (PD gains scaled by the joint's inertia)",
+    default: 35.6,
     min: 0.0,
-    max: 500.0,
+    max: 300.0,
 };
 
-/// Joint damping of the standing controller (about critical for the legs' reflected inertia).
-pub const STAND_KD: RealParam = RealParam {
-    name: "stand.kd",
-    unit: "N.m.s/rad",
-    description: "Standing controller: joint PD damping",
-    default: 2.0,
+/// Damping ratio ζ of every joint of the standing law and the fault hold (critical by default).
+pub const STAND_DAMPING_RATIO: RealParam = RealParam {
+    name: "stand.damping_ratio",
+    unit: "1",
+    description: "Standing controller and fault hold: damping ratio of every joint",
+    default: 1.0,
     min: 0.0,
-    max: 50.0,
+    max: 5.0,
 };
 
 /// Duration of the rise from the crouched pose to the standing pose.

@@ -194,8 +194,8 @@ fn stand_continues_bit_for_bit() {
 fn standing_gains_are_part_of_the_state() {
     // They may be tuned while running: a controller built with others takes the saved ones.
     let mut tuned = settings(GaitChoice::Trot);
-    tuned.stand.kp *= 1.5;
-    tuned.stand.kd *= 1.2;
+    tuned.stand.bandwidth *= 1.5;
+    tuned.stand.damping_ratio *= 1.2;
     let plain = settings(GaitChoice::Trot);
     check_continuation_with("aliengo", &tuned, &plain, held, 50, CONTINUE_TICKS);
 }

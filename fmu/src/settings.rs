@@ -45,8 +45,8 @@ fn controller_settings(
     resources: Option<&Path>,
 ) -> CallResult<ControllerSettings> {
     let stand = StandSettings {
-        kp: sim.reals[vr::STAND_KP as usize],
-        kd: sim.reals[vr::STAND_KD as usize],
+        bandwidth: sim.reals[vr::STAND_BANDWIDTH as usize],
+        damping_ratio: sim.reals[vr::STAND_DAMPING_RATIO as usize],
         rise_time: sim.reals[vr::STAND_RISE_TIME as usize],
         start_delay: sim.reals[vr::LOCOMOTION_START_DELAY as usize],
     };
@@ -79,7 +79,7 @@ pub(crate) fn apply_tunables(
 ) -> CallResult {
     let at = |v: u32| reals[v as usize];
     controller
-        .set_stand_gains(at(vr::STAND_KP), at(vr::STAND_KD))
+        .set_stand_gains(at(vr::STAND_BANDWIDTH), at(vr::STAND_DAMPING_RATIO))
         .map_err(|e| Failure::error(e.to_string()))?;
     controller
         .set_wbc_weights(animal_gaits::wbc::WbcWeights {

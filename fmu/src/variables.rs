@@ -190,8 +190,8 @@ pub mod vr {
     pub const Q: u32 = 16;
     pub const QD: u32 = 28;
     pub const TAU: u32 = 40;
-    pub const STAND_KP: u32 = 52;
-    pub const STAND_KD: u32 = 53;
+    pub const STAND_BANDWIDTH: u32 = 52;
+    pub const STAND_DAMPING_RATIO: u32 = 53;
     pub const STAND_RISE_TIME: u32 = 54;
     pub const CONTACT: u32 = 55;
     pub const F_MPC: u32 = 59;
@@ -363,8 +363,8 @@ pub const REAL_GROUPS: [RealGroup; 26] = [
         min: None,
         max: None,
     },
-    from_param(&params::STAND_KP, vr::STAND_KP, Causality::Parameter, Variability::Tunable),
-    from_param(&params::STAND_KD, vr::STAND_KD, Causality::Parameter, Variability::Tunable),
+    from_param(&params::STAND_BANDWIDTH, vr::STAND_BANDWIDTH, Causality::Parameter, Variability::Tunable),
+    from_param(&params::STAND_DAMPING_RATIO, vr::STAND_DAMPING_RATIO, Causality::Parameter, Variability::Tunable),
     from_param(&params::STAND_RISE_TIME, vr::STAND_RISE_TIME, Causality::Parameter, Variability::Fixed),
     output("contact", vr::CONTACT, 4, Variability::Discrete, "1", "Planned contact (1 stance, 0 swing) in force now", Labels::Feet),
     output("f_mpc", vr::F_MPC, 12, Variability::Discrete, "N", "MPC ground reaction force in force now, world frame", Labels::FeetXyz),
@@ -874,7 +874,7 @@ mod tests {
             real(vr::Q + 11).unwrap().description(),
             "Measured joint angle: RL_calf_joint"
         );
-        assert_eq!(real(vr::STAND_KP).unwrap().name(), params::STAND_KP.name);
+        assert_eq!(real(vr::STAND_BANDWIDTH).unwrap().name(), params::STAND_BANDWIDTH.name);
     }
 
     #[test]
@@ -910,7 +910,7 @@ mod tests {
             &start[vr::BASE_QUAT as usize..vr::BASE_QUAT as usize + 4],
             &[1.0, 0.0, 0.0, 0.0]
         );
-        assert_eq!(start[vr::STAND_KP as usize], params::STAND_KP.default);
+        assert_eq!(start[vr::STAND_BANDWIDTH as usize], params::STAND_BANDWIDTH.default);
         assert_eq!(
             start[vr::STAND_RISE_TIME as usize],
             params::STAND_RISE_TIME.default
@@ -946,10 +946,10 @@ mod tests {
 
     #[test]
     fn check_rejects_non_finite_and_out_of_range() {
-        let kp = real(vr::STAND_KP).unwrap();
-        assert!(kp.check(params::STAND_KP.default).is_ok());
-        assert!(kp
-            .check(params::STAND_KP.max + 1.0)
+        let bandwidth = real(vr::STAND_BANDWIDTH).unwrap();
+        assert!(bandwidth.check(params::STAND_BANDWIDTH.default).is_ok());
+        assert!(bandwidth
+            .check(params::STAND_BANDWIDTH.max + 1.0)
             .unwrap_err()
             .contains("outside its declared range"));
         let q1 = real(vr::Q).unwrap();
