@@ -91,7 +91,7 @@ def test_cli_writes_csv_plots_and_summary(archive, tmp_path):
     (["--command", "run"], "bad --command 'run'"),
     (["--command", "5,0,0"], "cmd.vx = 5.0 is outside"),
     (["--plant", "bullet"], "unknown plant 'bullet'"),
-    (["--param", "stand.kp=-1"], "bad --param 'stand.kp=-1'"),
+    (["--param", "stand.bandwidth=-1"], "bad --param 'stand.bandwidth=-1'"),
     (["--fmu", "/nonexistent/AnimalGaits.fmu"], "run `make fmu`"),
 ])
 def test_cli_errors_are_one_line_and_non_zero(archive, args, message):

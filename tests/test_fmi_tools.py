@@ -209,8 +209,9 @@ def test_fmpy_start_values_are_used(fmpy_defaults_run, tmp_path):
     """The standing pose set as start values (fmpy: in Instantiated) is what the controller
     sees: the recorded inputs are those values, and at the end of the rise the torques differ
     from the defaults run's by the pull toward the standing pose. With constant inputs the
-    standing law's PD term is kp·(q_des − q); from the crouch it ends at kp·(q_stand − q_crouch),
-    from the standing pose at 0, so the difference has the sign of q_stand − q_default. An FMU that
+    standing law's impedance is Λ ω² (q_des − q) (stand_impedance.rs); from the crouch it ends at
+    Λ ω² (q_stand − q_crouch), from the standing pose at 0, so the difference has the sign of
+    q_stand − q_default. An FMU that
     dropped the values would give the defaults run's torques (difference 0)."""
     require_recipe_fmu()
     assert default_robot() == "a1", "the recipe reads robots/a1.toml: the FMU's default robot"

@@ -244,8 +244,8 @@ def test_a_tunable_parameter_changed_mid_run_acts_and_a_fixed_one_is_refused(arc
         run = Run(archive)
         run.steps(0.3)
         if change:
-            assert status_of(run.fmu.fmi2SetReal, run.fmu.component, (c_uint * 1)(archive.vr("stand.kp")), 1,
-                             (c_double * 1)(200.0)) == OK
+            assert status_of(run.fmu.fmi2SetReal, run.fmu.component, (c_uint * 1)(archive.vr("stand.bandwidth")), 1,
+                             (c_double * 1)(80.0)) == OK
         run.q = run.q + 0.02  # a pose error the gains act on
         run.step()
         runs.append(run.tau())
@@ -253,7 +253,7 @@ def test_a_tunable_parameter_changed_mid_run_acts_and_a_fixed_one_is_refused(arc
         assert status_of(run.fmu.fmi2SetReal, run.fmu.component, (c_uint * 1)(delay), 1, (c_double * 1)(1.0)) == ERROR
         run.close()
     assert not np.array_equal(runs[0], runs[1])
-    # kp 80 -> 200 on the same error: the PD part grows (the sign of the change follows the error).
+    # bandwidth 35.6 -> 80 rad/s on the same error: the impedance grows (the sign of the change follows the error).
     assert np.sum(np.abs(runs[1])) > np.sum(np.abs(runs[0]))
 
 

@@ -169,7 +169,7 @@ def test_per_variable_rules_of_get_and_set(archive, state):
     inputs in every one of these states (in instantiated leniently: FMI 2.0 allows it from init
     mode on, and the value is kept); in init mode inputs and parameters can be read (leniently)."""
     fmu = to_state(archive, state)
-    delay, kp = archive.vr("locomotion.start_delay"), archive.vr("stand.kp")
+    delay, bandwidth = archive.vr("locomotion.start_delay"), archive.vr("stand.bandwidth")
     vx, tau1 = archive.vr("cmd.vx"), archive.vr("tau[1]")
     set_delay = status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(delay), 1, (c_double * 1)(0.7))
     assert set_delay == (ERROR if state == C else OK)
@@ -177,7 +177,7 @@ def test_per_variable_rules_of_get_and_set(archive, state):
         assert any("locomotion.start_delay" in m and "fixed parameter" in m for m in messages(fmu)), messages(fmu)
     fmu.freeInstance()
     fmu = to_state(archive, state)
-    assert status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(kp), 1, (c_double * 1)(90.0)) == OK, "tunable"
+    assert status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(bandwidth), 1, (c_double * 1)(50.0)) == OK, "tunable"
     fmu.freeInstance()
     fmu = to_state(archive, state)
     set_vx = status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(vx), 1, (c_double * 1)(0.1))
@@ -190,7 +190,7 @@ def test_per_variable_rules_of_get_and_set(archive, state):
         assert fmu.getInteger([archive.vr("mpc.status")]) == [-1], "not solved yet"
         fmu.setReal([vx], [0.25])
         assert fmu.getReal([vx]) == [0.25], "an input reads back as set"
-        assert fmu.getReal([kp]) == [80.0]
+        assert fmu.getReal([bandwidth]) == [35.6]
         assert sum("read in Initialization Mode" in m for m in messages(fmu)) == 1, "warned once"
         fmu.freeInstance()
 
@@ -290,9 +290,9 @@ def test_inputs_the_controller_rejects_are_logged(archive):
     assert any("base.quat" in m and "unit quaternion" in m for m in messages(fmu)), messages(fmu)
     fmu.freeInstance()
     fmu = to_state(archive, M)
-    assert status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(archive.vr("stand.kp")), 1,
+    assert status_of(fmu.fmi2SetReal, fmu.component, (c_uint * 1)(archive.vr("stand.bandwidth")), 1,
                      (c_double * 1)(1e6)) == ERROR
-    assert any("stand.kp" in m and "outside its declared range" in m for m in messages(fmu))
+    assert any("stand.bandwidth" in m and "outside its declared range" in m for m in messages(fmu))
     fmu.freeInstance()
     fmu = archive.instantiate()
     assert status_of(fmu.fmi2SetString, fmu.component, (c_uint * 1)(archive.vr("robot")), 1,

@@ -97,7 +97,7 @@ def test_fmpy_simulate_with_validation_loads_and_steps(fmu_file):
     signals = np.array([(t, *start.values()) for t in (0.0, stop)],
                        dtype=[("time", float)] + [(n, float) for n in names])
     result = simulate_fmu(str(fmu_file), validate=True, stop_time=stop, input=signals,
-                          start_values={"robot": robot, "stand.kp": 90.0},
+                          start_values={"robot": robot, "stand.bandwidth": 50.0},
                           output=[f"tau[{k}]" for k in range(1, 13)])
     step = float(md.defaultExperiment.stepSize)
     assert len(result) == int(round(stop / step)) + 1

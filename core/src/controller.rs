@@ -20,10 +20,11 @@ use crate::robot::config::{RobotConfig, RobotFiles};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::error::RobotError;
 use crate::robot::model::RobotModel;
-use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use crate::robot::NUM_JOINTS;
 use crate::snapshot::{Reader, Snapshot, SnapshotError};
-use crate::joint_impedance::JointImpedance;
-use nalgebra::{SMatrix, SVector};
+use crate::stand_impedance::{
+    stance_torques, trunk_above_feet, trunk_impedance_wrench, JointImpedance,
+};
 use std::path::Path;
 
 /// Settings of the standing controller; defaults and ranges are in [`crate::params`].
@@ -144,6 +145,8 @@ pub struct Controller {
     locomotion: Option<Locomotion>,
     locomotion_started: bool,
     workspace: DynamicsWorkspace,
+    /// Scratch for the forward kinematics of the rise's joint reference.
+    reference_workspace: DynamicsWorkspace,
     /// Time and joint angles at the first step: the start of the rise.
     start: Option<(f64, [f64; NUM_JOINTS])>,
     last_time: Option<f64>,
@@ -228,6 +231,7 @@ impl Controller {
             locomotion,
             locomotion_started: false,
             workspace,
+            reference_workspace: DynamicsWorkspace::new(),
             start: None,
             last_time: None,
             tau: [0.0; NUM_JOINTS],
@@ -525,7 +529,6 @@ impl Controller {
         self.workspace.compute_mass_matrix(&self.model);
         self.workspace.compute_gravity(&self.model);
         self.workspace.compute_feet(&self.model);
-        let tau_gravity = stance_gravity_compensation(&self.workspace);
         let impedance = self.stand_impedance();
 
         let mut stand_tau = [0.0; NUM_JOINTS];
@@ -534,14 +537,26 @@ impl Controller {
         } else {
             0.0
         };
-        let error: [f64; NUM_JOINTS] =
-            std::array::from_fn(|j| q0[j] + s * (stand[j] - q0[j]) - sensors.q[j]);
+        let q_reference: [f64; NUM_JOINTS] = std::array::from_fn(|j| q0[j] + s * (stand[j] - q0[j]));
+        let error: [f64; NUM_JOINTS] = std::array::from_fn(|j| q_reference[j] - sensors.q[j]);
         let error_rate: [f64; NUM_JOINTS] =
             std::array::from_fn(|j| ds * (stand[j] - q0[j]) - sensors.qd[j]);
-        let tau_impedance = impedance.torques(&error, &error_rate);
+        let tau_joints = impedance.torques(&error, &error_rate);
+        // The trunk where the joint reference puts it above the measured feet.
+        let above_feet =
+            trunk_above_feet(&self.model, &mut self.reference_workspace, &q_reference);
+        let trunk_force = trunk_impedance_wrench(
+            &self.workspace,
+            &v,
+            &sensors.base_quat_wxyz,
+            &above_feet,
+            self.settings.bandwidth,
+            self.settings.damping_ratio,
+        );
+        let tau_stance = stance_torques(&self.workspace, &trunk_force);
         for j in 0..NUM_JOINTS {
             let effort = self.model.limits[j].effort;
-            stand_tau[j] = (tau_impedance[j] + tau_gravity[j]).clamp(-effort, effort);
+            stand_tau[j] = (tau_joints[j] + tau_stance[j]).clamp(-effort, effort);
         }
         self.tau = stand_tau;
         self.observe_feet(t, sensors);
@@ -586,40 +601,6 @@ impl Controller {
         let velocity = std::array::from_fn(|l| ws.foot_jacobian[l] * v);
         self.fault.observe_feet(t, &velocity);
     }
-}
-
-/// Joint torques that hold the robot still against gravity with all four feet on the ground.
-///
-/// At rest the equations of motion read g = Sᵀτ + J_cᵀ f. The six base rows fix the contact
-/// forces up to the internal forces: take the minimum-norm f with J_c,baseᵀ f = g_base, then
-/// τ = g_joints − J_c,jointsᵀ f. If the feet are degenerate (the 6×6 system is singular), fall
-/// back to no compensation rather than emit huge torques.
-pub fn stance_gravity_compensation(ws: &DynamicsWorkspace) -> [f64; NUM_JOINTS] {
-    let mut a = SMatrix::<f64, 6, 12>::zeros();
-    for l in 0..NUM_LEGS {
-        let jt = ws.foot_jacobian[l].transpose();
-        a.fixed_view_mut::<6, 3>(0, 3 * l)
-            .copy_from(&jt.fixed_view::<6, 3>(0, 0));
-    }
-    let g_base: SVector<f64, 6> = ws.gravity.fixed_rows::<6>(0).into_owned();
-    let aat = a * a.transpose();
-    let mut tau = [0.0; NUM_JOINTS];
-    let Some(chol) = aat.cholesky() else {
-        return tau;
-    };
-    let f: SVector<f64, 12> = a.transpose() * chol.solve(&g_base);
-    for l in 0..NUM_LEGS {
-        let jt = ws.foot_jacobian[l].transpose();
-        let fl = f.fixed_rows::<3>(3 * l).into_owned();
-        let contribution = jt.fixed_view::<12, 3>(6, 0) * fl;
-        for j in 0..NUM_JOINTS {
-            tau[j] -= contribution[j];
-        }
-    }
-    for (j, t) in tau.iter_mut().enumerate() {
-        *t += ws.gravity[6 + j];
-    }
-    tau
 }
 
 impl std::fmt::Debug for Controller {
@@ -734,6 +715,7 @@ impl Controller {
             full_settings: _,
             // Recomputed from the sensors at every tick before it is read.
             workspace: _,
+            reference_workspace: _,
         } = self;
         locomotion.is_some().save(out);
         if let Some(l) = locomotion {

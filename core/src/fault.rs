@@ -14,7 +14,7 @@
 use crate::params;
 use crate::robot::model::RobotModel;
 use crate::robot::{NUM_JOINTS, NUM_LEGS};
-use crate::joint_impedance::JointImpedance;
+use crate::stand_impedance::JointImpedance;
 use nalgebra::Vector3;
 
 /// Why the controller holds instead of walking: the FMU's Integer output `fault`.

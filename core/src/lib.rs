@@ -14,7 +14,7 @@
 //! each other, directly or through others (a parent's `pub use` of its children only re-exports):
 //! 1. `params` (the parameter table), `snapshot` (the state format): nothing of the crate;
 //! 2. `robot`: model, kinematics, dynamics, configuration;
-//! 3. `command`: the controller's inputs (sensors, velocity command); `joint_impedance`: the
+//! 3. `command`: the controller's inputs (sensors, velocity command); `stand_impedance`: the
 //!    standing law's joint impedance, scaled by the robot's inertia;
 //! 4. `qp`: the QP standard form and solvers;
 //! 5. `mocap`: BVH, skeleton, features, the motion database;
@@ -40,7 +40,7 @@ pub mod command;
 pub mod controller;
 pub mod fault;
 pub mod gait;
-pub mod joint_impedance;
+pub mod stand_impedance;
 pub mod locomotion;
 pub mod mocap;
 pub mod mpc;

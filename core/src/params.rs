@@ -22,7 +22,7 @@ impl RealParam {
 }
 
 /// Closed-loop bandwidth ω of every joint mode of the standing law and the fault hold: the joint
-/// impedance is scaled by the robot's joint-space inertia (`joint_impedance.rs`), so every mode
+/// impedance is scaled by the robot's joint-space inertia (`stand_impedance.rs`), so every mode
 /// of every robot responds alike.
 ///
 /// The default keeps a 30° phase margin with 10 ms of sensing latency. A mode of the law,

@@ -408,7 +408,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="FMU gait source (default: the scenario's gait if it names one, stand for a zero command, "
                              "else the FMU's default)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                        help="set a Real FMU parameter, e.g. stand.kp=100 (repeatable)")
+                        help="set a Real FMU parameter, e.g. stand.bandwidth=50 (repeatable)")
     parser.add_argument("--out", default=None, help="output folder (default out/compare/<robot>-<scenario>)")
     parser.add_argument("--fmu", default=None, help="the FMU file (default $ANIMAL_GAITS_FMU or target/fmu/AnimalGaits.fmu)")
     parser.add_argument("--no-video", action="store_true", help="do not try to render videos")

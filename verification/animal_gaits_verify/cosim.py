@@ -153,7 +153,7 @@ def parse_command(text: str, archive: FmuArchive | None = None) -> Command:
 
 
 def parse_parameters(items: list[str], archive: FmuArchive) -> dict[str, float]:
-    """NAME=VALUE pairs for Real parameters of the FMU (e.g. stand.kp=100), range-checked."""
+    """NAME=VALUE pairs for Real parameters of the FMU (e.g. stand.bandwidth=50), range-checked."""
     out = {}
     for item in items:
         name, sep, value = item.partition("=")
@@ -340,7 +340,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--mocap-dir", default=None, help="FMU mocap_dir: BVH clips for the motion-matching gait")
     parser.add_argument("--mocap-manifest", default=None, help="FMU mocap_manifest: usable frame ranges of those clips")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                        help="set a Real FMU parameter, e.g. stand.kp=100 (repeatable)")
+                        help="set a Real FMU parameter, e.g. stand.bandwidth=50 (repeatable)")
     parser.add_argument("--perturbation", action="append", default=[], metavar="FILE.toml",
                         help="apply the [[perturbation]] tables of FILE (pushes, model error, payload, friction, "
                              "sensor noise, latency, terrain, random commands, data; see "
