@@ -537,14 +537,14 @@ impl Controller {
         } else {
             0.0
         };
-        let q_reference: [f64; NUM_JOINTS] = std::array::from_fn(|j| q0[j] + s * (stand[j] - q0[j]));
+        let q_reference: [f64; NUM_JOINTS] =
+            std::array::from_fn(|j| q0[j] + s * (stand[j] - q0[j]));
         let error: [f64; NUM_JOINTS] = std::array::from_fn(|j| q_reference[j] - sensors.q[j]);
         let error_rate: [f64; NUM_JOINTS] =
             std::array::from_fn(|j| ds * (stand[j] - q0[j]) - sensors.qd[j]);
         let tau_joints = impedance.torques(&error, &error_rate);
         // The trunk where the joint reference puts it above the measured feet.
-        let above_feet =
-            trunk_above_feet(&self.model, &mut self.reference_workspace, &q_reference);
+        let above_feet = trunk_above_feet(&self.model, &mut self.reference_workspace, &q_reference);
         let trunk_force = trunk_impedance_wrench(
             &self.workspace,
             &v,

@@ -40,7 +40,6 @@ pub mod command;
 pub mod controller;
 pub mod fault;
 pub mod gait;
-pub mod stand_impedance;
 pub mod locomotion;
 pub mod mocap;
 pub mod mpc;
@@ -48,6 +47,7 @@ pub mod params;
 pub mod qp;
 pub mod reference;
 pub mod snapshot;
+pub mod stand_impedance;
 
 pub use command::{Command, Sensors};
 pub use controller::{Controller, ControllerError, ControllerSettings, GaitChoice, StandSettings};

@@ -28,9 +28,9 @@
 //! hips: the trunk's roll is light, and it went unstable at 140 rad/s.
 
 use crate::robot::dynamics::DynamicsWorkspace;
-use crate::robot::NUM_JOINTS;
 use crate::robot::kinematics::{ConfigVector, VelocityVector};
 use crate::robot::model::RobotModel;
+use crate::robot::NUM_JOINTS;
 use crate::robot::NUM_LEGS;
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
@@ -94,7 +94,8 @@ pub fn trunk_above_feet(
 ) -> Vector3<f64> {
     let mut q = ConfigVector::zeros();
     q[3] = 1.0;
-    q.fixed_rows_mut::<NUM_JOINTS>(7).copy_from_slice(joint_angles);
+    q.fixed_rows_mut::<NUM_JOINTS>(7)
+        .copy_from_slice(joint_angles);
     ws.kinematics.update(model, &q, &VelocityVector::zeros());
     ws.compute_feet(model);
     -feet_centroid(ws)
@@ -218,13 +219,83 @@ mod tests {
         // gives every joint q̈ = ω² e, whatever the coupling between the joints and the trunk.
         let ws = workspace("aliengo");
         let law = JointImpedance::new(&ws, 30.0, 1.0);
-        let e = [0.1, -0.2, 0.3, 0.0, 0.05, 0.0, 0.0, 0.0, -0.1, 0.2, 0.0, 0.0];
+        let e = [
+            0.1, -0.2, 0.3, 0.0, 0.05, 0.0, 0.0, 0.0, -0.1, 0.2, 0.0, 0.0,
+        ];
         let tau = law.torques(&e, &[0.0; 12]);
         let generalized = VelocityVector::from_fn(|i, _| if i < 6 { 0.0 } else { tau[i - 6] });
         let vdot = ws.mass_matrix.cholesky().unwrap().solve(&generalized);
         let qdd: Vec<f64> = vdot.iter().skip(6).copied().collect();
         for j in 0..NUM_JOINTS {
-            assert!((qdd[j] - 900.0 * e[j]).abs() < 1e-9, "joint {j}: {}", qdd[j]);
+            assert!(
+                (qdd[j] - 900.0 * e[j]).abs() < 1e-9,
+                "joint {j}: {}",
+                qdd[j]
+            );
         }
+    }
+
+    #[test]
+    fn floating_trunk_inertia_is_the_inverse_of_the_trunk_block_of_the_inverse_mass_matrix() {
+        let ws = workspace("laikago");
+        let inverse = ws.mass_matrix.try_inverse().unwrap();
+        let trunk_block: SMatrix<f64, 6, 6> = inverse.fixed_view::<6, 6>(0, 0).into_owned();
+        let identity = floating_trunk_inertia(&ws) * trunk_block;
+        assert!((identity - SMatrix::<f64, 6, 6>::identity()).abs().max() < 1e-9);
+    }
+
+    #[test]
+    fn the_feet_forces_the_torques_imply_carry_the_trunk_force() {
+        // Each leg's 3x3 joint block of its foot Jacobian maps its torques back to the force of
+        // its foot (τ_leg = −J_legᵀ f); the four forces must then exert the asked trunk force on
+        // top of the weight's share: J_trunkᵀ f = g_trunk + W.
+        let ws = workspace("aliengo");
+        let wrench = TrunkVector::from_column_slice(&[5.0, -3.0, 40.0, 1.5, -2.0, 0.5]);
+        let with = stance_torques(&ws, &wrench);
+        let mut carried = TrunkVector::zeros();
+        for l in 0..NUM_LEGS {
+            let j = &ws.foot_jacobian[l];
+            let leg: nalgebra::Matrix3<f64> = j.fixed_view::<3, 3>(0, 6 + 3 * l).into_owned();
+            let tau_leg = Vector3::new(with[3 * l], with[3 * l + 1], with[3 * l + 2])
+                - ws.gravity.fixed_rows::<3>(6 + 3 * l);
+            let force = -leg.transpose().try_inverse().unwrap() * tau_leg;
+            carried += j.fixed_view::<3, 6>(0, 0).transpose() * force;
+        }
+        let expected = ws.gravity.fixed_rows::<6>(0) + wrench;
+        assert!(
+            (carried - expected).abs().max() < 1e-9,
+            "{carried} vs {expected}"
+        );
+    }
+
+    #[test]
+    fn trunk_where_the_joint_reference_puts_it_asks_for_no_force() {
+        // At rest, level, at the pose of the reference: no error, no velocity, no wrench.
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+        let model = RobotModel::from_urdf_file(&dir.join("a1.urdf")).unwrap();
+        let pose = [
+            0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8,
+        ];
+        let mut scratch = DynamicsWorkspace::new();
+        let above_feet = trunk_above_feet(&model, &mut scratch, &pose);
+        let yaw = 0.7_f64;
+        let quat = [(yaw / 2.0).cos(), 0.0, 0.0, (yaw / 2.0).sin()];
+        let mut q = ConfigVector::zeros();
+        q.fixed_rows_mut::<3>(0).copy_from_slice(&[0.3, -0.2, 0.27]);
+        q.fixed_rows_mut::<4>(3).copy_from_slice(&quat);
+        q.fixed_rows_mut::<12>(7).copy_from_slice(&pose);
+        let mut ws = DynamicsWorkspace::new();
+        let v = VelocityVector::zeros();
+        ws.update_all(&model, &q, &v);
+        let wrench = trunk_impedance_wrench(&ws, &v, &quat, &above_feet, 35.0, 1.0);
+        assert!(wrench.abs().max() < 1e-9, "{wrench}");
+        // Legs more bent than the reference's: the trunk is low above its feet, and is pushed up.
+        for leg in 0..4 {
+            q[7 + 3 * leg + 1] = 1.0;
+            q[7 + 3 * leg + 2] = -2.0;
+        }
+        ws.update_all(&model, &q, &v);
+        let wrench = trunk_impedance_wrench(&ws, &v, &quat, &above_feet, 35.0, 1.0);
+        assert!(wrench[2] > 0.0, "{wrench}");
     }
 }

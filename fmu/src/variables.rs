@@ -874,7 +874,10 @@ mod tests {
             real(vr::Q + 11).unwrap().description(),
             "Measured joint angle: RL_calf_joint"
         );
-        assert_eq!(real(vr::STAND_BANDWIDTH).unwrap().name(), params::STAND_BANDWIDTH.name);
+        assert_eq!(
+            real(vr::STAND_BANDWIDTH).unwrap().name(),
+            params::STAND_BANDWIDTH.name
+        );
     }
 
     #[test]
@@ -910,7 +913,10 @@ mod tests {
             &start[vr::BASE_QUAT as usize..vr::BASE_QUAT as usize + 4],
             &[1.0, 0.0, 0.0, 0.0]
         );
-        assert_eq!(start[vr::STAND_BANDWIDTH as usize], params::STAND_BANDWIDTH.default);
+        assert_eq!(
+            start[vr::STAND_BANDWIDTH as usize],
+            params::STAND_BANDWIDTH.default
+        );
         assert_eq!(
             start[vr::STAND_RISE_TIME as usize],
             params::STAND_RISE_TIME.default
