@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{476e5212-37c9-8e46-b232-b95450a32b59}"
+  guid="{7233c819-f508-84c3-9485-ec1644e738de}"
   description="Animal Gaits quadruped controller (Unitree A1, Aliengo, Laikago) after Kang, Zimmermann and Coros (IROS 2021). Inputs: a velocity command and the robot's measured state; outputs: joint torques and diagnostics. It rises from the measured pose to the standing pose, then walks with gaits from dog motion capture (motion matching) or a fixed trot: a 30 Hz single-rigid-body MPC plans the ground reaction forces and a 120 Hz whole-body QP turns them into torques. Outside its envelope (a joint past its limit, the trunk tilted beyond 30 degrees, no foot on the ground) it holds and reports `fault`, then rises again."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -254,7 +254,7 @@
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="stand.bandwidth" valueReference="52" description="Standing controller and fault hold: closed-loop bandwidth of every joint and trunk mode (the impedance is scaled by the robot's inertia)" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="stand.bandwidth" valueReference="52" description="Standing controller and fault hold: closed-loop bandwidth of every joint mode (the impedance is scaled by the robot's inertia)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="rad/s" min="0" max="300" start="35.6"/>
     </ScalarVariable>
     <!-- index 54 -->

@@ -23,14 +23,14 @@ use crate::robot::model::RobotModel;
 use crate::robot::NUM_JOINTS;
 use crate::snapshot::{Reader, Snapshot, SnapshotError};
 use crate::stand_impedance::{
-    stance_torques, trunk_above_feet, trunk_impedance_wrench, JointImpedance,
+    stance_torques, trunk_above_feet, trunk_bandwidth, trunk_impedance_wrench, JointImpedance,
 };
 use std::path::Path;
 
 /// Settings of the standing controller; defaults and ranges are in [`crate::params`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StandSettings {
-    /// Closed-loop bandwidth of every joint mode (rad/s) of the impedance of `joint_impedance.rs`.
+    /// Closed-loop bandwidth of every joint mode (rad/s) of the impedance of `stand_impedance.rs`.
     pub bandwidth: f64,
     pub damping_ratio: f64,
     pub rise_time: f64,
@@ -550,7 +550,7 @@ impl Controller {
             &v,
             &sensors.base_quat_wxyz,
             &above_feet,
-            self.settings.bandwidth,
+            trunk_bandwidth(),
             self.settings.damping_ratio,
         );
         let tau_stance = stance_torques(&self.workspace, &trunk_force);

@@ -21,23 +21,23 @@ impl RealParam {
     }
 }
 
-/// Closed-loop bandwidth ω of every joint and trunk mode of the standing law and the fault hold:
-/// the impedance is scaled by the robot's own inertia (`stand_impedance.rs`), so every mode of
-/// every robot responds alike.
+/// Closed-loop bandwidth ω of every joint mode of the standing law and the fault hold: the
+/// impedance is scaled by the robot's own inertia (`stand_impedance.rs`), so every mode of every
+/// robot responds alike. (The trunk's loop in the rise takes the WBC's trunk-height bandwidth.)
 ///
 /// The default keeps a 30° phase margin with 10 ms of sensing latency. A mode of the law,
 /// ẍ = ω² e + 2 ζ ω ė delayed by T, has the loop L(s) = ω (ω + 2ζ s) e^(−sT) / s²; at ζ = 1 it
 /// crosses |L| = 1 at Ω = ω √(2 + √5) = 2.058 ω with a margin of atan(2 Ω / ω) − Ω T =
 /// 76.3° − Ω T. A 30° margin leaves 46.3° = 0.808 rad, so ω ≤ 0.808 / (2.058 T) = 0.393 / T. With
 /// T = 10 ms of latency plus half a 480 Hz plant step of zero-order hold (11.04 ms),
-/// ω = 35.6 rad/s. The inertias are the smallest the robot shows (each part's with the rest free);
+/// ω = 35.6 rad/s. The inertia is the smallest the joints show (with the trunk free);
 /// contacts only add inertia, which slows a mode down with no smaller a margin. One pair of joint
 /// gains for all (80 N·m/rad, 2 N·m·s/rad) crossed over at about 400 rad/s on the A1's crouched hip
 /// and fell it with 10 ms of latency.
 pub const STAND_BANDWIDTH: RealParam = RealParam {
     name: "stand.bandwidth",
     unit: "rad/s",
-    description: "Standing controller and fault hold: closed-loop bandwidth of every joint and trunk mode (the impedance is scaled by the robot's inertia)",
+    description: "Standing controller and fault hold: closed-loop bandwidth of every joint mode (the impedance is scaled by the robot's inertia)",
     default: 35.6,
     min: 0.0,
     max: 300.0,

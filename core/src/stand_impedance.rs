@@ -21,6 +21,16 @@
 //! trunk's velocity with the opposite sign. The feet carry W as they carry the weight
 //! (`stance_torques`).
 //!
+//! The trunk's loop closes on the attitude and the base velocity, not on the encoders, and its
+//! bandwidth ω_b is the whole-body controller's for the trunk height, √kp of its base task
+//! ([`trunk_bandwidth`], 10 rad/s): the trunk then answers alike before and after the hand-over
+//! to walking, and the sensors' noise reaches the torques no more than it does while walking. At
+//! the joints' 35.6 rad/s, white noise of 0.05 m/s on the base velocity and of 0.005 rad on the
+//! attitude shook Aliengo's joints by 6-13 and 4-9 N·m (standard deviations) and felled it at the
+//! end of the rise; at 10 rad/s both together give 1.3-3.3 N·m. (The trunk's error taken from the
+//! encoders instead, by the legs' kinematics, is no remedy: its gain then acts on the legs' own
+//! joint motion, at the trunk's inertia, and the A1 went unstable standing.)
+//!
 //! Why not one pair of joint gains: 80 N·m/rad and 2 N·m·s/rad on every joint put the A1's hip loop,
 //! whose floating inertia is 0.005 kg·m² when crouched, at a crossover of kd / Λ ≈ 400 rad/s, and
 //! its 10 ms latency case rocked the trunk in roll at that frequency until it fell. Gains scaled by
@@ -106,7 +116,13 @@ pub fn feet_centroid(ws: &DynamicsWorkspace) -> Vector3<f64> {
     ws.foot_position.iter().sum::<Vector3<f64>>() / NUM_LEGS as f64
 }
 
-/// W = M_bb (ω² e_b + 2 ζ ω ė_b): the trunk's impedance toward `above_feet` (the trunk's origin
+/// The trunk loop's bandwidth (rad/s): the whole-body controller's for the trunk height, √kp of
+/// its base position task along z (`params::WBC_BASE_POSITION_KP`).
+pub fn trunk_bandwidth() -> f64 {
+    crate::params::WBC_BASE_POSITION_KP[2].sqrt()
+}
+
+/// W = Λ_b (ω² e_b + 2 ζ ω ė_b): the trunk's impedance toward `above_feet` (the trunk's origin
 /// relative to the feet's centroid, level, from [`trunk_above_feet`]), level at the measured yaw.
 /// `ws` holds the measured state with its mass matrix and feet; `base_quat_wxyz` rotates base to
 /// world.

@@ -293,18 +293,18 @@ GAIT_STATS_RELATIVE_TO_DOG_WHY = (
 # The README's FMI tool recipes (test_fmi_tools.py), run from the FMU's defaults or the A1's standing
 # pose with constant inputs: the measured robot never moves, so at the end of the rise the standing
 # law (core/src/stand_impedance.rs) pulls with its joint impedance Λ ω² (q_stand − q_start) and with
-# the trunk's, Λ_b ω² times the trunk's height error above the feet (12 cm from the crouch).
+# the trunk's, Λ_b ω_b² times the trunk's height error above the feet (12 cm from the crouch).
 FMI_TOOL_DRIVEN_TORQUE = 1.0
 FMI_TOOL_DRIVEN_TORQUE_WHY = (
     "N·m, the largest |tau| of a 10 s run must exceed it: from the crouch the rise's impedance pulls the "
-    "calves with about 28 N·m, and the weight alone needs a few N·m at the calves; a tool that reads "
+    "calves with about 12 N·m, and the weight alone needs a few N·m at the calves; a tool that reads "
     "torques from a failed FMU (ecos goes on and reads zeros) gets 0.")
-FMI_START_VALUE_TORQUE_DIFFERENCE = 0.5
+FMI_START_VALUE_TORQUE_DIFFERENCE = 1.0
 FMI_START_VALUE_TORQUE_DIFFERENCE_WHY = (
     "N·m, |tau(defaults) − tau(standing start values)| at the end of the rise, for each joint whose start "
     "angle differs: the impedance is 0 from the standing pose and pulls up from the crouch, with the "
-    "gravity compensation of the two poses on top (measured: 28.1 to 28.8 N·m at the calves, which carry "
-    "the trunk's pull, and 1.2 to 1.7 N·m at the thighs, where the trunk's pull and the joints' "
+    "gravity compensation of the two poses on top (measured: 12.5 to 12.8 N·m at the calves, which carry "
+    "most of the trunk's pull, and 2.0 to 2.5 N·m at the thighs, where the trunk's pull and the joints' "
     "partly cancel); an FMU that ignored the start values gives a difference of 0.")
 FMI_TOOL_EFFORT_LIMIT_ROUNDOFF = 1e-9
 FMI_TOOL_EFFORT_LIMIT_ROUNDOFF_WHY = (
