@@ -32,6 +32,7 @@ use std::path::Path;
 pub struct StandSettings {
     /// Closed-loop bandwidth of every joint mode (rad/s) of the impedance of `stand_impedance.rs`.
     pub bandwidth: f64,
+    /// Damping ratio of every joint mode and of the rise's trunk loop.
     pub damping_ratio: f64,
     pub rise_time: f64,
     /// Locomotion starts this long after the rise ends.
@@ -437,7 +438,8 @@ impl Controller {
         &self.health
     }
 
-    /// The standing and hold gains: tunable during a run (they act from the next step).
+    /// The standing law's and the hold's bandwidth and damping ratio: tunable during a run (they
+    /// act from the next step).
     pub fn set_stand_gains(
         &mut self,
         bandwidth: f64,
