@@ -20,16 +20,20 @@ use crate::robot::config::{RobotConfig, RobotFiles};
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::error::RobotError;
 use crate::robot::model::RobotModel;
-use crate::robot::{NUM_JOINTS, NUM_LEGS};
+use crate::robot::NUM_JOINTS;
 use crate::snapshot::{Reader, Snapshot, SnapshotError};
-use nalgebra::{SMatrix, SVector};
+use crate::stand_impedance::{
+    stance_torques, trunk_above_feet, trunk_bandwidth, trunk_impedance_wrench, JointImpedance,
+};
 use std::path::Path;
 
 /// Settings of the standing controller; defaults and ranges are in [`crate::params`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StandSettings {
-    pub kp: f64,
-    pub kd: f64,
+    /// Closed-loop bandwidth of every joint mode (rad/s) of the impedance of `stand_impedance.rs`.
+    pub bandwidth: f64,
+    /// Damping ratio of every joint mode and of the rise's trunk loop.
+    pub damping_ratio: f64,
     pub rise_time: f64,
     /// Locomotion starts this long after the rise ends.
     pub start_delay: f64,
@@ -38,8 +42,8 @@ pub struct StandSettings {
 impl Default for StandSettings {
     fn default() -> Self {
         StandSettings {
-            kp: params::STAND_KP.default,
-            kd: params::STAND_KD.default,
+            bandwidth: params::STAND_BANDWIDTH.default,
+            damping_ratio: params::STAND_DAMPING_RATIO.default,
             rise_time: params::STAND_RISE_TIME.default,
             start_delay: params::LOCOMOTION_START_DELAY.default,
         }
@@ -142,6 +146,8 @@ pub struct Controller {
     locomotion: Option<Locomotion>,
     locomotion_started: bool,
     workspace: DynamicsWorkspace,
+    /// Scratch for the forward kinematics of the rise's joint reference.
+    reference_workspace: DynamicsWorkspace,
     /// Time and joint angles at the first step: the start of the rise.
     start: Option<(f64, [f64; NUM_JOINTS])>,
     last_time: Option<f64>,
@@ -213,8 +219,8 @@ impl Controller {
         full: ControllerSettings,
     ) -> Result<Self, ControllerError> {
         let settings = full.stand;
-        check_setting(&params::STAND_KP, settings.kp)?;
-        check_setting(&params::STAND_KD, settings.kd)?;
+        check_setting(&params::STAND_BANDWIDTH, settings.bandwidth)?;
+        check_setting(&params::STAND_DAMPING_RATIO, settings.damping_ratio)?;
         check_setting(&params::STAND_RISE_TIME, settings.rise_time)?;
         let mut workspace = DynamicsWorkspace::new();
         let locomotion = Self::build_locomotion(&model, &config, &full, &mut workspace)?;
@@ -226,6 +232,7 @@ impl Controller {
             locomotion,
             locomotion_started: false,
             workspace,
+            reference_workspace: DynamicsWorkspace::new(),
             start: None,
             last_time: None,
             tau: [0.0; NUM_JOINTS],
@@ -431,12 +438,17 @@ impl Controller {
         &self.health
     }
 
-    /// The standing and hold gains: tunable during a run (they act from the next step).
-    pub fn set_stand_gains(&mut self, kp: f64, kd: f64) -> Result<(), ControllerError> {
-        check_setting(&params::STAND_KP, kp)?;
-        check_setting(&params::STAND_KD, kd)?;
-        self.settings.kp = kp;
-        self.settings.kd = kd;
+    /// The standing law's and the hold's bandwidth and damping ratio: tunable during a run (they
+    /// act from the next step).
+    pub fn set_stand_gains(
+        &mut self,
+        bandwidth: f64,
+        damping_ratio: f64,
+    ) -> Result<(), ControllerError> {
+        check_setting(&params::STAND_BANDWIDTH, bandwidth)?;
+        check_setting(&params::STAND_DAMPING_RATIO, damping_ratio)?;
+        self.settings.bandwidth = bandwidth;
+        self.settings.damping_ratio = damping_ratio;
         self.full_settings.stand = self.settings;
         Ok(())
     }
@@ -516,9 +528,10 @@ impl Controller {
         let stand = &self.config.stand.joint_angles;
         let (q, v) = sensors.state_vectors();
         self.workspace.kinematics.update(&self.model, &q, &v);
+        self.workspace.compute_mass_matrix(&self.model);
         self.workspace.compute_gravity(&self.model);
         self.workspace.compute_feet(&self.model);
-        let tau_gravity = stance_gravity_compensation(&self.workspace);
+        let impedance = self.stand_impedance();
 
         let mut stand_tau = [0.0; NUM_JOINTS];
         let ds = if self.settings.rise_time > 0.0 {
@@ -526,14 +539,26 @@ impl Controller {
         } else {
             0.0
         };
+        let q_reference: [f64; NUM_JOINTS] =
+            std::array::from_fn(|j| q0[j] + s * (stand[j] - q0[j]));
+        let error: [f64; NUM_JOINTS] = std::array::from_fn(|j| q_reference[j] - sensors.q[j]);
+        let error_rate: [f64; NUM_JOINTS] =
+            std::array::from_fn(|j| ds * (stand[j] - q0[j]) - sensors.qd[j]);
+        let tau_joints = impedance.torques(&error, &error_rate);
+        // The trunk where the joint reference puts it above the measured feet.
+        let above_feet = trunk_above_feet(&self.model, &mut self.reference_workspace, &q_reference);
+        let trunk_force = trunk_impedance_wrench(
+            &self.workspace,
+            &v,
+            &sensors.base_quat_wxyz,
+            &above_feet,
+            trunk_bandwidth(),
+            self.settings.damping_ratio,
+        );
+        let tau_stance = stance_torques(&self.workspace, &trunk_force);
         for j in 0..NUM_JOINTS {
-            let q_des = q0[j] + s * (stand[j] - q0[j]);
-            let qd_des = ds * (stand[j] - q0[j]);
             let effort = self.model.limits[j].effort;
-            let tau = self.settings.kp * (q_des - sensors.q[j])
-                + self.settings.kd * (qd_des - sensors.qd[j])
-                + tau_gravity[j];
-            stand_tau[j] = tau.clamp(-effort, effort);
+            stand_tau[j] = (tau_joints[j] + tau_stance[j]).clamp(-effort, effort);
         }
         self.tau = stand_tau;
         self.observe_feet(t, sensors);
@@ -552,15 +577,22 @@ impl Controller {
         self.locomotion_started = false;
         let (q, v) = sensors.state_vectors();
         self.workspace.kinematics.update(&self.model, &q, &v);
+        self.workspace.compute_mass_matrix(&self.model);
         self.workspace.compute_feet(&self.model);
         self.observe_feet(self.last_time.unwrap_or(0.0), sensors);
-        self.tau = self.fault.hold_torques(
-            &self.model,
-            &sensors.q,
-            &sensors.qd,
-            self.settings.kp,
-            self.settings.kd,
-        );
+        let impedance = self.stand_impedance();
+        self.tau = self
+            .fault
+            .hold_torques(&self.model, &sensors.q, &sensors.qd, &impedance);
+    }
+
+    /// The standing law's and the hold's joint impedance at this step (the mass matrix up to date).
+    fn stand_impedance(&self) -> JointImpedance {
+        JointImpedance::new(
+            &self.workspace,
+            self.settings.bandwidth,
+            self.settings.damping_ratio,
+        )
     }
 
     /// Feed the feet of this step's forward kinematics (the workspace is up to date) to the
@@ -571,40 +603,6 @@ impl Controller {
         let velocity = std::array::from_fn(|l| ws.foot_jacobian[l] * v);
         self.fault.observe_feet(t, &velocity);
     }
-}
-
-/// Joint torques that hold the robot still against gravity with all four feet on the ground.
-///
-/// At rest the equations of motion read g = Sᵀτ + J_cᵀ f. The six base rows fix the contact
-/// forces up to the internal forces: take the minimum-norm f with J_c,baseᵀ f = g_base, then
-/// τ = g_joints − J_c,jointsᵀ f. If the feet are degenerate (the 6×6 system is singular), fall
-/// back to no compensation rather than emit huge torques.
-pub fn stance_gravity_compensation(ws: &DynamicsWorkspace) -> [f64; NUM_JOINTS] {
-    let mut a = SMatrix::<f64, 6, 12>::zeros();
-    for l in 0..NUM_LEGS {
-        let jt = ws.foot_jacobian[l].transpose();
-        a.fixed_view_mut::<6, 3>(0, 3 * l)
-            .copy_from(&jt.fixed_view::<6, 3>(0, 0));
-    }
-    let g_base: SVector<f64, 6> = ws.gravity.fixed_rows::<6>(0).into_owned();
-    let aat = a * a.transpose();
-    let mut tau = [0.0; NUM_JOINTS];
-    let Some(chol) = aat.cholesky() else {
-        return tau;
-    };
-    let f: SVector<f64, 12> = a.transpose() * chol.solve(&g_base);
-    for l in 0..NUM_LEGS {
-        let jt = ws.foot_jacobian[l].transpose();
-        let fl = f.fixed_rows::<3>(3 * l).into_owned();
-        let contribution = jt.fixed_view::<12, 3>(6, 0) * fl;
-        for j in 0..NUM_JOINTS {
-            tau[j] -= contribution[j];
-        }
-    }
-    for (j, t) in tau.iter_mut().enumerate() {
-        *t += ws.gravity[6 + j];
-    }
-    tau
 }
 
 impl std::fmt::Debug for Controller {
@@ -719,6 +717,7 @@ impl Controller {
             full_settings: _,
             // Recomputed from the sensors at every tick before it is read.
             workspace: _,
+            reference_workspace: _,
         } = self;
         locomotion.is_some().save(out);
         if let Some(l) = locomotion {
@@ -730,8 +729,8 @@ impl Controller {
         tau.save(out);
         fault.save(out);
         health.save(out);
-        settings.kp.save(out);
-        settings.kd.save(out);
+        settings.bandwidth.save(out);
+        settings.damping_ratio.save(out);
     }
 
     fn restore_fields(&mut self, input: &mut Reader<'_>) -> Result<(), SnapshotError> {
@@ -747,8 +746,8 @@ impl Controller {
         self.tau.restore(input)?;
         self.fault.restore(input)?;
         self.health.restore(input)?;
-        self.settings.kp.restore(input)?;
-        self.settings.kd.restore(input)?;
+        self.settings.bandwidth.restore(input)?;
+        self.settings.damping_ratio.restore(input)?;
         self.full_settings.stand = self.settings;
         Ok(())
     }

@@ -14,7 +14,8 @@
 //! each other, directly or through others (a parent's `pub use` of its children only re-exports):
 //! 1. `params` (the parameter table), `snapshot` (the state format): nothing of the crate;
 //! 2. `robot`: model, kinematics, dynamics, configuration;
-//! 3. `command`: the controller's inputs (sensors, velocity command);
+//! 3. `command`: the controller's inputs (sensors, velocity command); `stand_impedance`: the
+//!    standing law's joint impedance, scaled by the robot's inertia;
 //! 4. `qp`: the QP standard form and solvers;
 //! 5. `mocap`: BVH, skeleton, features, the motion database;
 //! 6. `fault`: the envelope monitor;
@@ -46,6 +47,7 @@ pub mod params;
 pub mod qp;
 pub mod reference;
 pub mod snapshot;
+pub mod stand_impedance;
 
 pub use command::{Command, Sensors};
 pub use controller::{Controller, ControllerError, ControllerSettings, GaitChoice, StandSettings};
