@@ -826,7 +826,7 @@ const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> UnitDefi
 }
 
 /// Every unit the table uses (a unit test checks that none is missing).
-pub const UNITS: [UnitDefinition; 11] = [
+pub const UNITS: [UnitDefinition; 9] = [
     unit("1", 0, 0, 0, 0),
     unit("N", 1, 1, -2, 0),
     unit("m", 0, 1, 0, 0),
@@ -835,8 +835,6 @@ pub const UNITS: [UnitDefinition; 11] = [
     unit("rad/s", 0, 0, -1, 1),
     unit("s", 0, 0, 1, 0),
     unit("N.m", 1, 2, -2, 0),
-    unit("N.m/rad", 1, 2, -2, -1),
-    unit("N.m.s/rad", 1, 2, -1, -1),
     unit("1/kg2", -2, 0, 0, 0),
 ];
 
