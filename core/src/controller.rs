@@ -550,7 +550,6 @@ impl Controller {
         let trunk_force = trunk_impedance_wrench(
             &self.workspace,
             &v,
-            &sensors.base_quat_wxyz,
             &above_feet,
             trunk_bandwidth(),
             self.settings.damping_ratio,

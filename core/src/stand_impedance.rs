@@ -40,9 +40,10 @@
 use crate::robot::dynamics::DynamicsWorkspace;
 use crate::robot::kinematics::{ConfigVector, VelocityVector};
 use crate::robot::model::RobotModel;
+use crate::robot::spatial::{roll_pitch_yaw, rotation_log, yaw_rotation};
 use crate::robot::NUM_JOINTS;
 use crate::robot::NUM_LEGS;
-use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
+use nalgebra::{SMatrix, SVector, Vector3};
 
 type JointMatrix = SMatrix<f64, NUM_JOINTS, NUM_JOINTS>;
 type JointVector = SVector<f64, NUM_JOINTS>;
@@ -124,23 +125,20 @@ pub fn trunk_bandwidth() -> f64 {
 
 /// W = Λ_b (ω² e_b + 2 ζ ω ė_b): the trunk's impedance toward `above_feet` (the trunk's origin
 /// relative to the feet's centroid, level, from [`trunk_above_feet`]), level at the measured yaw.
-/// `ws` holds the measured state with its mass matrix and feet; `base_quat_wxyz` rotates base to
-/// world.
+/// `ws` holds the measured state (its trunk rotation, base to world) with its mass matrix and
+/// feet.
 pub fn trunk_impedance_wrench(
     ws: &DynamicsWorkspace,
     v: &VelocityVector,
-    base_quat_wxyz: &[f64; 4],
     above_feet: &Vector3<f64>,
     bandwidth: f64,
     damping_ratio: f64,
 ) -> TrunkVector {
-    let [w, x, y, z] = *base_quat_wxyz;
-    let attitude = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
-    let (_, _, yaw) = attitude.euler_angles();
-    let heading = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+    let attitude = ws.kinematics.rotation[0];
+    let heading = yaw_rotation(roll_pitch_yaw(&attitude).z);
     let position = ws.kinematics.position[0];
     let position_error = feet_centroid(ws) + heading * above_feet - position;
-    let rotation_error = (attitude.inverse() * heading).scaled_axis();
+    let rotation_error = rotation_log(&(attitude.transpose() * heading));
     let mut acceleration = TrunkVector::zeros();
     for i in 0..3 {
         acceleration[i] = bandwidth * bandwidth * position_error[i];
@@ -173,11 +171,14 @@ pub fn floating_trunk_inertia(ws: &DynamicsWorkspace) -> SMatrix<f64, 6, 6> {
 /// J_c,trunkᵀ f = g_trunk + `trunk_force`, then τ = g_joints − J_c,jointsᵀ f. If the feet are
 /// degenerate (the 6×6 system is singular), return zero torques rather than huge ones.
 pub fn stance_torques(ws: &DynamicsWorkspace, trunk_force: &TrunkVector) -> [f64; NUM_JOINTS] {
+    // Jᵀ of each foot, once: its trunk rows make the 6×12 map from the feet's forces to the trunk,
+    // its joint rows the torques those forces take.
+    let jt: [SMatrix<f64, 18, 3>; NUM_LEGS] =
+        std::array::from_fn(|l| ws.foot_jacobian[l].transpose());
     let mut a = SMatrix::<f64, 6, 12>::zeros();
     for l in 0..NUM_LEGS {
-        let jt = ws.foot_jacobian[l].transpose();
         a.fixed_view_mut::<6, 3>(0, 3 * l)
-            .copy_from(&jt.fixed_view::<6, 3>(0, 0));
+            .copy_from(&jt[l].fixed_view::<6, 3>(0, 0));
     }
     let carried: TrunkVector = ws.gravity.fixed_rows::<6>(0).into_owned() + trunk_force;
     let aat = a * a.transpose();
@@ -187,9 +188,8 @@ pub fn stance_torques(ws: &DynamicsWorkspace, trunk_force: &TrunkVector) -> [f64
     };
     let f: SVector<f64, 12> = a.transpose() * chol.solve(&carried);
     for l in 0..NUM_LEGS {
-        let jt = ws.foot_jacobian[l].transpose();
         let fl = f.fixed_rows::<3>(3 * l).into_owned();
-        let contribution = jt.fixed_view::<12, 3>(6, 0) * fl;
+        let contribution = jt[l].fixed_view::<12, 3>(6, 0) * fl;
         for j in 0..NUM_JOINTS {
             tau[j] -= contribution[j];
         }
@@ -303,7 +303,7 @@ mod tests {
         let mut ws = DynamicsWorkspace::new();
         let v = VelocityVector::zeros();
         ws.update_all(&model, &q, &v);
-        let wrench = trunk_impedance_wrench(&ws, &v, &quat, &above_feet, 35.0, 1.0);
+        let wrench = trunk_impedance_wrench(&ws, &v, &above_feet, 35.0, 1.0);
         assert!(wrench.abs().max() < 1e-9, "{wrench}");
         // Legs more bent than the reference's: the trunk is low above its feet, and is pushed up.
         for leg in 0..4 {
@@ -311,7 +311,7 @@ mod tests {
             q[7 + 3 * leg + 2] = -2.0;
         }
         ws.update_all(&model, &q, &v);
-        let wrench = trunk_impedance_wrench(&ws, &v, &quat, &above_feet, 35.0, 1.0);
+        let wrench = trunk_impedance_wrench(&ws, &v, &above_feet, 35.0, 1.0);
         assert!(wrench[2] > 0.0, "{wrench}");
     }
 }

@@ -13,18 +13,15 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+// The attitude helpers live with the spatial algebra, below every controller layer.
+pub use crate::robot::spatial::{roll_pitch_yaw, yaw_rotation};
+
 /// Mass properties of the single rigid body.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RigidBody {
     pub mass: f64,
     /// Rotational inertia about the COM, body axes.
     pub inertia_body: [[f64; 3]; 3],
-}
-
-/// The yaw rotation R_z(ψ).
-pub fn yaw_rotation(yaw: f64) -> Matrix3<f64> {
-    let (s, c) = yaw.sin_cos();
-    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
 /// World-axes inertia inverse at a yaw: (R_z I_B R_zᵀ)⁻¹ = R_z I_B⁻¹ R_zᵀ.
@@ -38,14 +35,6 @@ pub fn world_inertia_inverse(body: &RigidBody, yaw: f64) -> Matrix3<f64> {
 /// The angular-rate block of B for a foot at `r` (from the COM): I_W⁻¹ [r]×.
 pub fn angular_input_block(inertia_inverse_world: &Matrix3<f64>, r: &Vector3<f64>) -> Matrix3<f64> {
     inertia_inverse_world * crate::robot::spatial::skew(r)
-}
-
-/// Roll, pitch, yaw (ZYX Euler: R = R_z(yaw) R_y(pitch) R_x(roll)) of a rotation.
-pub fn roll_pitch_yaw(r: &Matrix3<f64>) -> Vector3<f64> {
-    let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
-    let roll = r[(2, 1)].atan2(r[(2, 2)]);
-    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
-    Vector3::new(roll, pitch, yaw)
 }
 
 /// Unwrap `angle` to within π of `reference`.

@@ -26,6 +26,20 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
+/// The yaw rotation R_z(ψ).
+pub fn yaw_rotation(yaw: f64) -> Matrix3<f64> {
+    let (s, c) = yaw.sin_cos();
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// Roll, pitch, yaw (ZYX Euler: R = R_z(yaw) R_y(pitch) R_x(roll)) of a rotation.
+pub fn roll_pitch_yaw(r: &Matrix3<f64>) -> Vector3<f64> {
+    let pitch = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+    let roll = r[(2, 1)].atan2(r[(2, 2)]);
+    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    Vector3::new(roll, pitch, yaw)
+}
+
 /// The rotation vector θ·axis of a rotation matrix (the SO(3) logarithm), for θ in [0, π].
 ///
 /// Why not nalgebra's `scaled_axis`: it takes θ = acos((tr R − 1)/2), which is NaN when rounding
