@@ -40,6 +40,7 @@ pub mod command;
 pub mod controller;
 pub mod fault;
 pub mod gait;
+pub mod leg_odometry;
 pub mod locomotion;
 pub mod mocap;
 pub mod mpc;

@@ -7,6 +7,7 @@
 use crate::command::{Command, Sensors};
 use crate::gait::plan::{GaitPlan, GaitSource};
 use crate::gait::trot::TrotGait;
+use crate::leg_odometry::{mean_planted_velocity, VelocityBias};
 use crate::mpc::disturbance::{DisturbanceBounds, DisturbanceEstimate};
 use crate::mpc::model::{roll_pitch_yaw, unwrap_angle, yaw_rotation, RigidBody};
 use crate::mpc::{Mpc, MpcInputs, MpcSolver, MpcState, HORIZON};
@@ -199,6 +200,10 @@ pub struct Locomotion {
     disturbance: DisturbanceEstimate,
     disturbance_load: [f64; 6],
     disturbance_bounds: DisturbanceBounds,
+    /// The measured base velocity's error, by the planted feet (leg_odometry.rs), and the feet's
+    /// contact sphere radius (m; 0 without one in the URDF: the foot point is then the contact).
+    velocity_bias: VelocityBias,
+    foot_radius: f64,
     pub diagnostics: Diagnostics,
     dumper: Option<QpDumper>,
     robot_name: String,
@@ -218,6 +223,7 @@ snapshot_fields!(Locomotion {
     com_offset_body,
     disturbance,
     disturbance_load,
+    velocity_bias,
     diagnostics,
     fallback_tau,
     // Its task weights (the rest is rewritten at every WBC tick).
@@ -231,6 +237,7 @@ snapshot_fields!(Locomotion {
     torque_limit,
     robot_name,
     disturbance_bounds,
+    foot_radius,
     // Written at every MPC tick before they are read (the body mass the WBC also reads is the
     // model's, the same at every tick).
     base_ref,
@@ -361,6 +368,8 @@ impl Locomotion {
             disturbance: DisturbanceEstimate::default(),
             disturbance_load: [0.0; 6],
             disturbance_bounds,
+            velocity_bias: VelocityBias::default(),
+            foot_radius: model.foot_radius.unwrap_or(0.0),
             diagnostics: Diagnostics::default(),
             dumper,
             robot_name: model.name.clone(),
@@ -378,6 +387,7 @@ impl Locomotion {
         self.mpc.plan.valid = false;
         self.disturbance.reset();
         self.disturbance_load = [0.0; 6];
+        self.velocity_bias = VelocityBias::default();
         self.wbc.has_solution = false;
         self.diagnostics = Diagnostics::default();
     }
@@ -395,8 +405,15 @@ impl Locomotion {
         let mpc_tick = self.ticks.is_multiple_of(TICKS_PER_MPC);
         self.ticks += 1;
         if wbc_tick {
+            // Everything below reads the base velocity with its estimated error taken off.
+            let corrected = Sensors {
+                base_velocity_world: self.velocity_bias.corrected(&sensors.base_velocity_world),
+                ..*sensors
+            };
+            let sensors = &corrected;
             let (q, v) = sensors.state_vectors();
             ws.update_all(model, &q, &v);
+            self.update_velocity_bias(model, ws, t);
             if self.ticks == 1 {
                 // Locomotion starts from standing: every foot is on the ground where it is.
                 for (f, p) in self.feet.iter_mut().zip(&ws.foot_position) {
@@ -445,6 +462,21 @@ impl Locomotion {
     /// The WBC's task weights, from the next solve on.
     pub fn set_wbc_weights(&mut self, weights: crate::wbc::WbcWeights) {
         self.wbc_inputs.weights = weights;
+    }
+
+    /// The residual velocity error seen by the feet planted since the last WBC tick, into the
+    /// estimate (leg_odometry.rs); `ws` holds the corrected state.
+    fn update_velocity_bias(&mut self, model: &RobotModel, ws: &DynamicsWorkspace, t: f64) {
+        if self.ticks <= 1 {
+            return;
+        }
+        let contact = self.gait.plan().at(t).contact;
+        let planted: [bool; NUM_LEGS] =
+            std::array::from_fn(|leg| contact[leg] && self.feet[leg].in_contact);
+        if let Some(mean) = mean_planted_velocity(model, ws, &planted, self.foot_radius) {
+            self.velocity_bias
+                .update(&mean, 1.0 / params::WBC_RATE_HZ, params::REFERENCE_HORIZON);
+        }
     }
 
     fn update_feet(&mut self, t: f64, ws: &DynamicsWorkspace) {

@@ -20,7 +20,7 @@
 use nalgebra::{Quaternion, SMatrix, UnitQuaternion};
 
 /// Version of the byte layout; bump it whenever the payload of any type changes.
-pub const SNAPSHOT_FORMAT_VERSION: u32 = 5;
+pub const SNAPSHOT_FORMAT_VERSION: u32 = 6;
 
 /// The first bytes of every blob.
 pub const SNAPSHOT_MAGIC: [u8; 8] = *b"AGAITSST";

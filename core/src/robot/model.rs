@@ -40,6 +40,9 @@ pub struct RobotModel {
     pub limits: [Limit; NUM_JOINTS],
     /// The `<LEG>_foot` frames, in leg order.
     pub feet: [BodyFrame; NUM_LEGS],
+    /// The feet's contact sphere radius (m): the largest of the `<LEG>_foot` links' `<collision>`
+    /// spheres, whose centres the foot frames are; `None` if a foot link has no sphere.
+    pub foot_radius: Option<f64>,
     /// Every link's frame (moving bodies and merged fixed links), by name.
     pub frames: Vec<BodyFrame>,
     pub total_mass: f64,
@@ -262,6 +265,13 @@ impl RobotModel {
             feet.push(f);
         }
         let total_mass = inertia.iter().map(|i| i.mass).sum();
+        let foot_radius = LEG_NAMES
+            .iter()
+            .map(|leg| {
+                u.link(&format!("{leg}_foot"))
+                    .and_then(|l| l.collision_sphere_radius)
+            })
+            .try_fold(0.0f64, |r, leg| leg.map(|l| r.max(l)));
         Ok(RobotModel {
             name: u.robot_name.clone(),
             source: u.file.clone(),
@@ -273,6 +283,7 @@ impl RobotModel {
             inertia,
             limits: limits.try_into().expect("12 limits"),
             feet: feet.try_into().expect("4 feet"),
+            foot_radius,
             frames,
             total_mass,
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),

@@ -44,6 +44,8 @@ pub struct Inertial {
 pub struct Link {
     pub name: String,
     pub inertial: Option<Inertial>,
+    /// Radius (m) of the link's first `<collision>` sphere, if it has one (a foot's).
+    pub collision_sphere_radius: Option<f64>,
     pub line: u32,
 }
 
@@ -324,9 +326,27 @@ impl<'a, 'input> Parser<'a, 'input> {
                 })
             }
         };
+        let mut collision_sphere_radius = None;
+        for c in node.children().filter(|n| n.has_tag_name("collision")) {
+            let sphere = self
+                .child(c, "geometry")
+                .and_then(|g| self.child(g, "sphere"));
+            if let Some(sphere) = sphere {
+                let r = self.number_attr(sphere, "radius")?;
+                if !(r > 0.0 && r.is_finite()) {
+                    return Err(self.err(
+                        sphere,
+                        format!("link '{name}': expected a sphere radius > 0, found {r}"),
+                    ));
+                }
+                collision_sphere_radius = Some(r);
+                break;
+            }
+        }
         Ok(Link {
             name,
             inertial,
+            collision_sphere_radius,
             line: self.line(node),
         })
     }
