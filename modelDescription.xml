@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="AnimalGaits"
-  guid="{43c40105-8f85-8f4c-b94b-65c6be07201e}"
+  guid="{63127d4d-1bd9-860e-a708-c118d53d0d5e}"
   description="Animal Gaits quadruped controller (Unitree A1, Aliengo, Laikago) after Kang, Zimmermann and Coros (IROS 2021). Inputs: a velocity command and the robot's measured state; outputs: joint torques and diagnostics. It rises from the measured pose to the standing pose, then walks with gaits from dog motion capture (motion matching) or a fixed trot: a 30 Hz single-rigid-body MPC plans the ground reaction forces and a 120 Hz whole-body QP turns them into torques. Outside its envelope (a joint past its limit, the trunk tilted beyond 30 degrees, no foot on the ground) it holds and reports `fault`, then rises again."
   version="0.1.0"
   generationTool="animal_gaits_fmu 0.1.0"
@@ -412,62 +412,74 @@
       <Real unit="N.m"/>
     </ScalarVariable>
     <!-- index 93 -->
+    <ScalarVariable name="velocity.bias[1]" valueReference="92" description="Error of the input base.v that the planted feet's kinematics show (leg odometry), taken off base.v before the controller reads it, world frame (0 while standing up): x" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable name="velocity.bias[2]" valueReference="93" description="Error of the input base.v that the planted feet's kinematics show (leg odometry), taken off base.v before the controller reads it, world frame (0 while standing up): y" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="velocity.bias[3]" valueReference="94" description="Error of the input base.v that the planted feet's kinematics show (leg odometry), taken off base.v before the controller reads it, world frame (0 while standing up): z" causality="output" variability="discrete" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 96 -->
     <ScalarVariable name="robot" valueReference="0" description="Robot to control: a1, aliengo or laikago (its files are packed in resources/robots/&lt;robot&gt;.toml and .urdf)" causality="parameter" variability="fixed" initial="exact">
       <String start="a1"/>
     </ScalarVariable>
-    <!-- index 94 -->
+    <!-- index 97 -->
     <ScalarVariable name="gait" valueReference="1" description="Gait source after the rise: motion_matching (gaits from dog motion capture, the default), trot (fixed-period trot) or stand (hold the standing pose)" causality="parameter" variability="fixed" initial="exact">
       <String start="motion_matching"/>
     </ScalarVariable>
-    <!-- index 95 -->
+    <!-- index 98 -->
     <ScalarVariable name="joint_output" valueReference="2" description="Joint command between WBC solves: held (the WBC torque) or pd (WBC torque plus a joint PD on the WBC's integrated accelerations)" causality="parameter" variability="fixed" initial="exact">
       <String start="held"/>
     </ScalarVariable>
-    <!-- index 96 -->
+    <!-- index 99 -->
     <ScalarVariable name="qp_dump_dir" valueReference="3" description="Folder to write every MPC and WBC QP to (mpc.jsonl, wbc.jsonl; schema animal_gaits.qp_dump.v1); empty: no dumps" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 97 -->
+    <!-- index 100 -->
     <ScalarVariable name="mocap_dir" valueReference="4" description="BVH clip folder (or a database file saved by gaits database) for the motion-matching gait source; empty: the default synthetic motion packed in resources/motion/" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 98 -->
+    <!-- index 101 -->
     <ScalarVariable name="wbc_solver" valueReference="5" description="QP solver of the whole-body controller: active_set (dense Goldfarb-Idnani, the fast path) or clarabel (the reference path)" causality="parameter" variability="fixed" initial="exact">
       <String start="active_set"/>
     </ScalarVariable>
-    <!-- index 99 -->
+    <!-- index 102 -->
     <ScalarVariable name="mocap_manifest" valueReference="6" description="Manifest of usable frame ranges for the clips of mocap_dir (format of the MANN manifest.csv); empty: the usable locomotion frames found by the frame classifier (no lying, sitting, rearing or jumping; gaits database --report lists them)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- index 100 -->
+    <!-- index 103 -->
     <ScalarVariable name="mpc_solver" valueReference="7" description="QP solver of the MPC: active_set (dual active set on the Riccati recursion of the LQ problem (the interior point takes the rare QP it cannot finish), the fast path), riccati (interior point with a Riccati recursion over the horizon) or clarabel (sparse, the reference path)" causality="parameter" variability="fixed" initial="exact">
       <String start="active_set"/>
     </ScalarVariable>
-    <!-- index 101 -->
+    <!-- index 104 -->
     <ScalarVariable name="mpc.status" valueReference="0" description="Status of the last MPC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 102 -->
+    <!-- index 105 -->
     <ScalarVariable name="mpc.iterations" valueReference="1" description="Iterations of the last MPC solve: changes of the active set (rows added or removed; 0 when no inequality is active), interior-point iterations on the riccati solver or when the active set hands a QP to it, Clarabel's on clarabel" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 103 -->
+    <!-- index 106 -->
     <ScalarVariable name="wbc.status" valueReference="2" description="Status of the last WBC solve: 0 solved, 1 almost solved, 2 primal infeasible, 3 dual infeasible, 4 max iterations, 5 max time, 6 numerical error, 7 insufficient progress, 8 rejected (no stance foot), 9 non-finite, -1 not solved yet" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 104 -->
+    <!-- index 107 -->
     <ScalarVariable name="wbc.iterations" valueReference="3" description="Iterations of the last WBC solve" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 105 -->
+    <!-- index 108 -->
     <ScalarVariable name="fallbacks" valueReference="4" description="MPC and WBC solves that failed and used the fallback (previous plan or torques), since the last rise" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 106 -->
+    <!-- index 109 -->
     <ScalarVariable name="fault" valueReference="5" description="Why the controller holds instead of walking (fmi2DoStep returns fmi2Warning while it is not 0): 0 none: inside the controller's envelope; 1 a joint is outside its URDF limits by more than 0.2 rad: damped hold, then rise again; 2 the trunk is tilted beyond the MPC's 30 degree roll/pitch bound: damped hold, then rise again; 3 no foot has been on the ground for 0.5 s (lifted or falling): damped hold, then rise again" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 107 -->
+    <!-- index 110 -->
     <ScalarVariable name="report_solve_times" valueReference="0" description="Write the MPC's and WBC's wall-clock solve times to mpc.solve_time and wbc.solve_time; false (the default) writes 0, so identical runs give bit-identical outputs" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
@@ -519,12 +531,15 @@
       <Unknown index="90" dependencies=""/>
       <Unknown index="91" dependencies=""/>
       <Unknown index="92" dependencies=""/>
-      <Unknown index="101" dependencies=""/>
-      <Unknown index="102" dependencies=""/>
-      <Unknown index="103" dependencies=""/>
+      <Unknown index="93" dependencies=""/>
+      <Unknown index="94" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
       <Unknown index="104" dependencies=""/>
       <Unknown index="105" dependencies=""/>
       <Unknown index="106" dependencies=""/>
+      <Unknown index="107" dependencies=""/>
+      <Unknown index="108" dependencies=""/>
+      <Unknown index="109" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="41" dependencies=""/>
@@ -572,12 +587,15 @@
       <Unknown index="90" dependencies=""/>
       <Unknown index="91" dependencies=""/>
       <Unknown index="92" dependencies=""/>
-      <Unknown index="101" dependencies=""/>
-      <Unknown index="102" dependencies=""/>
-      <Unknown index="103" dependencies=""/>
+      <Unknown index="93" dependencies=""/>
+      <Unknown index="94" dependencies=""/>
+      <Unknown index="95" dependencies=""/>
       <Unknown index="104" dependencies=""/>
       <Unknown index="105" dependencies=""/>
       <Unknown index="106" dependencies=""/>
+      <Unknown index="107" dependencies=""/>
+      <Unknown index="108" dependencies=""/>
+      <Unknown index="109" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -128,6 +128,8 @@ pub struct Diagnostics {
     /// The external load the MPC estimates its model misses (mpc/disturbance.rs): force (N) at
     /// the COM, then torque (N·m) about it, world frame.
     pub load: [f64; 6],
+    /// The measured base velocity's estimated error (m/s, world; leg_odometry.rs).
+    pub velocity_bias: [f64; 3],
     pub mpc: SolveSummary,
     pub wbc: SolveSummary,
     /// MPC and WBC failures that used the fallback.
@@ -141,6 +143,7 @@ snapshot_fields!(Diagnostics {
     ref_velocity,
     planned_speed,
     load,
+    velocity_bias,
     mpc,
     wbc,
     fallbacks,
@@ -873,6 +876,7 @@ impl Locomotion {
         self.diagnostics.ref_velocity = base.velocity.into();
         self.diagnostics.planned_speed = frame.speed;
         self.diagnostics.load = self.disturbance_load;
+        self.diagnostics.velocity_bias = self.velocity_bias.velocity;
         if let Some(d) = self.dumper.as_mut().filter(|_| summary.status.is_ok()) {
             self.wbc.assemble_standard_form(&self.wbc_inputs, ws);
             let _ = d.write("wbc", t, &self.robot_name, &self.wbc_inputs, self.wbc.qp());

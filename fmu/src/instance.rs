@@ -621,6 +621,8 @@ impl Instance {
         out[vr::MM_V as usize..vr::MM_V as usize + 3].copy_from_slice(&d.planned_speed);
         out[vr::LOAD_FORCE as usize..vr::LOAD_FORCE as usize + 3].copy_from_slice(&d.load[..3]);
         out[vr::LOAD_TORQUE as usize..vr::LOAD_TORQUE as usize + 3].copy_from_slice(&d.load[3..]);
+        out[vr::VELOCITY_BIAS as usize..vr::VELOCITY_BIAS as usize + 3]
+            .copy_from_slice(&d.velocity_bias);
         let ints = &mut self.sim.integers;
         ints[vr::MPC_STATUS as usize] = d.mpc.status.code();
         ints[vr::MPC_ITERATIONS as usize] = saturating_i32(u64::from(d.mpc.iterations));

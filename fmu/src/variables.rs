@@ -206,8 +206,9 @@ pub mod vr {
     pub const WBC_WEIGHT_FORCE: u32 = 85;
     pub const LOAD_FORCE: u32 = 86;
     pub const LOAD_TORQUE: u32 = 89;
+    pub const VELOCITY_BIAS: u32 = 92;
     /// Number of Real value references (0 .. N_REALS - 1).
-    pub const N_REALS: usize = 92;
+    pub const N_REALS: usize = 95;
 
     /// String value references.
     pub const ROBOT: u32 = 0;
@@ -307,7 +308,7 @@ const fn output(
 }
 
 /// The Real variables, in `<ModelVariables>` order.
-pub const REAL_GROUPS: [RealGroup; 26] = [
+pub const REAL_GROUPS: [RealGroup; 27] = [
     from_param(&params::COMMAND_VX, vr::CMD_VX, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_VY, vr::CMD_VY, Causality::Input, Variability::Continuous),
     from_param(&params::COMMAND_WZ, vr::CMD_WZ, Causality::Input, Variability::Continuous),
@@ -379,6 +380,7 @@ pub const REAL_GROUPS: [RealGroup; 26] = [
     from_param(&params::WBC_WEIGHT_FORCE, vr::WBC_WEIGHT_FORCE, Causality::Parameter, Variability::Tunable),
     output("load.force", vr::LOAD_FORCE, 3, Variability::Discrete, "N", "External force on the trunk that the MPC estimates its model misses, at the COM, world frame (a payload shows as its weight, a constant push as itself; 0 while standing up)", Labels::Xyz),
     output("load.torque", vr::LOAD_TORQUE, 3, Variability::Discrete, "N.m", "External torque about the COM that the MPC estimates its model misses, world frame (a payload off the COM shows as its weight's moment)", Labels::Xyz),
+    output("velocity.bias", vr::VELOCITY_BIAS, 3, Variability::Discrete, "m/s", "Error of the input base.v that the planted feet's kinematics show (leg odometry), taken off base.v before the controller reads it, world frame (0 while standing up)", Labels::Xyz),
 ];
 
 /// For each Real value reference, the index of its group in [`REAL_GROUPS`]. Building it proves

@@ -47,7 +47,7 @@ TAU_GROUPS = (("tau", 12),)
 DIAGNOSTIC_GROUPS = (
     ("contact", 4), ("f_mpc", 12), ("ref.p", 3), ("ref.v", 3),
     ("mpc.solve_time", 1), ("wbc.solve_time", 1), ("mm.v", 3),
-    ("load.force", 3), ("load.torque", 3),
+    ("load.force", 3), ("load.torque", 3), ("velocity.bias", 3),
 )
 OUTPUT_GROUPS = TAU_GROUPS + DIAGNOSTIC_GROUPS
 # Integer outputs: status codes (-1 not solved yet), counters and the fault code (0 none).

@@ -371,3 +371,13 @@ BENCH_PEER_SETTINGS: dict[str, dict] = {
 # row has a clearly negative one); residual: the KKT residual after refinement, relative to max(1, |rhs|).
 # rounds: active-set corrections tried (a wrongly classified row is one whose z and s are both near zero).
 BENCH_POLISH = dict(regularization=1e-9, refinement_steps=5, feasibility=1e-9, dual_sign=1e-9, residual=1e-10, rounds=4)
+
+# Leg odometry (tests/test_walk_sensor_bias.py): the error of the measured base velocity that the
+# planted feet's kinematics show (core/src/leg_odometry.rs, FMU output velocity.bias).
+LEG_ODOMETRY_ERROR = 0.015
+LEG_ODOMETRY_ERROR_WHY = (
+    "m/s, per world axis, the mean estimate over the last 3 s of the 8 s turn against the true error "
+    "of base.v (the scorecard's sensor_bias: 0.05 m/s on each axis, or none). Measured on the A1 in "
+    "MuJoCo: 0.003-0.010 off with the bias, 0.001-0.004 without it; the offset is the contacts' own "
+    "creep and sinking (positive along the walk and vertically), the same with and without. 1.5 cm/s "
+    "is 30 % of the bias and still 3 times the creep.")
