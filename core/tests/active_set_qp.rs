@@ -477,18 +477,18 @@ fn small_random_qps_match_active_set_enumeration() {
 
 #[test]
 fn swing_leg_degeneracy() {
-    // The WBC's swing-leg pattern: f_z ≤ 0, −f_z ≤ 0 and the four friction rows ±f_x ≤ μ f_z,
-    // ±f_y ≤ μ f_z, all active at f = 0 (six rows in three variables), plus duplicates.
+    // The WBC's swing-leg pattern: f_z ≤ 0, −f_z ≤ 0 and the four friction rows
+    // ±f_x ± f_y ≤ μ f_z, all active at f = 0 (six rows in three variables), plus duplicates.
     let mu = 0.6;
     let rows: [[f64; 3]; 8] = [
-        [1.0, 0.0, -mu],
-        [-1.0, 0.0, -mu],
-        [0.0, 1.0, -mu],
-        [0.0, -1.0, -mu],
+        [1.0, 1.0, -mu],
+        [1.0, -1.0, -mu],
+        [-1.0, 1.0, -mu],
+        [-1.0, -1.0, -mu],
         [0.0, 0.0, 1.0],
         [0.0, 0.0, -1.0],
         [0.0, 0.0, 1.0],
-        [2.0, 0.0, -2.0 * mu],
+        [2.0, 2.0, -2.0 * mu],
     ];
     let a_in = SMatrix::<f64, 8, 3>::from_fn(|r, c| rows[r][c]);
     for target in [

@@ -6,7 +6,7 @@
 //! 1. dynamics (12N equalities): x_{k+1} − A_k x_k − B_k u_k = g dt (for k = 0, A_0 x_0 moves to b);
 //! 2. swing pins (12N equalities): (1 − c) f = 0 per step, foot and axis, with c the contact flag.
 //!    A stance foot's pin row is all zeros (the entry stays in the pattern with value 0);
-//! 3. per step and foot (6 rows): the friction pyramid ±f_x ≤ μ f_z, ±f_y ≤ μ f_z, and
+//! 3. per step and foot (6 rows): the friction pyramid ±f_x ± f_y ≤ μ f_z (qp/contact_force.rs), and
 //!    f_z ≤ f_max, −f_z ≤ −f_min. For a swing foot these rows get the slack (1 − c)·f_max at
 //!    f = 0, so they are inactive;
 //! 4. per state x_k (4 rows): ±roll ≤ 30°, ±pitch ≤ 30° (eq. 2e).

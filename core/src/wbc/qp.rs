@@ -11,7 +11,7 @@
 //! Rows, in order:
 //! 1. the floating-base rows of the equations of motion (6 equalities):
 //!    M_b q̈ − Σ J_i,bᵀ f_i = −h_b + w_b, h = b + g, w_b the estimated external load on the base;
-//! 2. per foot (6 rows): ±f_x ≤ μ f_z, ±f_y ≤ μ f_z, f_z ≤ c·f_max, −f_z ≤ −c·f_min;
+//! 2. per foot (6 rows): ±f_x ± f_y ≤ μ f_z, f_z ≤ c·f_max, −f_z ≤ −c·f_min;
 //! 3. torque limits (24 rows): ±(M_j q̈ − J_jᵀ f) ≤ τ_max ∓ h_j.
 
 use super::tasks::{Cost, Task};

@@ -42,6 +42,13 @@ PLUGIN_OPTIONS = {
 FORBIDDEN_PLUGINS = ("clarabel",)
 
 
+def friction_rows(f, mu) -> list:
+    """The four friction rows of the force f = (f_x, f_y, f_z), each ≤ 0: ±f_x ± f_y ≤ μ f_z, the
+    square pyramid inscribed in the Coulomb cone with its vertices on the world axes (as the
+    controller's core/src/qp/contact_force.rs states it; written here from that statement alone)."""
+    return [sx * f[0] + sy * f[1] - mu * f[2] for sx in (1, -1) for sy in (1, -1)]
+
+
 def plugin_options(plugin: str) -> dict:
     if plugin in FORBIDDEN_PLUGINS:
         raise ValueError(f"{plugin} is the solver under test (same Rust core), not an independent check")

@@ -15,7 +15,7 @@ so the decision variables are only u_0..u_{N-1} (Rust's is sparse, states and fo
 dynamics as equality rows). Different variables, different constraint matrix, same optimum.
 
     minimize   Σ_{k=1..N} ½‖x_k − x_ref,k‖²_Q + Σ_{k=0..N-1} ½ R ‖u_k‖²
-    subject to ±f_x ≤ μ f_z, ±f_y ≤ μ f_z                (friction pyramid, every foot and step)
+    subject to ±f_x ± f_y ≤ μ f_z                       (friction pyramid, every foot and step)
                c_k,i f_min ≤ f_z ≤ c_k,i f_max             (variable bounds; c = 1 stance, 0 swing)
                |roll_k|, |pitch_k| ≤ roll_pitch_limit     (k = 1..N)
 
@@ -31,7 +31,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .casadi_common import DEFAULT_PLUGINS, CasadiResult, plugin_options, quiet_stdout, run_qpsol, solver_succeeded
+from .casadi_common import (DEFAULT_PLUGINS, CasadiResult, friction_rows, plugin_options, quiet_stdout, run_qpsol,
+                            solver_succeeded)
 from .load import QpDump
 
 NX, NU, N_LEGS = 12, 12, 4
@@ -85,7 +86,7 @@ class MpcCasadi:
             u = U[:, k]
             for i in range(N_LEGS):
                 fi = u[3 * i:3 * i + 3]
-                rows += [fi[0] - mu * fi[2], -fi[0] - mu * fi[2], fi[1] - mu * fi[2], -fi[1] - mu * fi[2]]
+                rows += friction_rows(fi, mu)
             x = x + dt * srb_derivative(x, u, yaw[k], feet[:, k], mass, inertia, gravity, disturbance)   # x_{k+1}
             states.append(x)
             e = x - x_ref[:, k]

@@ -19,7 +19,7 @@ subject to
     (M q̈ + h − Σ J_iᵀ f_i)[0:6] = w_b                    the unactuated (floating-base) rows, h = b + g,
                                                           w_b the estimated external load (`base_wrench`)
     −τ_max ≤ (M q̈ + h − Σ J_iᵀ f_i)[6:18] ≤ τ_max        joint torques τ within limits
-    ±f_x ≤ μ f_z,  ±f_y ≤ μ f_z                          friction pyramid
+    ±f_x ± f_y ≤ μ f_z                                   friction pyramid
     c_i f_min ≤ f_z ≤ c_i f_max                          as variable bounds (c_i = 1 stance, 0 swing)
 
 plus the implied bounds |f_x|, |f_y| ≤ μ c_i f_max (they follow from the two lines above, so the
@@ -37,7 +37,8 @@ import numpy as np
 
 from .. import conventions as cv
 from .. import dynamics, engines, paths
-from .casadi_common import DEFAULT_PLUGINS, CasadiResult, plugin_options, quiet_stdout, run_qpsol, solver_succeeded
+from .casadi_common import (DEFAULT_PLUGINS, CasadiResult, friction_rows, plugin_options, quiet_stdout, run_qpsol,
+                            solver_succeeded)
 from .load import QpDump
 
 N_ACC, N_FORCE, N_LEGS, N_JOINTS = 18, 12, 4, 12
@@ -109,7 +110,7 @@ class WbcCasadi:
         generalized = M @ qdd + h - sum(J[i].T @ feet[i] for i in range(N_LEGS))   # = Sᵀτ
         friction = []
         for fi in feet:
-            friction += [fi[0] - mu * fi[2], -fi[0] - mu * fi[2], fi[1] - mu * fi[2], -fi[1] - mu * fi[2]]
+            friction += friction_rows(fi, mu)
         g = ca.vertcat(generalized[0:6] - base_wrench, generalized[6:18], *friction)
         self.n_eom, self.n_torque, self.n_friction = 6, N_JOINTS, 4 * N_LEGS
 
