@@ -416,7 +416,8 @@ impl Locomotion {
             let sensors = &corrected;
             let (q, v) = sensors.state_vectors();
             ws.update_all(model, &q, &v);
-            self.update_velocity_bias(model, ws, t);
+            let contact = self.gait.plan().at(t).contact;
+            self.update_velocity_bias(model, ws, &contact);
             if self.ticks == 1 {
                 // Locomotion starts from standing: every foot is on the ground where it is.
                 for (f, p) in self.feet.iter_mut().zip(&ws.foot_position) {
@@ -429,7 +430,7 @@ impl Locomotion {
                     };
                 }
             }
-            self.update_feet(t, ws);
+            self.update_feet(t, ws, &contact);
             if mpc_tick {
                 self.solve_mpc(model, ws, t, sensors);
             }
@@ -469,11 +470,15 @@ impl Locomotion {
 
     /// The residual velocity error seen by the feet planted since the last WBC tick, into the
     /// estimate (leg_odometry.rs); `ws` holds the corrected state.
-    fn update_velocity_bias(&mut self, model: &RobotModel, ws: &DynamicsWorkspace, t: f64) {
+    fn update_velocity_bias(
+        &mut self,
+        model: &RobotModel,
+        ws: &DynamicsWorkspace,
+        contact: &[bool; NUM_LEGS],
+    ) {
         if self.ticks <= 1 {
             return;
         }
-        let contact = self.gait.plan().at(t).contact;
         let planted: [bool; NUM_LEGS] =
             std::array::from_fn(|leg| contact[leg] && self.feet[leg].in_contact);
         if let Some(mean) = mean_planted_velocity(model, ws, &planted, self.foot_radius) {
@@ -482,13 +487,13 @@ impl Locomotion {
         }
     }
 
-    fn update_feet(&mut self, t: f64, ws: &DynamicsWorkspace) {
+    /// Each foot's contact state from the plan's `contact` now (the WBC tick at time `t`).
+    fn update_feet(&mut self, t: f64, ws: &DynamicsWorkspace, contact: &[bool; NUM_LEGS]) {
         let plan = self.gait.plan();
-        let frame = plan.at(t);
         for leg in 0..NUM_LEGS {
             let f = &mut self.feet[leg];
             let p = ws.foot_position[leg];
-            if frame.contact[leg] {
+            if contact[leg] {
                 if !f.in_contact {
                     f.in_contact = true;
                     f.ground_point = p;
