@@ -43,6 +43,7 @@
 #include <float.h>
 #include <limits.h>
 #include <math.h>
+#include <stdatomic.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -486,9 +487,12 @@ typedef struct {
 
 typedef struct {
     long next_seed, end_seed;   /* the child's batch */
-    volatile long current_seed; /* -1 between sequences */
+    /* The supervisor reads these while the child writes them. The child stores the start time
+     * before the seed (release) and the supervisor loads the seed before the start time
+     * (acquire), so a seed it sees always comes with its own start time, never a stale one. */
+    _Atomic long current_seed; /* -1 between sequences */
     volatile int current_function;
-    volatile double sequence_started; /* CLOCK_MONOTONIC seconds */
+    _Atomic double sequence_started; /* CLOCK_MONOTONIC seconds */
     long sequences, violations;
     long calls[N_FUNCTIONS], accepted[N_FUNCTIONS], refused[N_FUNCTIONS];
     long instances, initializations, steps, hostile_calls;
@@ -2079,10 +2083,10 @@ static void run_sequence(long seed) {
 static void run_batch(void) {
     for (long seed = shared->next_seed; seed < shared->end_seed; seed++) {
         long violations = shared->violations;
-        shared->current_seed = seed;
-        shared->sequence_started = now();
+        atomic_store_explicit(&shared->sequence_started, now(), memory_order_relaxed);
+        atomic_store_explicit(&shared->current_seed, seed, memory_order_release);
         run_sequence(seed);
-        shared->current_seed = -1;
+        atomic_store_explicit(&shared->current_seed, -1, memory_order_release);
         if (shared->violations > violations && !opt.keep_going) {
             fflush(stdout);
             if (opt.fork) _exit(EXIT_VIOLATION);
@@ -2097,7 +2101,8 @@ typedef enum { CHILD_DONE, CHILD_STOPPED, CHILD_CRASHED, CHILD_HUNG } ChildEnd;
 static ChildEnd run_child(long first, long end, int *signal_out) {
     shared->next_seed = first;
     shared->end_seed = end;
-    shared->current_seed = -1;
+    atomic_store(&shared->current_seed, -1);
+    atomic_store(&shared->sequence_started, now());
     fflush(stdout);
     fflush(stderr);
     pid_t pid = fork();
@@ -2124,7 +2129,9 @@ static ChildEnd run_child(long first, long end, int *signal_out) {
             *signal_out = 0;
             return CHILD_CRASHED; /* exit() from inside the FMU, or a harness error */
         }
-        if (shared->current_seed >= 0 && now() - shared->sequence_started > opt.timeout) {
+        long running = atomic_load_explicit(&shared->current_seed, memory_order_acquire);
+        double started = atomic_load_explicit(&shared->sequence_started, memory_order_relaxed);
+        if (running >= 0 && now() - started > opt.timeout) {
             kill(pid, SIGKILL);
             waitpid(pid, &status, 0);
             return CHILD_HUNG;
@@ -2144,7 +2151,7 @@ static void supervise(long first, long count) {
             seed = batch_end;
             continue;
         }
-        long at = shared->current_seed;
+        long at = atomic_load(&shared->current_seed);
         if (how == CHILD_STOPPED) {
             if (!opt.keep_going && shared->violations > 0) return;
             seed = at >= 0 ? at + 1 : batch_end; /* after fmi2Fatal: the rest in a fresh process */
