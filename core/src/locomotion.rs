@@ -5,7 +5,7 @@
 //! replans when it chooses. After construction nothing here allocates (QP dumping aside).
 
 use crate::command::{Command, Sensors};
-use crate::gait::plan::{GaitPlan, GaitSource};
+use crate::gait::plan::{GaitPlan, GaitSource, SwingWindow};
 use crate::gait::trot::TrotGait;
 use crate::leg_odometry::{mean_planted_velocity, VelocityBias};
 use crate::mpc::disturbance::{DisturbanceBounds, DisturbanceEstimate};
@@ -544,7 +544,7 @@ impl Locomotion {
         for (leg, window) in windows.iter_mut().enumerate() {
             *window = plan.swing_window(leg, t);
             let (foothold, without_feedback) = match *window {
-                Some(w) => self.foothold(plan, leg, w.touch_down, t, sensors, &ground),
+                Some(w) => self.foothold(plan, leg, &w, t, sensors, &ground),
                 None => (ws.foot_position[leg], ws.foot_position[leg]),
             };
             self.feet[leg].foothold = foothold;
@@ -607,10 +607,12 @@ impl Locomotion {
         let com_path = |b: &BaseReferencePoint| b.position + yaw_rotation(b.yaw) * c_b;
         let lateral = |b: &BaseReferencePoint| Vector3::new(-b.yaw.sin(), b.yaw.cos(), 0.0);
         let stance_half_width = self.gait.stance_half_width();
-        let placed_offset =
-            |leg: usize| foot_lateral_place(self.nominal_feet[leg].y, stance_half_width) - c_b.y;
+        let placed_offset = |leg: usize, standing: bool| {
+            foot_lateral_place(self.nominal_feet[leg].y, stance_half_width, standing) - c_b.y
+        };
         let mut landings = [0usize; NUM_LEGS];
         let mut touch_down = [0usize; NUM_LEGS];
+        let mut lift_off = [0usize; NUM_LEGS];
         let mut support = [0.0; HORIZON];
         for (step, d) in support.iter_mut().enumerate() {
             let b = &self.base_ref[step];
@@ -620,6 +622,9 @@ impl Locomotion {
                 if stance && step > 0 && !inputs.contact[step - 1][leg] {
                     landings[leg] += 1;
                     touch_down[leg] = step;
+                }
+                if !stance && step > 0 && inputs.contact[step - 1][leg] {
+                    lift_off[leg] = step;
                 }
                 if stance {
                     // A landed foothold counts without its velocity feedback: the feedback
@@ -633,7 +638,9 @@ impl Locomotion {
                             let lead = plan
                                 .stance_duration(leg, time(td))
                                 .map_or(0.0, |stance| 0.5 * stance - (step - td) as f64 * dt);
-                            placed_offset(leg) + lead * lateral(b).dot(&b.velocity)
+                            let swing = (td - lift_off[leg]) as f64 * dt;
+                            let standing = plan.stance_becomes_a_stand(leg, time(td), swing);
+                            placed_offset(leg, standing) + lead * lateral(b).dot(&b.velocity)
                         }
                     };
                     count += 1;
@@ -647,7 +654,10 @@ impl Locomotion {
         let (mut sway, mut sway_rate) = ([0.0; HORIZON + 1], [0.0; HORIZON + 1]);
         let omega = (-inputs.gravity[2] / self.nominal_height).sqrt();
         // Beyond the horizon: the footholds' own support, about the path.
-        let beyond = (0..NUM_LEGS).map(placed_offset).sum::<f64>() / NUM_LEGS as f64;
+        let beyond = (0..NUM_LEGS)
+            .map(|leg| placed_offset(leg, false))
+            .sum::<f64>()
+            / NUM_LEGS as f64;
         lip_lateral_sway(&support, beyond, dt, omega, &mut sway, &mut sway_rate);
         let com_ref = |step: usize| {
             let b = &self.base_ref[step];
@@ -691,11 +701,12 @@ impl Locomotion {
         &self,
         plan: &GaitPlan,
         leg: usize,
-        touch_down: f64,
+        window: &SwingWindow,
         t: f64,
         sensors: &Sensors,
         ground: &GroundPlane,
     ) -> (Vector3<f64>, Vector3<f64>) {
+        let touch_down = window.touch_down;
         // Forward, the hip at touch-down is extrapolated with the MEASURED velocity (and the
         // reference yaw rate): predicting it with the reference would place the foot ahead of
         // where the body will really be whenever the body lags the command, and that brakes it.
@@ -725,7 +736,13 @@ impl Locomotion {
         let v_touch_down = heading * v_touch_down;
         hip_base.z = b0.position.z;
         let nominal = self.nominal_feet[leg];
-        let lateral = foot_lateral_place(nominal.y, self.gait.stance_half_width());
+        // A foot that the plan keeps down to its end is standing support: the trunk will not be
+        // caught by its next step, so it goes where the standing pose has it, not to the gait's
+        // narrow track. On a dog's track the trunk turning over planted feet crosses them (0.27
+        // rad of yaw moves a Laikago front foot 7 cm sideways, against a 2.6 cm half width), and
+        // the stand that follows rests on a sliver.
+        let standing = plan.stance_becomes_a_stand(leg, touch_down, touch_down - window.lift_off);
+        let lateral = foot_lateral_place(nominal.y, self.gait.stance_half_width(), standing);
         let hip = hip_base + yaw_rotation(yaw) * Vector3::new(nominal.x, lateral, 0.0);
         // Stance after touch-down, from the plan's contact schedule (whatever the gait source).
         // A swing that ends at the plan's end has no stance in the plan yet: then the stance
@@ -890,8 +907,12 @@ impl Locomotion {
 }
 
 /// A foot's place beside the trunk's origin (m, trunk frame y, positive left) before eq. (1)'s
-/// terms: the standing pose's `nominal_y`, or as far out to that side as the gait source asks
-/// (`stance_half_width`).
-fn foot_lateral_place(nominal_y: f64, stance_half_width: Option<f64>) -> f64 {
-    stance_half_width.map_or(nominal_y, |w| w.copysign(nominal_y))
+/// terms: the standing pose's `nominal_y` for a `standing` foot (one the plan keeps down to its
+/// end) or when the gait source has no track of its own, else as far out to that side as the
+/// gait source asks (`stance_half_width`).
+fn foot_lateral_place(nominal_y: f64, stance_half_width: Option<f64>, standing: bool) -> f64 {
+    match stance_half_width {
+        Some(w) if !standing => w.copysign(nominal_y),
+        _ => nominal_y,
+    }
 }

@@ -193,6 +193,32 @@ impl GaitPlan {
         Some(previous.unwrap_or(known))
     }
 
+    /// Whether `leg`, touching down at `touch_down` after a swing of `swing_duration` seconds, is
+    /// standing support as far as the plan knows: it stays down to the plan's end, and the plan
+    /// ends with all four feet down for longer than the gait keeps a foot down while it steps
+    /// (the longest complete stance of any leg in the plan, or without one the swing). In a
+    /// gait that steps, every stretch with all four feet down lies inside each leg's stance, so
+    /// it is shorter than their stances and this never holds; a stance that merely runs to the
+    /// plan's end says nothing, since the plan reaches only a little beyond the reference
+    /// horizon and in a steady walk the stances touching down late in it all do.
+    pub fn stance_becomes_a_stand(&self, leg: usize, touch_down: f64, swing_duration: f64) -> bool {
+        let frames = self.frames();
+        let i_td = self.index_at(touch_down + 1e-9);
+        if frames.get(i_td).is_none() || frames[i_td..].iter().any(|f| !f.contact[leg]) {
+            return false;
+        }
+        let all_down = frames
+            .iter()
+            .rev()
+            .take_while(|f| f.contact.iter().all(|&c| c))
+            .count() as f64
+            * self.frame_time;
+        let stepping_stance = (0..NUM_LEGS)
+            .filter_map(|l| self.last_stance_duration(l))
+            .reduce(f64::max);
+        all_down > stepping_stance.unwrap_or(swing_duration)
+    }
+
     /// The duration of the last complete stance (swing, stance run, swing) of `leg` in the plan.
     pub fn last_stance_duration(&self, leg: usize) -> Option<f64> {
         self.complete_stance_before(leg, self.len)
@@ -276,6 +302,56 @@ mod tests {
         let q = plan_with(&[true, true, false, true, true, true]);
         let td = 1.0 + 3.0 * dt;
         assert!((q.stance_duration(0, td).unwrap() - 3.0 * dt).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_stance_becomes_a_stand_when_the_plan_ends_on_four_feet_for_longer_than_a_stance() {
+        let dt = GaitPlan::DT;
+        let plan = |legs: [&[bool]; NUM_LEGS]| {
+            let mut p = GaitPlan::default();
+            p.clear(1.0);
+            for i in 0..legs[0].len() {
+                p.push(PlanFrame {
+                    contact: std::array::from_fn(|l| legs[l][i]),
+                    ..Default::default()
+                });
+            }
+            p
+        };
+        let (x, o) = (true, false);
+        // Leg 0: stance 2, swing 3, stance 2, swing 1, then down to the end (4 frames); the other
+        // legs stay down. Its complete stance (2 frames) is the gait's: 4 frames down is a stand.
+        let stop = plan([
+            &[x, x, o, o, o, x, x, o, x, x, x, x],
+            &[x; 12],
+            &[x; 12],
+            &[x; 12],
+        ]);
+        assert!(
+            !stop.stance_becomes_a_stand(0, 1.0 + 5.0 * dt, 3.0 * dt),
+            "it lifts off again"
+        );
+        assert!(
+            stop.stance_becomes_a_stand(0, 1.0 + 8.0 * dt, 1.0 * dt),
+            "4 frames down, 2 before"
+        );
+        assert!(
+            !stop.stance_becomes_a_stand(0, 1.0 + 2.0 * dt, 0.0),
+            "a swing frame"
+        );
+        // Leg 1 steps with 5-frame stances; four feet down for the last 4 frames is a pause
+        // within its stance, not a stand.
+        let pause = plan([
+            &[x, x, o, o, o, x, x, o, x, x, x, x],
+            &[o, x, x, x, x, x, o, x, x, x, x, x],
+            &[x; 12],
+            &[x; 12],
+        ]);
+        assert!(!pause.stance_becomes_a_stand(0, 1.0 + 8.0 * dt, 1.0 * dt));
+        // No complete stance in the plan: four feet down for longer than the swing is a stand.
+        let first_steps = plan([&[o, o, x, x, x, x], &[x; 6], &[x; 6], &[x; 6]]);
+        assert!(first_steps.stance_becomes_a_stand(0, 1.0 + 2.0 * dt, 2.0 * dt));
+        assert!(!first_steps.stance_becomes_a_stand(0, 1.0 + 2.0 * dt, 4.0 * dt));
     }
 
     #[test]
