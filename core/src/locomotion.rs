@@ -521,6 +521,7 @@ impl Locomotion {
             vec3(&sensors.base_velocity_world) + omega_w.cross(&(body.com_world - k.position[0]));
         let dt = 1.0 / params::MPC_RATE_HZ;
         let plan = self.gait.plan();
+        let stand_tail = plan.stand_tail();
         integrate_base_reference(
             plan,
             t,
@@ -639,7 +640,8 @@ impl Locomotion {
                                 .stance_duration(leg, time(td))
                                 .map_or(0.0, |stance| 0.5 * stance - (step - td) as f64 * dt);
                             let swing = (td - lift_off[leg]) as f64 * dt;
-                            let standing = plan.stance_becomes_a_stand(leg, time(td), swing);
+                            let standing =
+                                stand_tail.stance_becomes_a_stand(plan, leg, time(td), swing);
                             placed_offset(leg, standing) + lead * lateral(b).dot(&b.velocity)
                         }
                     };

@@ -93,6 +93,40 @@ pub struct SwingWindow {
     pub touch_down: f64,
 }
 
+/// What decides whether a stance becomes a stand (`GaitPlan::stand_tail`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StandTail {
+    /// The plan's last frame with each leg in swing, if it has one.
+    last_swing: [Option<usize>; NUM_LEGS],
+    /// Seconds at the plan's end with all four feet down.
+    four_down: f64,
+    /// The longest complete stance (swing, stance, swing) of any leg in the plan (s).
+    stepping_stance: Option<f64>,
+}
+
+impl StandTail {
+    /// Whether `leg`, touching down at `touch_down` after a swing of `swing_duration` seconds, is
+    /// standing support as far as `plan` (the plan this was read from) knows: it stays down to
+    /// the plan's end, and the plan ends with all four feet down for longer than the gait keeps a
+    /// foot down while it steps (the longest complete stance of any leg in the plan, or without
+    /// one the swing). In a gait that steps, every stretch with all four feet down lies inside
+    /// each leg's stance, so it is shorter than their stances and this never holds; a stance
+    /// that merely runs to the plan's end says nothing, since the plan reaches only a little
+    /// beyond the reference horizon and in a steady walk the stances touching down late in it
+    /// all do.
+    pub fn stance_becomes_a_stand(
+        &self,
+        plan: &GaitPlan,
+        leg: usize,
+        touch_down: f64,
+        swing_duration: f64,
+    ) -> bool {
+        let i_td = plan.index_at(touch_down + 1e-9);
+        let down_to_the_end = i_td < plan.len() && self.last_swing[leg].is_none_or(|i| i < i_td);
+        down_to_the_end && self.four_down > self.stepping_stance.unwrap_or(swing_duration)
+    }
+}
+
 impl GaitPlan {
     pub const DT: f64 = 1.0 / PLAN_RATE_HZ;
 
@@ -194,29 +228,28 @@ impl GaitPlan {
     }
 
     /// Whether `leg`, touching down at `touch_down` after a swing of `swing_duration` seconds, is
-    /// standing support as far as the plan knows: it stays down to the plan's end, and the plan
-    /// ends with all four feet down for longer than the gait keeps a foot down while it steps
-    /// (the longest complete stance of any leg in the plan, or without one the swing). In a
-    /// gait that steps, every stretch with all four feet down lies inside each leg's stance, so
-    /// it is shorter than their stances and this never holds; a stance that merely runs to the
-    /// plan's end says nothing, since the plan reaches only a little beyond the reference
-    /// horizon and in a steady walk the stances touching down late in it all do.
+    /// standing support as far as the plan knows ([`StandTail::stance_becomes_a_stand`]; a
+    /// caller that asks for several legs or times takes [`GaitPlan::stand_tail`] once).
     pub fn stance_becomes_a_stand(&self, leg: usize, touch_down: f64, swing_duration: f64) -> bool {
+        self.stand_tail()
+            .stance_becomes_a_stand(self, leg, touch_down, swing_duration)
+    }
+
+    /// What decides whether a stance becomes a stand, read from the plan once.
+    pub fn stand_tail(&self) -> StandTail {
         let frames = self.frames();
-        let i_td = self.index_at(touch_down + 1e-9);
-        if frames.get(i_td).is_none() || frames[i_td..].iter().any(|f| !f.contact[leg]) {
-            return false;
-        }
-        let all_down = frames
+        let four_down = frames
             .iter()
             .rev()
             .take_while(|f| f.contact.iter().all(|&c| c))
-            .count() as f64
-            * self.frame_time;
-        let stepping_stance = (0..NUM_LEGS)
-            .filter_map(|l| self.last_stance_duration(l))
-            .reduce(f64::max);
-        all_down > stepping_stance.unwrap_or(swing_duration)
+            .count();
+        StandTail {
+            last_swing: std::array::from_fn(|leg| frames.iter().rposition(|f| !f.contact[leg])),
+            four_down: four_down as f64 * self.frame_time,
+            stepping_stance: (0..NUM_LEGS)
+                .filter_map(|leg| self.last_stance_duration(leg))
+                .reduce(f64::max),
+        }
     }
 
     /// The duration of the last complete stance (swing, stance run, swing) of `leg` in the plan.
