@@ -7,7 +7,7 @@ start of the ramp (0 -> 0.9 m/s over 30 s) the plan takes four steps while turni
 (a front-left foot 2.5 cm right of the trunk's midline) and the trunk then yawed 0.27 rad over
 them, so the stand rested on a sliver of support and the robot rolled over it 1-3 s later: five
 of the six robot x plant pairs fell. A foot whose stance becomes a stand now goes to the standing
-pose's width (core/src/locomotion.rs, `GaitPlan::stance_becomes_a_stand`).
+pose's width (core/src/locomotion.rs, `StandTail::stance_becomes_a_stand`).
 
 The case: Laikago in MuJoCo through the ramp's first 10 s of walking (it fell at 8.9 s). It must
 stand, the plan must hold at least one four-foot stand of STAND_SECONDS (else the case no longer
@@ -21,12 +21,12 @@ failure when CI is set.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
-
 import numpy as np
 
 from animal_gaits_verify import cosim, paths
+from animal_gaits_verify.conventions import LEGS
 from animal_gaits_verify import folds as folds_mod
+from animal_gaits_verify.plants.mujoco import urdf_foot_collisions
 from animal_gaits_verify.scenarios import load_scenario
 from conftest import require_mann_clips
 
@@ -36,7 +36,6 @@ ROBOT, PLANT = "laikago", "mujoco"
 WALKING = 10.0
 # s with all four feet planned down that count as a stand (the plan's steps here take 0.2-0.3 s).
 STAND_SECONDS = 1.0
-LEGS = ("FR", "FL", "RR", "RL")
 LEFT = {"FR": False, "FL": True, "RR": False, "RL": True}
 
 
@@ -44,13 +43,6 @@ def fold_manifest(directory):
     header, rows = folds_mod.read_manifest(paths.MANN_MANIFEST)
     folds = folds_mod.split(folds_mod.locomotion_clips(rows), 4)
     return folds_mod.write_folds(folds, header, directory, paths.MANN_MANIFEST)[0]
-
-
-def foot_radius(robot: str, leg: str = "FR") -> float:
-    """The radius (m) of the leg's foot sphere in the robot's URDF."""
-    root = ET.parse(paths.robot_urdf(robot)).getroot()
-    link = root.find(f"link[@name='{leg}_foot']")
-    return float(link.find("collision/geometry/sphere").get("radius"))
 
 
 def stands(contact: np.ndarray, step: float) -> list[tuple[int, int]]:
@@ -82,17 +74,18 @@ def test_a_stand_after_turning_steps_rests_on_feet_on_their_own_sides(archive, t
     walking = result.time >= start
     found = [(a, b) for a, b in stands(contact, result.step_size) if walking[a]]
     assert found, f"no stand of {STAND_SECONDS} s in the plan after walking starts: the case tests nothing"
-    radius = foot_radius(ROBOT)
+    feet = urdf_foot_collisions(paths.robot_urdf(ROBOT))
+    yaws = result.yaw_roll_pitch()[0]
     for a, b in found:
         i = (a + b) // 2
-        w, x, y, z = (result.column(f"base.quat[{k}]")[i] for k in range(1, 5))
-        yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        yaw = yaws[i]
         left_axis = np.array([-np.sin(yaw), np.cos(yaw)])
         trunk = np.array([result.column("base.p[1]")[i], result.column("base.p[2]")[i]])
         for leg in LEGS:
             foot = np.array([result.column(f"plant.foot_x.{leg}")[i], result.column(f"plant.foot_y.{leg}")[i]])
             offset = float(left_axis @ (foot - trunk))
             on_its_side = offset if LEFT[leg] else -offset
+            radius = feet[leg][1]
             assert on_its_side >= radius, (
                 f"at {result.time[i]:.2f} s, in a {(b - a) * result.step_size:.1f} s stand, the {leg} foot is "
                 f"{offset:+.3f} m beside the trunk (left positive): not on its own side by the foot radius {radius} m")

@@ -5,7 +5,7 @@
 //! replans when it chooses. After construction nothing here allocates (QP dumping aside).
 
 use crate::command::{Command, Sensors};
-use crate::gait::plan::{GaitPlan, GaitSource, SwingWindow};
+use crate::gait::plan::{GaitPlan, GaitSource, StandTail, SwingWindow};
 use crate::gait::trot::TrotGait;
 use crate::leg_odometry::{mean_planted_velocity, VelocityBias};
 use crate::mpc::disturbance::{DisturbanceBounds, DisturbanceEstimate};
@@ -545,7 +545,7 @@ impl Locomotion {
         for (leg, window) in windows.iter_mut().enumerate() {
             *window = plan.swing_window(leg, t);
             let (foothold, without_feedback) = match *window {
-                Some(w) => self.foothold(plan, leg, &w, t, sensors, &ground),
+                Some(w) => self.foothold(plan, &stand_tail, leg, &w, t, sensors, &ground),
                 None => (ws.foot_position[leg], ws.foot_position[leg]),
             };
             self.feet[leg].foothold = foothold;
@@ -699,9 +699,13 @@ impl Locomotion {
         }
     }
 
+    /// The foothold of `leg`'s swing `window` with and without eq. (1)'s velocity feedback;
+    /// `stand_tail` is `plan`'s.
+    #[allow(clippy::too_many_arguments)]
     fn foothold(
         &self,
         plan: &GaitPlan,
+        stand_tail: &StandTail,
         leg: usize,
         window: &SwingWindow,
         t: f64,
@@ -743,7 +747,8 @@ impl Locomotion {
         // narrow track. On a dog's track the trunk turning over planted feet crosses them (0.27
         // rad of yaw moves a Laikago front foot 7 cm sideways, against a 2.6 cm half width), and
         // the stand that follows rests on a sliver.
-        let standing = plan.stance_becomes_a_stand(leg, touch_down, touch_down - window.lift_off);
+        let standing =
+            stand_tail.stance_becomes_a_stand(plan, leg, touch_down, touch_down - window.lift_off);
         let lateral = foot_lateral_place(nominal.y, self.gait.stance_half_width(), standing);
         let hip = hip_base + yaw_rotation(yaw) * Vector3::new(nominal.x, lateral, 0.0);
         // Stance after touch-down, from the plan's contact schedule (whatever the gait source).

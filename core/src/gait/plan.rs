@@ -93,7 +93,7 @@ pub struct SwingWindow {
     pub touch_down: f64,
 }
 
-/// What decides whether a stance becomes a stand (`GaitPlan::stand_tail`).
+/// What decides whether a stance becomes a stand (`GaitPlan::stand_tail`, read once per plan).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StandTail {
     /// The plan's last frame with each leg in swing, if it has one.
@@ -227,14 +227,6 @@ impl GaitPlan {
         Some(previous.unwrap_or(known))
     }
 
-    /// Whether `leg`, touching down at `touch_down` after a swing of `swing_duration` seconds, is
-    /// standing support as far as the plan knows ([`StandTail::stance_becomes_a_stand`]; a
-    /// caller that asks for several legs or times takes [`GaitPlan::stand_tail`] once).
-    pub fn stance_becomes_a_stand(&self, leg: usize, touch_down: f64, swing_duration: f64) -> bool {
-        self.stand_tail()
-            .stance_becomes_a_stand(self, leg, touch_down, swing_duration)
-    }
-
     /// What decides whether a stance becomes a stand, read from the plan once.
     pub fn stand_tail(&self) -> StandTail {
         let frames = self.frames();
@@ -361,15 +353,20 @@ mod tests {
             &[x; 12],
         ]);
         assert!(
-            !stop.stance_becomes_a_stand(0, 1.0 + 5.0 * dt, 3.0 * dt),
+            !stop
+                .stand_tail()
+                .stance_becomes_a_stand(&stop, 0, 1.0 + 5.0 * dt, 3.0 * dt),
             "it lifts off again"
         );
         assert!(
-            stop.stance_becomes_a_stand(0, 1.0 + 8.0 * dt, 1.0 * dt),
+            stop.stand_tail()
+                .stance_becomes_a_stand(&stop, 0, 1.0 + 8.0 * dt, 1.0 * dt),
             "4 frames down, 2 before"
         );
         assert!(
-            !stop.stance_becomes_a_stand(0, 1.0 + 2.0 * dt, 0.0),
+            !stop
+                .stand_tail()
+                .stance_becomes_a_stand(&stop, 0, 1.0 + 2.0 * dt, 0.0),
             "a swing frame"
         );
         // Leg 1 steps with 5-frame stances; four feet down for the last 4 frames is a pause
@@ -380,11 +377,23 @@ mod tests {
             &[x; 12],
             &[x; 12],
         ]);
-        assert!(!pause.stance_becomes_a_stand(0, 1.0 + 8.0 * dt, 1.0 * dt));
+        assert!(!pause
+            .stand_tail()
+            .stance_becomes_a_stand(&pause, 0, 1.0 + 8.0 * dt, 1.0 * dt));
         // No complete stance in the plan: four feet down for longer than the swing is a stand.
         let first_steps = plan([&[o, o, x, x, x, x], &[x; 6], &[x; 6], &[x; 6]]);
-        assert!(first_steps.stance_becomes_a_stand(0, 1.0 + 2.0 * dt, 2.0 * dt));
-        assert!(!first_steps.stance_becomes_a_stand(0, 1.0 + 2.0 * dt, 4.0 * dt));
+        assert!(first_steps.stand_tail().stance_becomes_a_stand(
+            &first_steps,
+            0,
+            1.0 + 2.0 * dt,
+            2.0 * dt
+        ));
+        assert!(!first_steps.stand_tail().stance_becomes_a_stand(
+            &first_steps,
+            0,
+            1.0 + 2.0 * dt,
+            4.0 * dt
+        ));
     }
 
     #[test]
